@@ -1,0 +1,32 @@
+"""Exceptions raised by hctctrl.
+
+Every error derives from :class:`HCTError` and from the built-in exception it
+refines, so ``except ValueError`` keeps working for callers who do not know
+about hctctrl.
+"""
+
+from __future__ import annotations
+
+
+class HCTError(Exception):
+    """Base class of every error raised by hctctrl."""
+
+
+class ModelError(HCTError, ValueError):
+    """A system description or a model input is invalid (bad value, shape or key)."""
+
+
+class CapabilityError(HCTError, ValueError):
+    """A force-set computation got input it cannot handle (degenerate matrix, bad bounds)."""
+
+
+class AllocationError(HCTError, ValueError):
+    """An allocation request or allocator option is invalid."""
+
+
+class SolverNotAvailable(HCTError, ImportError):
+    """The requested QP solver is unknown or its Python package is not installed."""
+
+
+class SimulationError(HCTError, RuntimeError):
+    """A simulation diverged or was configured inconsistently."""

@@ -1,0 +1,110 @@
+"""Actuation matrices: thrusters (eq. 5), cables (eq. 6) and J_a^T (eqs. 8, 9).
+
+All wrenches on the vehicle are expressed in the vehicle frame and mapped to
+generalized forces with ``J_v^T`` (eq. 4). Planar wrenches are
+``(F_x, F_z, M_y)`` with ``M_y = r_z F_x - r_x F_z`` (the y component of
+``r x F``); spatial wrenches are ``(F, r x F)``.
+
+The actuator order inside ``f_a`` is always thrusters, cables, joints (eq. 7).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hctctrl._validation import FloatArray
+from hctctrl.exceptions import ModelError
+from hctctrl.model.description import SystemDescription
+from hctctrl.model.kinematics import euler_rate_matrix, rpy_matrix
+
+
+def planar_wrench(points: FloatArray, directions: FloatArray) -> FloatArray:
+    """Planar wrench columns (3, m) of unit forces along ``directions`` at ``points`` (2, m)."""
+    moment = points[1] * directions[0] - points[0] * directions[1]
+    return np.vstack([directions, moment])
+
+
+def spatial_wrench(points: FloatArray, directions: FloatArray) -> FloatArray:
+    """Spatial wrench columns (6, m) of unit forces along ``directions`` at ``points`` (3, m)."""
+    return np.vstack([directions, np.cross(points.T, directions.T).T])
+
+
+class Actuation:
+    """Evaluates J_t^T, J_c^T(q) and J_a^T(q) for one system description.
+
+    Everything that does not depend on ``q`` (thruster wrenches, cable geometry)
+    is computed once here, so :meth:`actuation_matrix` is cheap enough for a
+    control loop.
+    """
+
+    def __init__(self, desc: SystemDescription) -> None:
+        self.planar = desc.dimension == "planar"
+        self.n_v = 3 if self.planar else 6
+        self.n_t = len(desc.thrusters)
+        self.n_c = len(desc.cables)
+        self.n_m = len(desc.arm.joints)
+        self.n_a = self.n_t + self.n_c + self.n_m
+        self.n_q = self.n_v + self.n_m
+        self.cable_names = [c.name for c in desc.cables]
+        pos = np.array([t.position for t in desc.thrusters]).T
+        dirs = np.array([t.direction for t in desc.thrusters]).T
+        wrench = planar_wrench if self.planar else spatial_wrench
+        self.thruster_wrench = wrench(pos, dirs)  # J_t^T, constant
+        self.thruster_wrench.setflags(write=False)
+        dim = 2 if self.planar else 3
+        self.anchors = np.array([c.anchor for c in desc.cables]).reshape(-1, dim).T
+        self.attach = np.array([c.attachment for c in desc.cables]).reshape(-1, dim).T
+
+    def _rotation(self, q: FloatArray) -> FloatArray:
+        if self.planar:
+            c, s = math.cos(q[2]), math.sin(q[2])
+            return np.array([[c, s], [-s, c]])
+        return rpy_matrix(q[3], q[4], q[5])
+
+    def cable_directions(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Unit vectors from B_j to A_j in the vehicle frame (dim, n_c) and lengths (n_c,) [m]."""
+        dim = 2 if self.planar else 3
+        rot = self._rotation(q)
+        d = rot.T @ (self.anchors - q[:dim, None]) - self.attach
+        length = np.sqrt(np.einsum("ij,ij->j", d, d))
+        if self.n_c and np.min(length) < 1e-9:
+            j = int(np.argmin(length))
+            raise ModelError(
+                f"cable '{self.cable_names[j]}' has zero length at q = {q.tolist()}: its anchor "
+                "coincides with its attachment point; move the vehicle or the anchor"
+            )
+        return d / length, length
+
+    def cable_matrix(self, q: FloatArray) -> FloatArray:
+        """J_c^T(q) (n_w, n_c): cable wrenches in the vehicle frame per unit tension."""
+        u, _ = self.cable_directions(q)
+        wrench = planar_wrench if self.planar else spatial_wrench
+        return wrench(self.attach, u)
+
+    def actuation_matrix(self, q: FloatArray, out: FloatArray | None = None) -> FloatArray:
+        """J_a^T(q) (n_q, n_a), eq. (8); eq. (9) when the system has no cables.
+
+        ``out`` may be a preallocated (n_q, n_a) array, filled in place.
+        """
+        if out is None:
+            out = np.zeros((self.n_q, self.n_a))
+        nt, nc = self.n_t, self.n_c
+        rot = self._rotation(q)
+        k = 2 if self.planar else 3
+        out[:k, :nt] = rot @ self.thruster_wrench[:k]
+        if self.planar:
+            out[2, :nt] = self.thruster_wrench[2]
+        else:
+            out[3:6, :nt] = euler_rate_matrix(q[3], q[4]).T @ self.thruster_wrench[3:]
+        if nc:
+            jc = self.cable_matrix(q)
+            out[:k, nt : nt + nc] = rot @ jc[:k]
+            if self.planar:
+                out[2, nt : nt + nc] = jc[2]
+            else:
+                out[3:6, nt : nt + nc] = euler_rate_matrix(q[3], q[4]).T @ jc[3:]
+        if self.n_m:
+            out[self.n_v :, nt + nc :] = np.eye(self.n_m)
+        return out

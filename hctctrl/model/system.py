@@ -1,0 +1,252 @@
+"""The :class:`HCTSystem` facade: the paper's matrices at any configuration."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hctctrl._validation import FloatArray, as_vector
+from hctctrl.exceptions import ModelError
+from hctctrl.model.actuation import Actuation
+from hctctrl.model.description import SystemDescription
+from hctctrl.model.dynamics import PlanarDynamics, SpatialStatics
+from hctctrl.model.kinematics import PlanarChain, SpatialChain
+from hctctrl.model.toml_io import read_description, write_description
+
+
+def _readonly(a: FloatArray) -> FloatArray:
+    a.setflags(write=False)
+    return a
+
+
+class HCTSystem:
+    """A hybrid cable-thruster actuated UVMS built from a :class:`SystemDescription`.
+
+    Generalized coordinates ``q = (q_v, q_m)``: planar ``q_v = (x, z, theta)``
+    [m, m, rad], spatial ``q_v = (x, y, z, roll, pitch, yaw)``; ``q_m`` the joint
+    angles [rad]. Actuator order in ``f_a``: thrusters [N], cables [N], joints
+    [N m] (eq. 7). End-effector forces ``f_e`` are world-frame forces [N]
+    (n_e = 2 planar, 3 spatial).
+
+    Parameters
+    ----------
+    description : SystemDescription
+        The validated description.
+    """
+
+    def __init__(self, description: SystemDescription) -> None:
+        self.description = description
+        self.planar = description.dimension == "planar"
+        self.chain: PlanarChain | SpatialChain
+        if self.planar:
+            self.chain = PlanarChain(description)
+        else:
+            self.chain = SpatialChain(description)
+        self._act = Actuation(description)
+        self.n_t, self.n_c, self.n_m = self._act.n_t, self._act.n_c, self._act.n_m
+        self.n_q = self.chain.n_q
+        self.n_a = self._act.n_a
+        self.n_e = self.chain.n_p
+        self.n_v = self.chain.n_v
+        self._dyn: PlanarDynamics | None = None
+        self._stat: SpatialStatics | None = None
+        if self.planar:
+            self._dyn = PlanarDynamics(description, self.chain)  # type: ignore[arg-type]
+        else:
+            self._stat = SpatialStatics(description, self.chain)  # type: ignore[arg-type]
+        d = description
+        lower = [t.f_min for t in d.thrusters] + [c.f_min for c in d.cables]
+        upper = [t.f_max for t in d.thrusters] + [c.f_max for c in d.cables]
+        lower += [j.torque_min for j in d.arm.joints]
+        upper += [j.torque_max for j in d.arm.joints]
+        self._lower = _readonly(np.array(lower, dtype=float))
+        self._upper = _readonly(np.array(upper, dtype=float))
+        self.actuator_names: tuple[str, ...] = tuple(
+            [t.name for t in d.thrusters] + [c.name for c in d.cables] + [j.name for j in d.arm.joints]
+        )
+        self.actuator_kinds: tuple[str, ...] = tuple(
+            ["thruster"] * self.n_t + ["cable"] * self.n_c + ["joint"] * self.n_m
+        )
+        self.thrusters = slice(0, self.n_t)
+        self.cables = slice(self.n_t, self.n_t + self.n_c)
+        self.joints = slice(self.n_t + self.n_c, self.n_a)
+        q0 = d.default_configuration
+        self._q0 = _readonly(np.array(q0 if q0 is not None else np.zeros(self.n_q), dtype=float))
+        if self.n_c:
+            self._act.cable_directions(self._q0)  # refuses a zero-length cable at q0
+
+    # ----------------------------------------------------------------- basics
+    @property
+    def name(self) -> str:
+        """System name."""
+        return self.description.name
+
+    def __repr__(self) -> str:
+        return (
+            f"HCTSystem({self.name!r}, {self.description.dimension}, n_q={self.n_q}, "
+            f"n_a={self.n_a} (thrusters={self.n_t}, cables={self.n_c}, joints={self.n_m}), "
+            f"n_e={self.n_e})"
+        )
+
+    def check_q(self, q: Any, name: str = "q") -> FloatArray:
+        """Validate a configuration: finite, length n_q; returns a float64 array."""
+        return as_vector(name, q, self.n_q, ModelError)
+
+    def default_configuration(self) -> FloatArray:
+        """The documented default configuration (read-only copy not needed: it is read-only)."""
+        return self._q0
+
+    def actuator_bounds(self) -> tuple[FloatArray, FloatArray]:
+        """``(lower, upper)`` (n_a,) each: thrust [N], tension [N], torque [N m]; read-only."""
+        return self._lower, self._upper
+
+    def without_cables(self) -> HCTSystem:
+        """The cable-free version of this system (eq. 9)."""
+        return HCTSystem(self.description.without_cables())
+
+    def to_toml(self, path: str | Path) -> Path:
+        """Write the description to a TOML file that :func:`load_system` reads back."""
+        return write_description(self.description, path)
+
+    # ------------------------------------------------------------- actuation
+    def thruster_matrix(self) -> FloatArray:
+        """J_t^T (n_w, n_t), eq. (5): thruster wrenches in the vehicle frame; read-only."""
+        return self._act.thruster_wrench
+
+    def cable_matrix(self, q: Any) -> FloatArray:
+        """J_c^T(q) (n_w, n_c), eq. (6): cable wrenches in the vehicle frame per newton."""
+        return self._act.cable_matrix(self.check_q(q))
+
+    def cable_directions(self, q: Any) -> tuple[FloatArray, FloatArray]:
+        """Unit vectors B_j -> A_j in the vehicle frame (dim, n_c) and cable lengths [m]."""
+        return self._act.cable_directions(self.check_q(q))
+
+    def actuation_matrix(self, q: Any, out: FloatArray | None = None) -> FloatArray:
+        """J_a^T(q) (n_q, n_a), eqs. (8)/(9): maps f_a (thrusters, cables, joints) to f_q.
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration (n_q,) [m, rad].
+        out : numpy.ndarray, optional
+            Preallocated (n_q, n_a) array to fill (for control loops).
+        """
+        return self._act.actuation_matrix(self.check_q(q), out)
+
+    def vehicle_jacobian(self, q: Any) -> FloatArray:
+        """J_v(q) (n_v, n_v), eq. (4): generalized vehicle velocity to body velocity."""
+        return self.chain.vehicle_jacobian(self.check_q(q))
+
+    # ------------------------------------------------------------ kinematics
+    def end_effector_position(self, q: Any) -> FloatArray:
+        """World position of the end-effector (n_e,) [m]."""
+        return self.chain.end_effector(self.check_q(q))[0]
+
+    def end_effector_jacobian(self, q: Any) -> FloatArray:
+        """J_e(q) (n_e, n_q), eq. (3): maps qd to the end-effector velocity [m/s]."""
+        return self.chain.end_effector(self.check_q(q))[1]
+
+    def end_effector(self, q: Any) -> tuple[FloatArray, FloatArray]:
+        """Position (n_e,) [m] and J_e (n_e, n_q) in one evaluation."""
+        return self.chain.end_effector(self.check_q(q))
+
+    def body_frames(self, q: Any) -> tuple[FloatArray, FloatArray]:
+        """Frame origins (n_bodies, dim) [m] and link end points (n_bodies, dim) [m].
+
+        Body 0 is the vehicle (its "end" is its origin); the others are the arm
+        links, mount first. Useful for drawing the system.
+        """
+        qq = self.check_q(q)
+        if isinstance(self.chain, PlanarChain):
+            origins, angles = self.chain.frames(qq)
+            ends = origins + self.chain.lengths[:, None] * np.stack(
+                [np.cos(angles), -np.sin(angles)], axis=1
+            )
+        else:
+            origins, rots, _ = self.chain.frames(qq)
+            ends = origins + rots[:, :, 0] * self.chain.lengths[:, None]
+        return origins, ends
+
+    # -------------------------------------------------------------- dynamics
+    def _planar(self, what: str) -> PlanarDynamics:
+        if self._dyn is None:
+            raise ModelError(
+                f"{what} is implemented for planar systems only; this system is spatial "
+                "(use bias(q) for the static bias)"
+            )
+        return self._dyn
+
+    def mass_matrix(self, q: Any) -> FloatArray:
+        """M(q) (n_q, n_q): rigid-body inertia plus added mass (planar only)."""
+        return self._planar("mass_matrix").mass_matrix(self.check_q(q))
+
+    def coriolis_matrix(self, q: Any, qd: Any) -> FloatArray:
+        """C(q, qd) (n_q, n_q), Christoffel symbols of M (planar only)."""
+        dyn = self._planar("coriolis_matrix")
+        return dyn.coriolis(self.check_q(q), as_vector("qd", qd, self.n_q))
+
+    def damping(self, q: Any, qd: Any) -> FloatArray:
+        """D(q, qd, zeta) (n_q,) [N, N m]: drag relative to the current (planar only)."""
+        dyn = self._planar("damping")
+        return dyn.damping(self.check_q(q), as_vector("qd", qd, self.n_q))
+
+    def restoring(self, q: Any) -> FloatArray:
+        """Q(q) (n_q,) [N, N m]: gravity and buoyancy on the left side of eq. (2)."""
+        qq = self.check_q(q)
+        if self._dyn is not None:
+            return self._dyn.restoring(qq)
+        return self._spatial().restoring(qq)
+
+    def _spatial(self) -> SpatialStatics:
+        if self._stat is None:  # pragma: no cover - planar systems never get here
+            raise ModelError("internal: spatial statics requested on a planar system")
+        return self._stat
+
+    def potential_energy(self, q: Any) -> float:
+        """Gravity-buoyancy potential [J] with Q = dV/dq (planar only)."""
+        return self._planar("potential_energy").potential_energy(self.check_q(q))
+
+    def dynamics_terms(
+        self, q: Any, qd: Any
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """``(M, C qd, D, Q)`` in one kinematics evaluation (planar only; for simulators)."""
+        dyn = self._planar("dynamics_terms")
+        return dyn.terms(self.check_q(q), as_vector("qd", qd, self.n_q))
+
+    def bias(self, q: Any, qd: Any = None, qdd: Any = None) -> FloatArray:
+        """h(q, qd, qdd, zeta) = M qdd + C qd + D + Q (eq. 10) [N, N m].
+
+        ``qd`` and ``qdd`` default to zero: static equilibrium, where h reduces to
+        gravity, buoyancy and sea-current drag. Spatial systems support only
+        that static case.
+        """
+        qq = self.check_q(q)
+        if self._dyn is None:
+            if qd is not None or qdd is not None:
+                vd = as_vector("qd", qd if qd is not None else np.zeros(self.n_q), self.n_q)
+                va = as_vector("qdd", qdd if qdd is not None else np.zeros(self.n_q), self.n_q)
+                if np.any(vd) or np.any(va):
+                    raise ModelError(
+                        "qd/qdd must be zero (or None) for a spatial system: only the static "
+                        "bias is implemented; pass qd=None, qdd=None"
+                    )
+            return self._spatial().static_bias(qq)
+        vd = np.zeros(self.n_q) if qd is None else as_vector("qd", qd, self.n_q)
+        va = np.zeros(self.n_q) if qdd is None else as_vector("qdd", qdd, self.n_q)
+        if qd is None and qdd is None:
+            dyn = self._dyn
+            return dyn.damping(qq, vd) + dyn.restoring(qq)
+        return self._dyn.bias(qq, vd, va)
+
+
+def load_system(path: str | Path) -> HCTSystem:
+    """Load an :class:`HCTSystem` from a TOML description file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A ``.toml`` file (layout in :mod:`hctctrl.model.toml_io`).
+    """
+    return HCTSystem(read_description(path))
