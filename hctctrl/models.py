@@ -25,15 +25,15 @@ from hctctrl.model.system import HCTSystem
 #: Horizontal position of the vehicle between the anchors at x = 0 and x = 50 m [m].
 PAPER_VEHICLE_X = 25.0
 #: Depth of the vehicle origin below the winch exits (z = 0) [m].
-PAPER_VEHICLE_DEPTH = 25.0
+PAPER_VEHICLE_DEPTH = 10.0
 
 PAPER_NOTES = """\
 El-Ghazaly, Gouttefarde, Creuze, IROS 2015, Section V, Tables I-IV.
 Choices the paper leaves open (see hctctrl.models.paper_planar):
 axis convention z down; cables run from the vehicle top up to winch exits on the
-platform at z = 0; vehicle at mid-span x = 25 m, depth 25 m (cables at 45 deg);
+platform at z = 0; vehicle at mid-span x = 25 m, depth 10 m (cables at 21.8 deg);
 Link 0 is a fixed mount hanging down from the vehicle's front face; joint zero =
-link aligned with the previous one; default q = (25, 25, 0, pi/4, -pi/4)."""
+link aligned with the previous one; default q = (25, 10, 0, pi/4, -pi/4)."""
 
 
 def paper_planar_description(cables: bool = True) -> SystemDescription:
@@ -103,10 +103,12 @@ def paper_planar(cables: bool = True) -> HCTSystem:
       task direction ``s = (0, -1)`` is then "up": the end-effector holds or
       lifts a load of 150 N.
     * **Where the vehicle sits**: at mid-span, x = 25 m between the anchors at
-      x = 0 and 50 m (symmetric: equal cable tensions at rest), at 25 m depth
-      so that both cables are at 45 degrees, a balance between the horizontal
-      and vertical force they can give. :data:`PAPER_VEHICLE_X` and
-      :data:`PAPER_VEHICLE_DEPTH` hold these numbers.
+      x = 0 and 50 m (symmetric: equal cable tensions at rest), at 10 m depth
+      (cables 21.8 degrees above horizontal). Not 25 m: at 45 degrees both
+      cable lines pass exactly through the vehicle origin at level attitude,
+      so the cables give no pitch moment at all, a degenerate special case of
+      this geometry. :data:`PAPER_VEHICLE_X` and :data:`PAPER_VEHICLE_DEPTH`
+      hold these numbers; the README shows how the results move with depth.
     * **Vehicle frame origin** at its geometric centre; Table IV's COM and COB
       are offsets from it. Table IV's L and W are used only for the default
       inertia and added mass.
@@ -117,7 +119,7 @@ def paper_planar(cables: bool = True) -> HCTSystem:
     * **Joint zero**: q_i = 0 when link i is aligned with the previous link;
       positive q_i turns the link like a positive (nose-up) pitch.
     * **Default configuration** (start of the case-study path):
-      ``q = (25, 25, 0, pi/4, -pi/4)``: vehicle level, upper arm reaching
+      ``q = (25, 10, 0, pi/4, -pi/4)``: vehicle level, upper arm reaching
       forward-down at 45 degrees, forearm vertical below the elbow.
     * **Added mass**: strip theory (see :mod:`hctctrl.model.dynamics`).
     * Table IV link volumes ``0.0.013609`` etc. are read as 0.013609 m^3 etc.

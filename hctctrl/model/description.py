@@ -68,7 +68,8 @@ def _unit(where: str, value: Any) -> Vec:
 def _bounds(where: str, lower: float, upper: float) -> None:
     if lower > upper:
         raise ModelError(
-            f"{where}: lower bound {lower} is above upper bound {upper}; swap them or fix the limits"
+            f"{where}: lower bound {lower} is above upper bound {upper}; "
+            "swap them or fix the limits"
         )
 
 

@@ -129,7 +129,7 @@ class PlanarDynamics:
         kb = self._k(angles)
         dk = np.einsum("ij,bjk->bik", S2, kb) - np.einsum("bij,jk->bik", kb, S2)
         a = self.chain.angle_coeff
-        t1 = np.einsum("b,bink,bjm->nmk", self.t.mass, hc, jc)
+        t1 = np.einsum("b,bink,bim->nmk", self.t.mass, hc, jc)
         t2 = np.einsum("bij,bink,bjm->nmk", kb, hb, jb)
         dm = t1 + np.transpose(t1, (1, 0, 2)) + t2 + np.transpose(t2, (1, 0, 2))
         dm += np.einsum("bij,bin,bjm,bk->nmk", dk, jb, jb, a)
@@ -194,7 +194,7 @@ class PlanarDynamics:
         return mm, cqd, self._drag(angles, jac[self.t.n :], qd), self._restoring(jac)
 
     def bias(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
-        """h = M qdd + C qd + D + Q (eq. 10)."""
+        """H = M qdd + C qd + D + Q (eq. 10)."""
         mm, cqd, d, r = self.terms(q, qd)
         return mm @ qdd + cqd + d + r
 

@@ -194,17 +194,17 @@ class SpatialChain:
         self.mount_rot = rpy_matrix(*arm.mount_orientation)
         self.lengths = np.array([0.0] + [lk.length for lk in arm.links])
         self.link_joint: list[int] = []
-        self.axes: list[FloatArray | None] = []
+        self.axes: list[FloatArray] = []
         self.offsets: list[float] = []
         j = self.n_v
         for lk in arm.links:
             if lk.joint is None:
                 self.link_joint.append(-1)
-                self.axes.append(None)
+                self.axes.append(np.zeros(3))  # unused: rigid link
                 self.offsets.append(0.0)
             else:
                 self.link_joint.append(j)
-                self.axes.append(np.array(lk.joint.axis))
+                self.axes.append(np.array(lk.joint.axis, dtype=float))
                 self.offsets.append(lk.joint.offset)
                 j += 1
         aff = np.zeros((self.n_bodies, self.n_q), dtype=bool)
@@ -233,8 +233,8 @@ class SpatialChain:
             k = self.link_joint[b - 1]
             if k >= 0:
                 axis = self.axes[b - 1]
-                axes[k] = attach_rot @ axis  # type: ignore[operator]
-                rots[b] = attach_rot @ axis_angle(axis, q[k] + self.offsets[b - 1])  # type: ignore[arg-type]
+                axes[k] = attach_rot @ axis
+                rots[b] = attach_rot @ axis_angle(axis, q[k] + self.offsets[b - 1])
             else:
                 rots[b] = attach_rot
         return origins, rots, axes
@@ -248,7 +248,6 @@ class SpatialChain:
         bodies: np.ndarray,
     ) -> FloatArray:
         """Jacobians (m, 3, n_q) of world points with respect to q."""
-        m = points.shape[0]
         rv = rpy_matrix(q[3], q[4], q[5])
         w = axes.copy()
         w[3:6] = (rv @ euler_rate_matrix(q[3], q[4])).T  # world omega per Euler rate

@@ -64,7 +64,9 @@ class HCTSystem:
         self._lower = _readonly(np.array(lower, dtype=float))
         self._upper = _readonly(np.array(upper, dtype=float))
         self.actuator_names: tuple[str, ...] = tuple(
-            [t.name for t in d.thrusters] + [c.name for c in d.cables] + [j.name for j in d.arm.joints]
+            [t.name for t in d.thrusters]
+            + [c.name for c in d.cables]
+            + [j.name for j in d.arm.joints]
         )
         self.actuator_kinds: tuple[str, ...] = tuple(
             ["thruster"] * self.n_t + ["cable"] * self.n_c + ["joint"] * self.n_m
@@ -95,7 +97,7 @@ class HCTSystem:
         return as_vector(name, q, self.n_q, ModelError)
 
     def default_configuration(self) -> FloatArray:
-        """The documented default configuration (read-only copy not needed: it is read-only)."""
+        """The documented default configuration (n_q,) [m, rad]; read-only."""
         return self._q0
 
     def actuator_bounds(self) -> tuple[FloatArray, FloatArray]:

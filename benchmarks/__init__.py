@@ -1,0 +1,1 @@
+"""Benchmarks: speed and accuracy against baselines (``python -m benchmarks.NAME``)."""

@@ -1,0 +1,26 @@
+"""Force capability: H-polytopes, hyperplane shifting, F_q, F_e, paths (paper Sections III-V)."""
+
+from hctctrl.capability.force_sets import (
+    Feasibility,
+    PathCapability,
+    capability_along_path,
+    check_force,
+    end_effector_force_set,
+    generalized_force_set,
+)
+from hctctrl.capability.hyperplane_shifting import hyperplane_shifting
+from hctctrl.capability.paths import CirclePath, circle_path
+from hctctrl.capability.polytope import HPolytope
+
+__all__ = [
+    "CirclePath",
+    "Feasibility",
+    "HPolytope",
+    "PathCapability",
+    "capability_along_path",
+    "check_force",
+    "circle_path",
+    "end_effector_force_set",
+    "generalized_force_set",
+    "hyperplane_shifting",
+]

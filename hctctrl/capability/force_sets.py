@@ -1,0 +1,190 @@
+"""The paper's force sets: F_q (eq. 16), F_e (eq. 17) and the force range along s (eq. 18)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hctctrl._validation import FloatArray, as_vector
+from hctctrl.capability.hyperplane_shifting import zonotope_hrep
+from hctctrl.capability.polytope import HPolytope, ray_range_arrays
+from hctctrl.exceptions import CapabilityError
+from hctctrl.model.system import HCTSystem
+
+
+def _bounds(system: HCTSystem, available: Any) -> tuple[FloatArray, FloatArray]:
+    lo, hi = system.actuator_bounds()
+    if available is None:
+        return lo, hi
+    mask = np.asarray(available, dtype=bool)
+    if mask.shape != (system.n_a,):
+        raise CapabilityError(
+            f"available must be a boolean mask of length n_a = {system.n_a}, got shape "
+            f"{mask.shape}"
+        )
+    return np.where(mask, lo, 0.0), np.where(mask, hi, 0.0)
+
+
+def generalized_force_set(system: HCTSystem, q: Any, available: Any = None) -> HPolytope:
+    """F_q(q) = {J_a^T(q) f_a : f_a^m <= f_a <= f_a^M} as an H-polytope (eqs. 12, 16).
+
+    Parameters
+    ----------
+    system : HCTSystem
+    q : array_like
+        Configuration (n_q,) [m, rad].
+    available : array_like of bool, optional
+        Actuators that work (n_a,); an unavailable actuator is held at 0.
+
+    Returns
+    -------
+    HPolytope
+        Unit normals in generalized-force space [N, N m].
+    """
+    lo, hi = _bounds(system, available)
+    return zonotope_hrep(system.actuation_matrix(q), lo, hi)
+
+
+def end_effector_force_set(
+    system: HCTSystem, q: Any, qd: Any = None, qdd: Any = None, available: Any = None
+) -> HPolytope:
+    """F_e(q) = {f_e : J_e^T f_e + h in F_q} (eqs. 13, 17): C_e = J_e C_q, d_e = d_q - C_q^T h.
+
+    ``f_e`` is the world-frame force the end-effector applies to the environment [N].
+    ``qd`` and ``qdd`` default to zero (static equilibrium with current drag).
+    """
+    fq = generalized_force_set(system, q, available)
+    return fq.pull_back(system.end_effector_jacobian(q).T, system.bias(q, qd, qdd))
+
+
+@dataclass(frozen=True)
+class Feasibility:
+    """Whether a desired end-effector force can be exerted, and by how much.
+
+    Attributes
+    ----------
+    feasible : bool
+        ``C_e^T f_e^d <= d_e`` holds.
+    margin : float
+        Signed distance of ``f_e^d`` to the boundary of F_e [N], positive inside.
+    violated : numpy.ndarray
+        Indices of the violated facets of F_e.
+    violation : numpy.ndarray
+        How much each of them is violated [N].
+    force_set : HPolytope
+        F_e at that configuration.
+    """
+
+    feasible: bool
+    margin: float
+    violated: np.ndarray
+    violation: FloatArray
+    force_set: HPolytope
+
+
+def check_force(
+    system: HCTSystem, q: Any, f_e: Any, qd: Any = None, qdd: Any = None, tol: float = 1e-9
+) -> Feasibility:
+    """One-call feasibility test of a desired end-effector force ``f_e`` [N] at ``q``."""
+    fe = as_vector("f_e", f_e, system.n_e, CapabilityError)
+    poly = end_effector_force_set(system, q, qd, qdd)
+    slack = poly.slack(fe)
+    scale = max(1.0, float(np.max(np.abs(poly.offsets)))) if poly.n_facets else 1.0
+    bad = np.nonzero(slack < -tol * scale)[0]
+    return Feasibility(
+        feasible=bad.size == 0,
+        margin=poly.margin(fe),
+        violated=bad,
+        violation=-slack[bad],
+        force_set=poly,
+    )
+
+
+@dataclass(frozen=True)
+class PathCapability:
+    """Force range along a direction at every configuration of a path.
+
+    Attributes
+    ----------
+    alpha_min, alpha_max : numpy.ndarray
+        (k,) range of ``alpha`` with ``alpha * s`` in F_e (eq. 18) [N]; nan where
+        the line misses F_e.
+    binding_min, binding_max : tuple of str
+        Per point, the actuator limits that bind at ``alpha_min`` / ``alpha_max``
+        (e.g. ``"joint_1:max cable_2:max"``): the actuators saturated on the F_q
+        facet that limits the range.
+    direction : numpy.ndarray
+        The unit direction ``s``.
+    """
+
+    alpha_min: FloatArray
+    alpha_max: FloatArray
+    binding_min: tuple[str, ...]
+    binding_max: tuple[str, ...]
+    direction: FloatArray
+
+
+def _binding(system: HCTSystem, jat: FloatArray, normal: FloatArray, tol: float = 1e-9) -> str:
+    """Actuator limits at the support point of F_q along ``normal``."""
+    w = normal @ jat
+    scale = float(np.max(np.abs(w))) if w.size else 0.0
+    names = system.actuator_names
+    parts = [
+        f"{names[j]}:{'max' if w[j] > 0 else 'min'}"
+        for j in range(w.size)
+        if abs(w[j]) > tol * max(scale, 1e-300)
+    ]
+    return " ".join(parts)
+
+
+def capability_along_path(
+    system: HCTSystem, path: Any, s: Any, explain: bool = True, available: Any = None
+) -> PathCapability:
+    """alpha_min and alpha_max (eq. 18) along ``path`` (k, n_q) for direction ``s``.
+
+    At each configuration: F_q by hyperplane shifting, F_e by eq. (17) at static
+    equilibrium, then the ray range of ``s`` through the origin. ``s`` is
+    normalised. With ``explain``, also names the actuator limits that bind.
+    """
+    qs = np.asarray(path, dtype=float)
+    if qs.ndim != 2 or qs.shape[1] != system.n_q:
+        raise CapabilityError(
+            f"path must have shape (k, n_q = {system.n_q}), got {qs.shape}; stack configurations"
+        )
+    sv = as_vector("s", s, system.n_e, CapabilityError)
+    norm = float(np.linalg.norm(sv))
+    if norm == 0.0:
+        raise CapabilityError("s = [0, ...] has zero length; give a direction")
+    sv = sv / norm
+    lo, hi = _bounds(system, available)
+    k = qs.shape[0]
+    amin, amax = np.empty(k), np.empty(k)
+    bmin: list[str] = []
+    bmax: list[str] = []
+    for i in range(k):
+        q = system.check_q(qs[i], f"path[{i}]")
+        jat = system.actuation_matrix(q)
+        fq = zonotope_hrep(jat, lo, hi)
+        je = system.end_effector_jacobian(q)
+        h = system.bias(q)
+        cs = fq.normals @ (je.T @ sv)  # (C_e^T s)_i, unnormalised rows are fine for eq. (18)
+        slack = fq.offsets - fq.normals @ h
+        amin[i], amax[i] = ray_range_arrays(fq.normals @ je.T, slack, sv)
+        if explain:
+            bmin.append(_limit_of(system, jat, fq, slack, cs, amin[i], lower=True))
+            bmax.append(_limit_of(system, jat, fq, slack, cs, amax[i], lower=False))
+    return PathCapability(amin, amax, tuple(bmin), tuple(bmax), sv)
+
+
+def _limit_of(
+    system: HCTSystem, jat: FloatArray, fq: HPolytope, slack: FloatArray, cs: FloatArray,
+    alpha: float, lower: bool,
+) -> str:
+    if not np.isfinite(alpha):
+        return "" if np.isinf(alpha) else "infeasible"
+    rows = np.nonzero(cs < 0)[0] if lower else np.nonzero(cs > 0)[0]
+    ratio = slack[rows] / cs[rows]
+    i = int(rows[np.argmax(ratio)] if lower else rows[np.argmin(ratio)])
+    return _binding(system, jat, fq.normals[i])

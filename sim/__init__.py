@@ -1,0 +1,1 @@
+"""Closed-loop simulation of an HCT-UVMS: plant, sensors, estimator, controller, runner."""

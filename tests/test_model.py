@@ -1,0 +1,258 @@
+"""The model of paper Section II: kinematics, actuation, dynamics, against independent checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import random_q
+
+from hctctrl import models
+from hctctrl.model.kinematics import rpy_matrix
+
+H = 1e-6
+
+
+def central_diff(fun, q, h=H):
+    cols = []
+    for k in range(q.size):
+        e = np.zeros_like(q)
+        e[k] = h
+        cols.append((fun(q + e) - fun(q - e)) / (2 * h))
+    return np.stack(cols, axis=-1)
+
+
+@pytest.mark.parametrize("name", ["paper_planar", "spatial_example"])
+def test_end_effector_jacobian_matches_central_differences(name, rng):
+    """J_e equals the central-difference derivative of the end-effector position."""
+    system = models.BUILTIN[name]()
+    for _ in range(20):
+        q = random_q(system, rng)
+        num = central_diff(system.end_effector_position, q)
+        assert np.max(np.abs(system.end_effector_jacobian(q) - num)) <= 1e-6
+
+
+def test_vehicle_jacobian_planar_matches_differences(paper, rng):
+    """J_v maps qd_v to the body-frame velocity R^T p_dot and the pitch rate."""
+    for _ in range(20):
+        q = random_q(paper, rng)
+        qd = rng.standard_normal(paper.n_q)
+        jv = paper.vehicle_jacobian(q)
+        th = q[2]
+        r = np.array([[np.cos(th), np.sin(th)], [-np.sin(th), np.cos(th)]])
+        h = 1e-6
+        dr = (np.array([[np.cos(th + h * qd[2]), np.sin(th + h * qd[2])],
+                        [-np.sin(th + h * qd[2]), np.cos(th + h * qd[2])]])
+              - np.array([[np.cos(th - h * qd[2]), np.sin(th - h * qd[2])],
+                          [-np.sin(th - h * qd[2]), np.cos(th - h * qd[2])]])) / (2 * h)
+        omega = (r.T @ dr)[0, 1]  # R^T R_dot = [[0, w], [-w, 0]]
+        expect = np.r_[r.T @ qd[:2], omega]
+        assert np.allclose(jv @ qd[:3], expect, atol=1e-6)
+
+
+def test_vehicle_jacobian_spatial_matches_rotation_differences(spatial, rng):
+    """omega_b from J_v equals vee(R^T dR/dt) by central differences of the rotation."""
+    for _ in range(20):
+        q = random_q(spatial, rng)
+        qd = rng.standard_normal(spatial.n_q)
+        jv = spatial.vehicle_jacobian(q)
+        rot = rpy_matrix(*q[3:6])
+        h = 1e-6
+        dr = (rpy_matrix(*(q[3:6] + h * qd[3:6])) - rpy_matrix(*(q[3:6] - h * qd[3:6]))) / (2 * h)
+        w = rot.T @ dr
+        omega = np.array([w[2, 1], w[0, 2], w[1, 0]])
+        assert np.allclose(jv[3:, 3:] @ qd[3:6], omega, atol=1e-6)
+        assert np.allclose(jv[:3, :3] @ qd[:3], rot.T @ qd[:3], atol=1e-12)
+
+
+def test_actuation_matrix_at_zero_pitch_equals_table_one_by_hand(paper):
+    """Thruster columns of J_a^T at pitch 0: (u_x, u_z, r_z u_x - r_x u_z) from Table I."""
+    q = paper.default_configuration().copy()
+    q[2] = 0.0
+    jat = paper.actuation_matrix(q)
+    by_hand = np.array(
+        [
+            [1.0, 0.0, -1.0, 0.0],
+            [0.0, -1.0, 0.0, 1.0],
+            [-0.25, 0.25, -0.25, 0.25],  # e.g. thruster 1: (-0.25)(1) - (0.25)(0)
+            [0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+        ]
+    )
+    assert np.array_equal(jat[:, :4], by_hand)
+    assert np.array_equal(jat[3:, 6:], np.eye(2))
+    assert np.array_equal(jat[3:, :6], np.zeros((2, 6)))
+
+
+def test_cable_columns_point_from_attachment_to_anchor(paper, rng):
+    """Each cable column's force is the unit vector from B_j (on the vehicle) to A_j."""
+    for _ in range(10):
+        q = random_q(paper, rng)
+        jat = paper.actuation_matrix(q)
+        th = q[2]
+        r = np.array([[np.cos(th), np.sin(th)], [-np.sin(th), np.cos(th)]])
+        for j, cable in enumerate(paper.description.cables):
+            b_world = q[:2] + r @ np.array(cable.attachment)
+            u = np.array(cable.anchor) - b_world
+            u /= np.linalg.norm(u)
+            col = jat[:, paper.n_t + j]
+            assert np.allclose(col[:2], u, atol=1e-12)
+            assert np.linalg.norm(col[:2]) == pytest.approx(1.0)
+
+
+def test_spatial_cable_columns_point_to_anchor(spatial, rng):
+    q = random_q(spatial, rng)
+    u, length = spatial.cable_directions(q)
+    rot = rpy_matrix(*q[3:6])
+    for j, cable in enumerate(spatial.description.cables):
+        b = q[:3] + rot @ np.array(cable.attachment)
+        d = np.array(cable.anchor) - b
+        assert length[j] == pytest.approx(np.linalg.norm(d))
+        assert np.allclose(rot @ u[:, j], d / np.linalg.norm(d))
+
+
+def test_mass_matrix_symmetric_positive_definite(paper, rng):
+    for _ in range(20):
+        m = paper.mass_matrix(random_q(paper, rng))
+        assert np.allclose(m, m.T, atol=1e-12)
+        assert np.min(np.linalg.eigvalsh(m)) > 0.0
+
+
+def test_mass_matrix_derivative_and_skew_symmetry(paper, rng):
+    """dM/dt (central differences of M) - 2 C(q, qd) is skew-symmetric."""
+    for _ in range(10):
+        q = random_q(paper, rng)
+        qd = rng.standard_normal(paper.n_q)
+        h = 1e-6
+        mdot = (paper.mass_matrix(q + h * qd) - paper.mass_matrix(q - h * qd)) / (2 * h)
+        n = mdot - 2.0 * paper.coriolis_matrix(q, qd)
+        assert np.max(np.abs(n + n.T)) <= 1e-5 * max(1.0, np.max(np.abs(mdot)))
+
+
+def _neutral_undamped():
+    """The paper system made neutrally buoyant (COB = COM, rho V = m), no drag, no current."""
+    import dataclasses
+
+    d = models.paper_planar_description(cables=False)
+    rho = d.environment.water_density
+
+    def fix(body):
+        return dataclasses.replace(
+            body, volume=body.mass / rho, cob=body.com, damping=tuple(0.0 for _ in body.damping)
+        )
+
+    arm = dataclasses.replace(d.arm, links=tuple(fix(lk) for lk in d.arm.links))
+    env = dataclasses.replace(d.environment, current=(0.0, 0.0))
+    from hctctrl.model.system import HCTSystem
+
+    return HCTSystem(dataclasses.replace(d, vehicle=fix(d.vehicle), arm=arm, environment=env))
+
+
+def test_undamped_unforced_neutral_system_conserves_energy():
+    """Kinetic + potential energy stays constant under fine RK4 integration of eq. (2)."""
+    sysm = _neutral_undamped()
+    q = sysm.default_configuration().copy()
+    qd = np.array([0.3, -0.2, 0.5, 1.0, -1.5])
+
+    def acc(q, qd):
+        m, cqd, d, r = sysm.dynamics_terms(q, qd)
+        return np.linalg.solve(m, -(cqd + d + r))
+
+    def energy(q, qd):
+        return 0.5 * qd @ sysm.mass_matrix(q) @ qd + sysm.potential_energy(q)
+
+    e0 = energy(q, qd)
+    dt = 1e-3
+    for _ in range(2000):
+        k1q, k1v = qd, acc(q, qd)
+        k2q, k2v = qd + 0.5 * dt * k1v, acc(q + 0.5 * dt * k1q, qd + 0.5 * dt * k1v)
+        k3q, k3v = qd + 0.5 * dt * k2v, acc(q + 0.5 * dt * k2q, qd + 0.5 * dt * k2v)
+        k4q, k4v = qd + dt * k3v, acc(q + dt * k3q, qd + dt * k3v)
+        q = q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
+        qd = qd + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    assert abs(energy(q, qd) - e0) <= 1e-8 * max(1.0, abs(e0)) + 1e-9
+    assert np.linalg.norm(qd) > 0.1  # it did move
+
+
+def test_energy_is_not_conserved_with_drag(paper):
+    """Control: with Table IV drag and no current the same test loses energy."""
+    import dataclasses
+
+    from hctctrl.model.system import HCTSystem
+
+    d = models.paper_planar_description(cables=False)
+    sysm = HCTSystem(dataclasses.replace(
+        d, environment=dataclasses.replace(d.environment, current=(0.0, 0.0))))
+    q, qd = sysm.default_configuration().copy(), np.array([0.3, -0.2, 0.5, 1.0, -1.5])
+    e0 = 0.5 * qd @ sysm.mass_matrix(q) @ qd + sysm.potential_energy(q)
+    for _ in range(200):
+        m, cqd, dd, r = sysm.dynamics_terms(q, qd)
+        qd = qd + 1e-3 * np.linalg.solve(m, -(cqd + dd + r))
+        q = q + 1e-3 * qd
+    e1 = 0.5 * qd @ sysm.mass_matrix(q) @ qd + sysm.potential_energy(q)
+    assert e1 < e0
+
+
+@pytest.mark.parametrize("cables", [True, False])
+def test_vertical_static_bias_is_net_buoyancy(cables, rng):
+    """With zero current, h_z = B - W of Table IV at every configuration.
+
+    (1024 * 0.178684 - 178.96) * 9.81 = 39.3618 N, the issue's "39.37 N".
+    """
+    net = (1024.0 * (0.1534 + 0.013609 + 0.007128 + 0.004547)
+           - (145.0 + 17.82 + 9.86 + 6.28)) * 9.81
+    import dataclasses
+
+    from hctctrl.model.system import HCTSystem
+
+    d = models.paper_planar_description(cables)
+    sysm = HCTSystem(dataclasses.replace(
+        d, environment=dataclasses.replace(d.environment, current=(0.0, 0.0))))
+    for _ in range(20):
+        h = sysm.bias(random_q(sysm, rng))
+        assert h[1] == pytest.approx(net, abs=1e-9)
+        assert h[1] == pytest.approx(39.37, abs=0.01)
+        assert h[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_spatial_vertical_static_bias_is_net_buoyancy(spatial, rng):
+    import dataclasses
+
+    from hctctrl.model.system import HCTSystem
+
+    d = spatial.description
+    sysm = HCTSystem(dataclasses.replace(
+        d, environment=dataclasses.replace(d.environment, current=(0.0, 0.0, 0.0))))
+    bodies = [d.vehicle, *d.arm.links]
+    net = sum(d.environment.water_density * b.volume - b.mass for b in bodies) * 9.81
+    for _ in range(10):
+        h = sysm.bias(random_q(sysm, rng))
+        assert h[2] == pytest.approx(net, abs=1e-9)
+        assert np.allclose(h[:2], 0.0, atol=1e-9)
+
+
+def test_restoring_is_gradient_of_potential(paper, rng):
+    q = random_q(paper, rng)
+    num = central_diff(lambda x: np.array(paper.potential_energy(x)), q)
+    assert np.allclose(paper.restoring(q), num, atol=1e-5)
+
+
+def test_current_drag_pushes_downstream(paper):
+    """At rest in a +x current, the drag part of the bias is -x on the vehicle (h_x < 0)."""
+    q = paper.default_configuration()
+    assert paper.bias(q)[0] < 0.0
+    assert paper.damping(q, np.zeros(5))[0] < 0.0
+
+
+def test_bias_with_velocity_and_acceleration(paper, rng):
+    q = random_q(paper, rng)
+    qd, qdd = rng.standard_normal(5), rng.standard_normal(5)
+    m, cqd, d, r = paper.dynamics_terms(q, qd)
+    assert np.allclose(paper.bias(q, qd, qdd), m @ qdd + cqd + d + r)
+    assert np.allclose(paper.coriolis_matrix(q, qd) @ qd, cqd)
+
+
+def test_cable_free_actuation_drops_cable_columns(paper, paper_free, rng):
+    q = random_q(paper, rng)
+    a, b = paper.actuation_matrix(q), paper_free.actuation_matrix(q)
+    assert b.shape == (5, 6)
+    assert np.array_equal(np.delete(a, [4, 5], axis=1), b)
