@@ -9,12 +9,18 @@ from __future__ import annotations
 
 import argparse
 import time
+from functools import partial
 
 import numpy as np
 
 from benchmarks._timing import machine, time_calls, us
 from hctctrl import models
-from hctctrl.capability import capability_along_path, circle_path, hyperplane_shifting
+from hctctrl.capability import (
+    HPolytope,
+    capability_along_path,
+    circle_path,
+    hyperplane_shifting,
+)
 from hctctrl.capability.hyperplane_shifting import zonotope_hrep
 
 
@@ -39,21 +45,26 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit("pycapacity is missing: pip install -e '.[benchmark]'") from exc
     rng = np.random.default_rng(0)
     print(f"machine: {machine()}\n")
-    print("| case | facets (ours / pycapacity) | ours median [us] | pycapacity median [us] "
-          "| speed-up |")
-    print("|---|---|---|---|---|")
+    print("| case | facets (ours / pycapacity) | same set | ours median [us] "
+          "| pycapacity median [us] | speed-up |")
+    print("|---|---|---|---|---|---|")
     for name, a, lo, hi in _cases(rng):
         ours = hyperplane_shifting(a, lo, hi)
         h_ref, d_ref = hyper_plane_shift_method(a, lo, hi)
-        # same set? every pycapacity facet must be a supporting hyperplane of ours
         h_ref, d_ref = np.asarray(h_ref), np.asarray(d_ref).ravel()
-        t_ours = np.median(time_calls(lambda a=a, lo=lo, hi=hi: hyperplane_shifting(a, lo, hi),
-                                      args.repeat))
+        # same set? the range along random rays through the centre must agree
+        ref = HPolytope(h_ref, d_ref)
+        centre = a @ (0.5 * (lo + hi))
+        dirs = rng.standard_normal((20, a.shape[0]))
+        agree = all(
+            np.allclose(ours.ray_range(d, centre), ref.ray_range(d, centre), rtol=1e-6)
+            for d in dirs
+        )
+        t_ours = np.median(time_calls(partial(hyperplane_shifting, a, lo, hi), args.repeat))
         reps = max(5, args.repeat // 20)
-        t_ref = np.median(time_calls(lambda a=a, lo=lo, hi=hi: hyper_plane_shift_method(a, lo, hi),
-                                     reps, warmup=1))
-        print(f"| {name} | {ours.n_facets} / {h_ref.shape[0]} | {us(t_ours)} | {us(t_ref)} | "
-              f"{t_ref / t_ours:.0f}x |")
+        t_ref = np.median(time_calls(partial(hyper_plane_shift_method, a, lo, hi), reps, 1))
+        print(f"| {name} | {ours.n_facets} / {h_ref.shape[0]} | {'yes' if agree else 'NO'} | "
+              f"{us(t_ours)} | {us(t_ref)} | {t_ref / t_ours:.0f}x |")
     # the whole Fig. 9 sweep: 360 points, both systems, F_q + F_e + alpha at each
     hct = models.paper_planar()
     free = hct.without_cables()
