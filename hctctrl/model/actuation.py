@@ -56,6 +56,12 @@ class Actuation:
         dim = 2 if self.planar else 3
         self.anchors = np.array([c.anchor for c in desc.cables]).reshape(-1, dim).T
         self.attach = np.array([c.attachment for c in desc.cables]).reshape(-1, dim).T
+        # planar fast path: plain floats, no per-call numpy temporaries
+        self._cable_data = [
+            (float(a[0]), float(a[1]), float(b[0]), float(b[1]), name)
+            for a, b, name in zip(self.anchors.T, self.attach.T, self.cable_names)
+        ]
+        self._tw = [(float(a), float(b)) for a, b in zip(*self.thruster_wrench[:2])]
 
     def _rotation(self, q: FloatArray) -> FloatArray:
         if self.planar:
@@ -90,6 +96,11 @@ class Actuation:
         """
         if out is None:
             out = np.zeros((self.n_q, self.n_a))
+            if self.planar:
+                self.fill_constant(out)
+        if self.planar:
+            self.fill_planar(q, out)
+            return out
         nt, nc = self.n_t, self.n_c
         rot = self._rotation(q)
         k = 2 if self.planar else 3
@@ -108,3 +119,40 @@ class Actuation:
         if self.n_m:
             out[self.n_v :, nt + nc :] = np.eye(self.n_m)
         return out
+
+    def fill_constant(self, out: FloatArray) -> None:
+        """Write the configuration-independent entries of a planar J_a^T into ``out``."""
+        out[:] = 0.0
+        out[2, : self.n_t] = self.thruster_wrench[2]
+        if self.n_m:
+            out[self.n_v :, self.n_t + self.n_c :] = np.eye(self.n_m)
+
+    def fill_planar(self, q: FloatArray, out: FloatArray) -> None:
+        """Update the configuration-dependent entries of a planar J_a^T in ``out``.
+
+        ``out`` must have been prepared by :meth:`fill_constant`; this is the
+        control-loop path (no allocation but two small arrays).
+        """
+        x, z, th = float(q[0]), float(q[1]), float(q[2])
+        c, s = math.cos(th), math.sin(th)
+        nt = self.n_t
+        row0, row1, row2 = out[0], out[1], out[2]
+        for i, (a, b) in enumerate(self._tw):
+            row0[i] = c * a + s * b
+            row1[i] = c * b - s * a
+        for j, (ax, az, bx, bz, name) in enumerate(self._cable_data):
+            dx, dz = ax - x, az - z
+            ux = c * dx - s * dz - bx  # R^T (A - p) - r_b, R = [[c, s], [-s, c]]
+            uz = s * dx + c * dz - bz
+            length = math.sqrt(ux * ux + uz * uz)
+            if length < 1e-9:
+                raise ModelError(
+                    f"cable '{name}' has zero length at q = {list(map(float, q))}: its anchor "
+                    "coincides with its attachment point; move the vehicle or the anchor"
+                )
+            ux /= length
+            uz /= length
+            k = nt + j
+            row0[k] = c * ux + s * uz
+            row1[k] = c * uz - s * ux
+            row2[k] = bz * ux - bx * uz

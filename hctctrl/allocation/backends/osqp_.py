@@ -1,0 +1,78 @@
+"""OSQP backend: ADMM on a fixed sparsity pattern, values updated every tick.
+
+``A`` is stored with a *full* pattern (explicit zeros kept) so that any new
+J_a^T fits it; the box rows are an identity block below it. ``P`` keeps its
+full upper triangle. Polishing is on, so the answer is an active-set solution
+as accurate as the other backends'.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hctctrl._validation import FloatArray
+from hctctrl.allocation.backends.base import Backend, BackendResult
+
+#: Tolerances handed to OSQP (absolute and relative).
+EPS = 1e-9
+
+
+class OsqpBackend(Backend):
+    """Persistent :class:`osqp.OSQP` problem with warm start and polishing."""
+
+    name = "osqp"
+
+    def __init__(self, n: int, n_eq: int) -> None:
+        super().__init__(n, n_eq)
+        import osqp
+        from scipy import sparse
+
+        self._osqp = osqp
+        self._sparse = sparse
+        m = n_eq + n
+        self._l = np.empty(m)
+        self._u = np.empty(m)
+        # CSC of [A; I]: column j holds rows 0..n_eq-1 of A then row n_eq + j
+        self._ax = np.ones((n, n_eq + 1))
+        self._a_indptr = np.arange(0, (n_eq + 1) * n + 1, n_eq + 1)
+        self._a_rows = np.concatenate([np.r_[np.arange(n_eq), n_eq + j] for j in range(n)])
+        # CSC of triu(P): column j holds rows 0..j
+        self._p_rows = np.concatenate([np.arange(j + 1) for j in range(n)])
+        self._p_cols = np.concatenate([np.full(j + 1, j) for j in range(n)])
+        self._p_indptr = np.r_[0, np.cumsum(np.arange(1, n + 1))]
+        self._prob: osqp.OSQP | None = None
+
+    def solve(
+        self, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
+        lower: FloatArray, upper: FloatArray, h_changed: bool,
+    ) -> BackendResult:
+        """Update values (or set up once) and solve."""
+        n, ne = self.n, self.n_eq
+        self._l[:ne] = b
+        self._u[:ne] = b
+        self._l[ne:] = lower
+        self._u[ne:] = upper
+        self._ax[:, :ne] = a.T
+        ax = self._ax.ravel()
+        px = h[self._p_rows, self._p_cols]
+        if self._prob is None:
+            sp = self._sparse
+            amat = sp.csc_matrix((ax.copy(), self._a_rows, self._a_indptr), shape=(ne + n, n))
+            pmat = sp.csc_matrix((px, self._p_rows, self._p_indptr), shape=(n, n))
+            self._prob = self._osqp.OSQP()
+            self._prob.setup(pmat, g, amat, self._l, self._u, verbose=False, eps_abs=EPS,
+                             eps_rel=EPS, polishing=True, max_iter=20000, warm_starting=True)
+        elif h_changed:
+            self._prob.update(Px=px, q=g, l=self._l, u=self._u, Ax=ax)
+        else:
+            self._prob.update(q=g, l=self._l, u=self._u, Ax=ax)
+        res = self._prob.solve(raise_error=False)  # failures come back as a status
+        text = str(res.info.status).lower()
+        if text == "solved":
+            status = "solved"
+        elif "primal infeasible" in text and "inaccurate" not in text:
+            status = "infeasible"
+        else:
+            status = text
+        x = np.array(res.x, dtype=float) if res.x is not None else np.full(n, np.nan)
+        return BackendResult(x, status, int(res.info.iter))

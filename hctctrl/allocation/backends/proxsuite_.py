@@ -1,0 +1,54 @@
+"""ProxSuite backend: ``proxqp.dense.QP`` with box constraints, warm-started."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hctctrl._validation import FloatArray
+from hctctrl.allocation.backends.base import Backend, BackendResult
+
+#: Absolute tolerance handed to ProxQP (primal and dual).
+EPS_ABS = 1e-9
+
+
+class ProxsuiteBackend(Backend):
+    """Persistent dense ProxQP problem updated in place every tick."""
+
+    name = "proxsuite"
+
+    def __init__(self, n: int, n_eq: int) -> None:
+        super().__init__(n, n_eq)
+        import proxsuite
+
+        self._px = proxsuite.proxqp
+        self._qp = proxsuite.proxqp.dense.QP(n, n_eq, 0, True)
+        self._qp.settings.eps_abs = EPS_ABS
+        self._qp.settings.eps_rel = 0.0
+        self._qp.settings.max_iter = 1000
+        self._init = False
+
+    def solve(
+        self, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
+        lower: FloatArray, upper: FloatArray, h_changed: bool,
+    ) -> BackendResult:
+        """Update (or initialise) and solve."""
+        qp = self._qp
+        aa = a if self.n_eq else None
+        bb = b if self.n_eq else None
+        if not self._init:
+            qp.init(h, g, aa, bb, None, None, None, lower, upper)
+            qp.solve()
+            # warm start only once a previous result exists (ProxSuite 0.8 crashes otherwise)
+            qp.settings.initial_guess = self._px.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            self._init = True
+        else:
+            qp.update(H=h if h_changed else None, g=g, A=aa, b=bb, l_box=lower, u_box=upper)
+            qp.solve()
+        st = qp.results.info.status
+        if st == self._px.QPSolverOutput.PROXQP_SOLVED:
+            status = "solved"
+        elif st == self._px.QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE:
+            status = "infeasible"
+        else:
+            status = str(st)
+        return BackendResult(np.array(qp.results.x), status, int(qp.results.info.iter))

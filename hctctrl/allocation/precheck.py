@@ -1,0 +1,120 @@
+"""The F_q pre-check (eq. 16): a cheap, exact-in-its-verdict test before the QP.
+
+How F_q is kept current
+-----------------------
+F_q is computed by hyperplane shifting at a *reference* matrix ``J_ref``. At a
+new ``J = J_a^T(q)`` the true set is ``Z(J) = {J f : f in box}``; for any
+``f`` in the box ``|J f - J_ref f| <= delta`` with
+
+    delta = ||J - J_ref||_F * ||b||,   b_j = max(|lower_j|, |upper_j|)
+
+(``||(J - J_ref) f|| <= ||J - J_ref||_2 ||f|| <= ||J - J_ref||_F ||b||``), so the
+Hausdorff distance between ``Z(J)`` and ``Z(J_ref)`` is at most delta.
+With unit facet normals the slack ``d - C f_q`` is a distance, hence:
+
+* ``min slack >= delta``: a ball of radius delta around f_q is inside the old
+  set, so f_q is in the new one: **inside** (certainly feasible);
+* ``max violation > delta``: f_q is farther than delta from the old set, so it
+  is outside the new one: **outside** (certainly infeasible);
+* otherwise **band**: the QP decides.
+
+The verdicts are therefore never wrong, whatever the age of F_q. F_q is
+recomputed when delta exceeds ``refresh_tol`` (default 1 % of the thinnest
+half-width of F_q at the last refresh), so the band stays thin; the refresh
+costs one hyperplane shifting and happens only as the configuration drifts.
+If F_q is flat (a fault left too few actuators) the check is ``off``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hctctrl._validation import FloatArray
+from hctctrl.capability.hyperplane_shifting import zonotope_hrep
+from hctctrl.exceptions import CapabilityError
+
+_EMPTY_I = np.zeros(0, dtype=np.intp)
+_EMPTY_F = np.zeros(0)
+_EMPTY_I.setflags(write=False)
+_EMPTY_F.setflags(write=False)
+
+
+class FqPrecheck:
+    """Keeps an H-representation of F_q and classifies requests against it.
+
+    Parameters
+    ----------
+    lower, upper : numpy.ndarray
+        Actuator bounds (n_a,).
+    refresh_tol : float, optional
+        Hausdorff bound [N, N m] above which F_q is recomputed; default 1 % of
+        the thinnest half-width of F_q.
+    """
+
+    def __init__(self, lower: FloatArray, upper: FloatArray, refresh_tol: float | None = None):
+        self.user_tol = refresh_tol
+        self.refreshes = 0
+        self.set_bounds(lower, upper)
+
+    def set_bounds(self, lower: FloatArray, upper: FloatArray) -> None:
+        """New bounds (e.g. a fault): forget the current F_q."""
+        self.lower = np.array(lower, dtype=float)
+        self.upper = np.array(upper, dtype=float)
+        self.bmax = np.maximum(np.abs(self.lower), np.abs(self.upper))
+        self.bnorm = float(np.sqrt(self.bmax @ self.bmax))
+        self.j_ref: FloatArray | None = None
+        self.normals = np.zeros((0, 0))
+        self.offsets = np.zeros(0)
+        self.flat = False
+        self.refresh_tol = 0.0
+        self.delta = 0.0
+
+    def refresh(self, j: FloatArray) -> None:
+        """Recompute F_q at ``j`` by hyperplane shifting."""
+        self.refreshes += 1
+        self.j_ref = j.copy()
+        self.delta = 0.0
+        try:
+            poly = zonotope_hrep(j, self.lower, self.upper)
+        except CapabilityError:
+            self.flat = True
+            return
+        self.flat = False
+        self.normals, self.offsets = poly.normals, poly.offsets
+        half = self.normals.shape[0] // 2  # rows are [e; -e]
+        width = 0.5 * (self.offsets[:half] + self.offsets[half:])
+        auto = 0.01 * float(np.min(width)) if half else 0.0
+        self.refresh_tol = auto if self.user_tol is None else float(self.user_tol)
+
+    def check(self, j: FloatArray, f_q: FloatArray) -> tuple[str, np.ndarray, FloatArray]:
+        """Classify ``f_q`` at ``J = j``: ``(verdict, violated facets, violations)``."""
+        if self.j_ref is None:
+            self.refresh(j)
+        else:
+            dj = (j - self.j_ref).ravel()
+            self.delta = math.sqrt(float(dj @ dj)) * self.bnorm
+            if self.delta > self.refresh_tol:
+                self.refresh(j)
+        if self.flat:
+            return "off", _EMPTY_I, _EMPTY_F
+        slack = self.offsets - self.normals @ f_q
+        low = float(slack.min())
+        if low >= self.delta:
+            return "inside", _EMPTY_I, _EMPTY_F
+        bad = np.nonzero(slack < 0.0)[0]
+        verdict = "outside" if -low > self.delta else "band"
+        return verdict, bad, -slack[bad]
+
+    def largest_scale(self, f_q: FloatArray) -> float:
+        """Largest lambda in [0, 1] with lambda f_q in the *current* F_q (exact: refreshed)."""
+        if self.flat or self.normals.shape[0] == 0:
+            return float("nan")
+        if np.min(self.offsets) < 0.0:  # the origin is outside F_q: no such lambda
+            return float("nan")
+        cs = self.normals @ f_q
+        pos = cs > 0.0
+        if not np.any(pos):
+            return 1.0
+        return float(min(1.0, np.min(self.offsets[pos] / cs[pos])))

@@ -1,0 +1,105 @@
+"""The result of one allocation: commands, what happened, and diagnostics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from hctctrl._validation import FloatArray
+
+
+class AllocationStatus(Enum):
+    """What the allocator did with a request."""
+
+    #: Feasible request; the QP optimum reproduces f_q exactly.
+    OPTIMAL = "optimal"
+    #: Feasible request solved by a fallback backend after the chosen one failed.
+    FALLBACK = "fallback"
+    #: Infeasible request: weighted least-squares approximation of f_q.
+    LEAST_SQUARES = "least_squares"
+    #: Infeasible request: lambda * f_q allocated, lambda < 1 the largest feasible scale.
+    SCALED = "scaled"
+    #: Every solver failed: the previous (or preferred) command clipped to the bounds.
+    HOLD = "hold"
+
+
+@dataclass(frozen=True, eq=False)
+class AllocationResult:
+    """Actuator commands for one request, with diagnostics. Never ``None``, never NaN.
+
+    ``f_a`` is ordered thrusters, cables, joints (eq. 7) and is always inside the
+    bounds (the solver output is clipped to the box; the residual is computed
+    after clipping). Use :attr:`thrust`, :attr:`tension`, :attr:`torque` rather
+    than slicing by hand.
+
+    Attributes
+    ----------
+    f_a : numpy.ndarray
+        (n_a,) commands [N, N, N m]; read-only.
+    status : AllocationStatus
+    feasible : bool
+        Whether the *request* lies in F_q (it could be produced exactly).
+    f_q : numpy.ndarray
+        The request (n_q,) [N, N m].
+    achieved : numpy.ndarray
+        ``J_a^T(q) f_a`` (n_q,) [N, N m].
+    scale : float
+        lambda of the direction-preserving mode; 1.0 otherwise.
+    solver : str
+        Backend that produced ``f_a`` (``"none"`` for HOLD).
+    iterations : int
+        Solver iterations (-1 where the backend does not say).
+    solve_time : float
+        Wall time of the whole ``allocate`` call [s].
+    precheck : str
+        F_q pre-check verdict: ``"inside"``, ``"outside"``, ``"band"`` (the QP
+        decided) or ``"off"``.
+    violated : numpy.ndarray
+        Indices of the F_q facets the request violates (when known).
+    violation : numpy.ndarray
+        How much each is violated [N, N m] (unit normals).
+    note : str
+        Why a fallback or mode change happened; empty when all went to plan.
+    """
+
+    f_a: FloatArray
+    status: AllocationStatus
+    feasible: bool
+    f_q: FloatArray
+    achieved: FloatArray
+    scale: float
+    solver: str
+    iterations: int
+    solve_time: float
+    precheck: str
+    violated: np.ndarray
+    violation: FloatArray
+    note: str
+    _slices: tuple[slice, slice, slice]
+
+    @property
+    def thrust(self) -> FloatArray:
+        """Thruster forces [N]."""
+        return self.f_a[self._slices[0]]
+
+    @property
+    def tension(self) -> FloatArray:
+        """Cable tensions [N]."""
+        return self.f_a[self._slices[1]]
+
+    @property
+    def torque(self) -> FloatArray:
+        """Joint torques [N m]."""
+        return self.f_a[self._slices[2]]
+
+    @property
+    def shortfall(self) -> FloatArray:
+        """``f_q - J_a^T f_a`` [N, N m]: what was asked and not delivered."""
+        return self.f_q - self.achieved
+
+    @property
+    def residual(self) -> float:
+        """Largest absolute entry of the shortfall [N or N m]."""
+        return float(np.max(np.abs(self.f_q - self.achieved)))

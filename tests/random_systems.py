@@ -1,0 +1,52 @@
+"""Seeded random planar HCT-UVMS descriptions for property tests."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hctctrl.model.description import (
+    Arm,
+    Cable,
+    Environment,
+    Joint,
+    Link,
+    SystemDescription,
+    Thruster,
+    Vehicle,
+)
+from hctctrl.model.system import HCTSystem
+
+
+def random_system(seed: int) -> HCTSystem:
+    """A random planar system: 3-6 thrusters, 0-3 cables, 1-3 joints (fully actuated)."""
+    rng = np.random.default_rng(seed)
+    n_t = int(rng.integers(3, 7))
+    n_c = int(rng.integers(0, 4))
+    n_m = int(rng.integers(1, 4))
+    thrusters = []
+    for i in range(n_t):
+        ang = rng.uniform(0, 2 * np.pi)
+        lim = rng.uniform(20, 100)
+        thrusters.append(Thruster(f"t{i}", tuple(rng.uniform(-0.5, 0.5, 2)),
+                                  (np.cos(ang), np.sin(ang)), -lim, lim))
+    cables = []
+    for j in range(n_c):
+        lo = rng.uniform(0, 30)
+        cables.append(Cable(f"c{j}", (rng.uniform(-20, 20), rng.uniform(-15, -5)),
+                            tuple(rng.uniform(-0.5, 0.5, 2)), lo, lo + rng.uniform(100, 1000)))
+    links = []
+    for k in range(n_m):
+        tau = rng.uniform(20, 200)
+        links.append(Link(name=f"l{k}", length=rng.uniform(0.2, 0.6), width=0.1,
+                          mass=rng.uniform(3, 10), volume=rng.uniform(0.002, 0.01),
+                          com=(0.2, 0.0), cob=(0.21, 0.0), damping=(-5.0, -20.0, -1.0),
+                          joint=Joint(f"j{k}", -tau, tau)))
+    vehicle = Vehicle(name="v", length=1.0, width=0.5, mass=100.0, volume=0.1,
+                      com=(0.0, 0.02), cob=(0.0, -0.02), damping=(-50.0, -60.0, -40.0))
+    desc = SystemDescription(
+        name=f"random{seed}", dimension="planar", vehicle=vehicle, thrusters=tuple(thrusters),
+        cables=tuple(cables), arm=Arm((0.3, 0.1), (-1.0,), tuple(links)),
+        environment=Environment(1025.0, 9.81, (0.1, 0.0)),
+        default_configuration=(0.0, 0.0, 0.0, *rng.uniform(-1, 1, n_m)),
+    )
+    return HCTSystem(desc)
