@@ -6,10 +6,10 @@ F_q is computed by hyperplane shifting at a *reference* matrix ``J_ref``. At a
 new ``J = J_a^T(q)`` the true set is ``Z(J) = {J f : f in box}``; for any
 ``f`` in the box ``|J f - J_ref f| <= delta`` with
 
-    delta = ||J - J_ref||_F * ||b||,   b_j = max(|lower_j|, |upper_j|)
+    delta = sum_j ||J_j - J_ref,j|| b_j,   b_j = max(|lower_j|, |upper_j|)
 
-(``||(J - J_ref) f|| <= ||J - J_ref||_2 ||f|| <= ||J - J_ref||_F ||b||``), so the
-Hausdorff distance between ``Z(J)`` and ``Z(J_ref)`` is at most delta.
+(column by column, so the strong but slowly turning cables do not inflate
+the thrusters' share), so the Hausdorff distance between ``Z(J)`` and ``Z(J_ref)`` is at most delta.
 With unit facet normals the slack ``d - C f_q`` is a distance, hence:
 
 * ``min slack >= delta``: a ball of radius delta around f_q is inside the old
@@ -19,15 +19,16 @@ With unit facet normals the slack ``d - C f_q`` is a distance, hence:
 * otherwise **band**: the QP decides.
 
 The verdicts are therefore never wrong, whatever the age of F_q. F_q is
-recomputed when delta exceeds ``refresh_tol`` (default 1 % of the thinnest
+recomputed when delta exceeds ``refresh_tol`` (default 5 % of the thinnest
 half-width of F_q at the last refresh), so the band stays thin; the refresh
 costs one hyperplane shifting and happens only as the configuration drifts.
+A wide band costs little: the QP runs for every request that is not surely
+outside anyway, so the band only decides whether an infeasible request first
+tries the exact QP.
 If F_q is flat (a fault left too few actuators) the check is ``off``.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -49,7 +50,7 @@ class FqPrecheck:
     lower, upper : numpy.ndarray
         Actuator bounds (n_a,).
     refresh_tol : float, optional
-        Hausdorff bound [N, N m] above which F_q is recomputed; default 1 % of
+        Hausdorff bound [N, N m] above which F_q is recomputed; default 5 % of
         the thinnest half-width of F_q.
     """
 
@@ -63,7 +64,6 @@ class FqPrecheck:
         self.lower = np.array(lower, dtype=float)
         self.upper = np.array(upper, dtype=float)
         self.bmax = np.maximum(np.abs(self.lower), np.abs(self.upper))
-        self.bnorm = float(np.sqrt(self.bmax @ self.bmax))
         self.j_ref: FloatArray | None = None
         self.normals = np.zeros((0, 0))
         self.offsets = np.zeros(0)
@@ -85,7 +85,7 @@ class FqPrecheck:
         self.normals, self.offsets = poly.normals, poly.offsets
         half = self.normals.shape[0] // 2  # rows are [e; -e]
         width = 0.5 * (self.offsets[:half] + self.offsets[half:])
-        auto = 0.01 * float(np.min(width)) if half else 0.0
+        auto = 0.05 * float(np.min(width)) if half else 0.0
         self.refresh_tol = auto if self.user_tol is None else float(self.user_tol)
 
     def check(self, j: FloatArray, f_q: FloatArray) -> tuple[str, np.ndarray, FloatArray]:
@@ -93,8 +93,8 @@ class FqPrecheck:
         if self.j_ref is None:
             self.refresh(j)
         else:
-            dj = (j - self.j_ref).ravel()
-            self.delta = math.sqrt(float(dj @ dj)) * self.bnorm
+            dj = j - self.j_ref
+            self.delta = float(np.sqrt(np.einsum("ij,ij->j", dj, dj)) @ self.bmax)
             if self.delta > self.refresh_tol:
                 self.refresh(j)
         if self.flat:

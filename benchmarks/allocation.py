@@ -1,0 +1,118 @@
+"""Time ``Allocator.allocate`` per backend along a path where J_a^T changes every tick.
+
+Run: ``python -m benchmarks.allocation [--ticks N] [--lap S]``. The paper system
+follows the case-study circle at 1 kHz, one lap in ``--lap`` seconds (20 s by
+default: 0.31 m/s at the end-effector, a brisk ROV arm); each tick asks for
+``f_q = J_a^T(q) f(t)`` with ``f(t)`` a smooth command inside 80 % of the
+bounds (feasible by construction). Per backend: median and p99 of the whole
+``allocate()`` call (model evaluation and pre-check included); in the same
+run, on the same QPs, ``qpsolvers.solve_qp(..., solver="proxqp")`` (what a user
+would write) and the bare persistent DAQP call (the floor).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from benchmarks._timing import machine, us
+from hctctrl import models
+from hctctrl.allocation import Allocator, available_backends
+from hctctrl.capability import circle_path
+
+
+def requests(ticks: int, lap: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
+    """Configurations along the circle (one lap in ``lap`` s) and feasible requests."""
+    paper = models.paper_planar()
+    per_lap = max(ticks, int(round(lap * 1000)))
+    path = circle_path(paper, n_points=per_lap, substeps=1)
+    path_q = path.q[:ticks]
+    lo, hi = paper.actuator_bounds()
+    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    t = np.arange(ticks) * 1e-3
+    f = mid + 0.8 * half * np.sin(2.0 * np.pi * t[:, None] + np.arange(8.0))
+    fq = np.array([paper.actuation_matrix(q) @ fi for q, fi in zip(path_q, f)])
+    return path_q, fq
+
+
+def _stats(times: np.ndarray) -> tuple[float, float]:
+    return float(np.median(times)), float(np.percentile(times, 99))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run and print the Markdown table."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--ticks", type=int, default=4000, help="ticks timed along the path")
+    parser.add_argument("--lap", type=float, default=20.0, help="seconds per lap of the circle")
+    args = parser.parse_args(argv)
+    paper = models.paper_planar()
+    qs, fqs = requests(args.ticks, args.lap)
+    clock = time.perf_counter
+    rows = []
+    backends = [b for b in ("daqp", "proxsuite", "osqp") if b in available_backends()]
+    for name in backends:
+        alloc = Allocator(paper, name)
+        alloc.allocate(qs[0], fqs[0])  # set-up outside the timing
+        times = np.empty(len(qs))
+        pre = np.empty(len(qs))
+        for i, (q, fq) in enumerate(zip(qs, fqs)):
+            t0 = clock()
+            res = alloc.allocate(q, fq)
+            times[i] = clock() - t0
+            if not res.feasible:
+                raise SystemExit(f"{name}: tick {i} not feasible ({res.note})")
+        # the pre-check alone, on the same sequence (a fresh allocator: same refreshes)
+        probe = Allocator(paper, name)
+        for i, (q, fq) in enumerate(zip(qs, fqs)):
+            jat = probe.actuation_matrix(q)
+            t0 = clock()
+            probe._pre.check(jat, fq)
+            pre[i] = clock() - t0
+        rows.append((name, *_stats(times), float(np.median(pre)), alloc._pre.refreshes))
+    # baselines on the same QPs
+    import daqp
+    import qpsolvers
+
+    alloc = Allocator(paper, "daqp")
+    probs = []
+    for q, fq in zip(qs, fqs):
+        probs.append(alloc.problem(q, fq))
+        alloc.allocate(q, fq)  # keeps f_prev (hence g) as in the runs above
+    t_qps = np.empty(len(probs))
+    for i, p in enumerate(probs):
+        t0 = clock()
+        qpsolvers.solve_qp(p.H, p.g, None, None, p.A, p.b, p.lower, p.upper, solver="proxqp",
+                           eps_abs=1e-9)
+        t_qps[i] = clock() - t0
+    n = paper.n_a
+    sense = np.r_[np.zeros(n), np.full(paper.n_q, 5)].astype(np.int32)
+    model = daqp.Model()
+    p0 = probs[0]
+    model.setup(p0.H, p0.g, p0.A, np.r_[p0.upper, p0.b], np.r_[p0.lower, p0.b], sense)
+    t_bare = np.empty(len(probs))
+    for i, p in enumerate(probs):
+        bu, bl = np.r_[p.upper, p.b], np.r_[p.lower, p.b]
+        t0 = clock()
+        model.update(f=p.g, A=p.A, bupper=bu, blower=bl)
+        model.solve()
+        t_bare[i] = clock() - t0
+    qps_med, qps_p99 = _stats(t_qps)
+    bare_med, bare_p99 = _stats(t_bare)
+    print(f"machine: {machine()}; {len(qs)} ticks at 1 kHz along the circle "
+          f"({args.lap:g} s per lap), J_a^T new every tick\n")
+    print("| call | median [us] | p99 [us] | vs solve_qp(proxqp) | pre-check share | "
+          "F_q refreshes |")
+    print("|---|---|---|---|---|---|")
+    for name, med, p99, pre_med, refr in rows:
+        print(f"| Allocator('{name}').allocate | {us(med)} | {us(p99)} | "
+              f"{qps_med / med:.1f}x faster | {100 * pre_med / med:.0f} % | {refr} |")
+    print(f"| qpsolvers.solve_qp(proxqp) | {us(qps_med)} | {us(qps_p99)} | 1.0x | - | - |")
+    print(f"| bare daqp.Model update+solve (floor) | {us(bare_med)} | {us(bare_p99)} | "
+          f"{qps_med / bare_med:.1f}x faster | - | - |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
