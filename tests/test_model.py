@@ -256,3 +256,17 @@ def test_cable_free_actuation_drops_cable_columns(paper, paper_free, rng):
     a, b = paper.actuation_matrix(q), paper_free.actuation_matrix(q)
     assert b.shape == (5, 6)
     assert np.array_equal(np.delete(a, [4, 5], axis=1), b)
+
+
+def test_fast_evaluator_matches_christoffel_model(paper, rng):
+    """The Hessian-free evaluator (Munk moment included) equals M, C qd + D + Q, x_e, J_e."""
+    ev = paper.dynamics_evaluator()
+    for _ in range(20):
+        q = random_q(paper, rng)
+        qd = rng.standard_normal(5)
+        mm, nonlin, xe, je = ev.evaluate(q, qd)
+        m2, cqd, d, r = paper.dynamics_terms(q, qd)
+        assert np.allclose(mm, m2, atol=1e-10)
+        assert np.allclose(nonlin, cqd + d + r, atol=1e-9)
+        assert np.allclose(xe, paper.end_effector_position(q))
+        assert np.allclose(je, paper.end_effector_jacobian(q))

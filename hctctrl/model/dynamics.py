@@ -27,6 +27,7 @@ not fix it:
 
 from __future__ import annotations
 
+import cmath
 import math
 
 import numpy as np
@@ -232,3 +233,114 @@ class SpatialStatics:
         """Q(q) + D(q, 0, zeta) (n_q,) [N, N m]."""
         rots, jac = self._geometry(q)
         return self._restoring(jac) + self._drag_at_rest(rots, jac)
+
+
+class PlanarTermsEvaluator:
+    """Fast ``(M, n, x_e, J_e)`` with ``n = C qd + D + Q``, for simulators and controllers.
+
+    Same model as :class:`PlanarDynamics`, organised for speed: planar vectors
+    are complex numbers ``x + i z`` (a body-frame vector ``b`` is ``e^{-i phi} b``
+    in the world; ``S r = -i r``) and no Hessian is formed. With ``v = J qd``
+    the velocity of a point and ``a = Jdot qd`` its bias acceleration (for a
+    planar chain ``a = -sum_s omega_s^2 w_s`` over the world segment vectors
+    from the vehicle origin to the point), Lagrange's equations give
+
+    * point masses: ``C qd = sum m J_c^T a_c``;
+    * added mass ``K = R diag(A_x, A_z) R^T`` at the COB, body-frame velocity
+      ``(nu_u, nu_w)``: ``J_b^T (K a_b + omega (A_z - A_x)(nu_w u + nu_u w))
+      - a_b (A_z - A_x) nu_u nu_w`` (the last term is the Munk moment);
+    * rotational inertia: constant, no Coriolis term.
+
+    The tests check the result against the Christoffel symbols of
+    :class:`PlanarDynamics`.
+    """
+
+    def __init__(self, dyn: PlanarDynamics) -> None:
+        ch, t = dyn.chain, dyn.t
+        self.t = t
+        n, nq = t.n, ch.n_q
+        self.n, self.nq = n, nq
+        self.mount = complex(ch.mount[0], ch.mount[1])
+        self.lengths = [float(v) for v in ch.lengths]
+        self.link_joint = list(ch.link_joint)
+        self.offsets = [float(v) for v in ch.offsets]
+        self.mount_angle = ch.mount_angle
+        self.ids = np.concatenate([np.arange(n), np.arange(n), [n - 1]])  # COMs, COBs, EE
+        loc = np.concatenate([t.com, t.cob, [[ch.lengths[-1], 0.0]]])
+        self.local = loc[:, 0] + 1j * loc[:, 1]
+        self.mask = ch.affects[self.ids].astype(float)  # (m, nq)
+        self.pivot_body = ch.pivot_body
+        self.a = ch.angle_coeff  # (n, nq)
+        self.m_rot = (self.a.T * (t.inertia + t.added[:, 2])) @ self.a
+        self.sqrt_m = np.sqrt(t.mass)[:, None]
+        self.sqrt_ax = np.sqrt(t.added[:, 0])[:, None]
+        self.sqrt_az = np.sqrt(t.added[:, 1])[:, None]
+        self.ax, self.az = t.added[:, 0], t.added[:, 1]
+        self.dA = t.added[:, 1] - t.added[:, 0]
+        self.cur = complex(t.current[0], t.current[1])
+        self.weight_i = 1j * t.weight  # gravity +z
+        self.buoy_i = 1j * t.buoyancy  # buoyancy -z, taken with a minus sign below
+        self.base = np.zeros((1, nq), dtype=complex)
+        self.base[0, 0], self.base[0, 1] = 1.0, 1j
+        self.dq = t.damping[:, 2]
+        self.damp2 = np.ascontiguousarray(t.damping[:, :2])
+        self.added2 = np.ascontiguousarray(t.added[:, :2])
+        self.sqrt_a = np.repeat(np.sqrt(t.added[:, :2]), nq, axis=0).reshape(n, nq, 2)
+        self.sqrt_a = self.sqrt_a.reshape(n, 2 * nq)
+        self.m_neg = -t.mass
+
+    def evaluate(self, q: FloatArray, qd: FloatArray):
+        """``(M, C qd + D + Q, x_e, J_e)`` at ``(q, qd)`` (no validation)."""
+        n = self.n
+        qv = q.tolist()
+        th = qv[2]
+        ang = [th]
+        org = [complex(qv[0], qv[1])]
+        o = org[0] + cmath.exp(-1j * th) * self.mount
+        phi = th + self.mount_angle
+        for b in range(1, n):
+            if b > 1:
+                o += self.lengths[b - 1] * cmath.exp(-1j * ang[b - 1])
+            k = self.link_joint[b - 1]
+            if k >= 0:
+                phi += qv[k] + self.offsets[b - 1]
+            ang.append(phi)
+            org.append(o)
+        # omega of the segment after each rotation coordinate, and the bias coefficients
+        coef, prev, w = [], 0.0, 0.0
+        for rate in qd.tolist()[2:]:
+            w += rate
+            coef.append(w * w - prev)
+            prev = w * w
+        u = np.exp(-1j * np.array(ang))  # body x axis in the world, per body
+        orgs = np.array(org)
+        ids = self.ids
+        p = orgs[ids] + u[ids] * self.local  # every point, complex (m,)
+        r = (p[:, None] - orgs[self.pivot_body]) * self.mask  # (m, nq)
+        jac = r * -1j + self.base  # d p / d q
+        acc = r[:, 2:] @ np.array(coef)  # minus Jdot qd of every point
+        v = jac @ qd
+        uc = u.conj()
+        jb = uc[:, None] * jac[n : 2 * n]  # COB Jacobians in body axes: real u, imag w
+        vb = v[n : 2 * n]
+        nu_abs = uc * vb  # body-frame velocity
+        nu = nu_abs - uc * self.cur  # ... relative to the water
+        acc_b = uc * acc[n : 2 * n]
+        omega_b = self.a @ qd
+        gmat = np.concatenate([jac[:n] * self.sqrt_m, (jb.view(float) * self.sqrt_a).view(complex)])
+        gr = np.concatenate([gmat.real, gmat.imag])
+        mm = gr.T @ gr + self.m_rot
+        nu2 = nu.view(float).reshape(n, 2)
+        nua2 = nu_abs.view(float).reshape(n, 2)
+        # body force: -A acc_b (acc holds -Jdot qd) + omega dA swap(nu) - drag + buoyancy
+        f2 = (omega_b * self.dA)[:, None] * nua2[:, ::-1]
+        f2 -= self.added2 * acc_b.view(float).reshape(n, 2)
+        f2 -= self.damp2 * np.abs(nu2) * nu2
+        f_body = f2.view(complex).ravel() + uc * self.buoy_i
+        f_com = self.m_neg * acc[:n] - self.weight_i
+        stack = np.concatenate([jac[:n], jb])
+        rot = self.dA * nua2[:, 0] * nua2[:, 1] + self.dq * np.abs(omega_b) * omega_b
+        nonlin = (stack.conj().T @ np.concatenate([f_com, f_body])).real - self.a.T @ rot
+        je = jac[-1]
+        pe = p[-1]
+        return mm, nonlin, np.array([pe.real, pe.imag]), np.array([je.real, je.imag])

@@ -11,7 +11,7 @@ from hctctrl._validation import FloatArray, as_vector
 from hctctrl.exceptions import ModelError
 from hctctrl.model.actuation import Actuation
 from hctctrl.model.description import SystemDescription
-from hctctrl.model.dynamics import PlanarDynamics, SpatialStatics
+from hctctrl.model.dynamics import PlanarDynamics, PlanarTermsEvaluator, SpatialStatics
 from hctctrl.model.kinematics import PlanarChain, SpatialChain
 from hctctrl.model.toml_io import read_description, write_description
 
@@ -205,6 +205,14 @@ class HCTSystem:
         if self._stat is None:  # pragma: no cover - planar systems never get here
             raise ModelError("internal: spatial statics requested on a planar system")
         return self._stat
+
+    def dynamics_evaluator(self) -> PlanarTermsEvaluator:
+        """A fast evaluator of ``(M, C qd + D + Q, x_e, J_e)`` (planar only; no validation).
+
+        For simulators and controllers that call the model every tick; same
+        model as :meth:`dynamics_terms`.
+        """
+        return PlanarTermsEvaluator(self._planar("dynamics_evaluator"))
 
     def potential_energy(self, q: Any) -> float:
         """Gravity-buoyancy potential [J] with Q = dV/dq (planar only)."""
