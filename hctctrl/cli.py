@@ -9,7 +9,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TypeVar
 
@@ -32,6 +33,24 @@ def progress(items: Iterable[T], total: int, desc: str, enable: bool = True) -> 
             yield from tqdm(items, total=total, desc=desc, file=sys.stderr, leave=False)
             return
     yield from items
+
+
+@contextmanager
+def progress_bar(total: int, desc: str, enable: bool = True) -> Iterator[Callable[[int], None]]:
+    """A ``tqdm`` bar on stderr as an ``update(n)`` callable (a no-op without tqdm)."""
+    bar = None
+    if enable:
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            bar = None
+        else:
+            bar = tqdm(total=total, desc=desc, file=sys.stderr, leave=False, unit="tick")
+    try:
+        yield (bar.update if bar is not None else (lambda n: None))
+    finally:
+        if bar is not None:
+            bar.close()
 
 
 def _system(args: argparse.Namespace) -> HCTSystem:
@@ -193,6 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="only the cable-free system")
     p.add_argument("--model", dest="file", default=None, help="a planar system .toml file")
     p.add_argument("--solver", default=None, help="allocator backend (default: the allocator's)")
+    p.add_argument("--force", type=float, default=None, help="task force along s [N] (150)")
     p.add_argument("--record", default=None, help="save every allocation problem to this .npz")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")

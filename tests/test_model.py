@@ -264,9 +264,21 @@ def test_fast_evaluator_matches_christoffel_model(paper, rng):
     for _ in range(20):
         q = random_q(paper, rng)
         qd = rng.standard_normal(5)
-        mm, nonlin, xe, je = ev.evaluate(q, qd)
+        mm, nonlin, xe, je, jdqd = ev.evaluate(q, qd)
         m2, cqd, d, r = paper.dynamics_terms(q, qd)
         assert np.allclose(mm, m2, atol=1e-10)
         assert np.allclose(nonlin, cqd + d + r, atol=1e-9)
         assert np.allclose(xe, paper.end_effector_position(q))
         assert np.allclose(je, paper.end_effector_jacobian(q))
+        h = 1e-6
+        jdot = (paper.end_effector_jacobian(q + h * qd) - paper.end_effector_jacobian(q - h * qd))
+        assert np.allclose(jdqd, jdot / (2 * h) @ qd, atol=1e-6)
+
+
+def test_fast_end_effector_kinematics(paper, rng):
+    ev = paper.dynamics_evaluator()
+    for _ in range(10):
+        q, qd = random_q(paper, rng), rng.standard_normal(5)
+        full = ev.evaluate(q, qd)
+        for a, b in zip(ev.end_effector(q, qd), full[2:]):
+            assert np.allclose(a, b, atol=1e-12)

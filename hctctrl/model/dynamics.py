@@ -236,7 +236,7 @@ class SpatialStatics:
 
 
 class PlanarTermsEvaluator:
-    """Fast ``(M, n, x_e, J_e)`` with ``n = C qd + D + Q``, for simulators and controllers.
+    """Fast ``(M, n, x_e, J_e, Jdot_e qd)``, ``n = C qd + D + Q``, for simulators and controllers.
 
     Same model as :class:`PlanarDynamics`, organised for speed: planar vectors
     are complex numbers ``x + i z`` (a body-frame vector ``b`` is ``e^{-i phi} b``
@@ -272,75 +272,115 @@ class PlanarTermsEvaluator:
         self.pivot_body = ch.pivot_body
         self.a = ch.angle_coeff  # (n, nq)
         self.m_rot = (self.a.T * (t.inertia + t.added[:, 2])) @ self.a
-        self.sqrt_m = np.sqrt(t.mass)[:, None]
-        self.sqrt_ax = np.sqrt(t.added[:, 0])[:, None]
-        self.sqrt_az = np.sqrt(t.added[:, 1])[:, None]
-        self.ax, self.az = t.added[:, 0], t.added[:, 1]
         self.dA = t.added[:, 1] - t.added[:, 0]
         self.cur = complex(t.current[0], t.current[1])
-        self.weight_i = 1j * t.weight  # gravity +z
-        self.buoy_i = 1j * t.buoyancy  # buoyancy -z, taken with a minus sign below
+        self.weight_i = 1j * t.weight  # Q = -J_c^T (0, m g) + J_b^T (0, rho V g)
+        self.buoy_i = 1j * t.buoyancy
         self.base = np.zeros((1, nq), dtype=complex)
         self.base[0, 0], self.base[0, 1] = 1.0, 1j
         self.dq = t.damping[:, 2]
         self.damp2 = np.ascontiguousarray(t.damping[:, :2])
         self.added2 = np.ascontiguousarray(t.added[:, :2])
-        self.sqrt_a = np.repeat(np.sqrt(t.added[:, :2]), nq, axis=0).reshape(n, nq, 2)
-        self.sqrt_a = self.sqrt_a.reshape(n, 2 * nq)
         self.m_neg = -t.mass
+        self.iso = 0.5 * (t.added[:, 0] + t.added[:, 1])
+        self.aniso = 0.5 * (t.added[:, 0] - t.added[:, 1])
+        self.sqrt_m2 = np.concatenate([np.sqrt(t.mass)] * 2)[:, None]
+        self.sqrt_a2 = np.concatenate([np.sqrt(t.added[:, 0]), np.sqrt(t.added[:, 1])])[:, None]
+        self._g = np.empty((4 * n, nq))
+        self._f = np.empty(2 * n, dtype=complex)
 
-    def evaluate(self, q: FloatArray, qd: FloatArray):
-        """``(M, C qd + D + Q, x_e, J_e)`` at ``(q, qd)`` (no validation)."""
+    def end_effector(self, q: FloatArray, qd: FloatArray):
+        """``(x_e, J_e, Jdot_e qd)`` only, in plain Python arithmetic (no validation)."""
         n = self.n
         qv = q.tolist()
         th = qv[2]
-        ang = [th]
-        org = [complex(qv[0], qv[1])]
-        o = org[0] + cmath.exp(-1j * th) * self.mount
+        base = complex(qv[0], qv[1])
+        u = cmath.exp(-1j * th)
+        o = base + u * self.mount
         phi = th + self.mount_angle
+        pivots = [base]
         for b in range(1, n):
             if b > 1:
-                o += self.lengths[b - 1] * cmath.exp(-1j * ang[b - 1])
+                o += self.lengths[b - 1] * u
             k = self.link_joint[b - 1]
             if k >= 0:
                 phi += qv[k] + self.offsets[b - 1]
-            ang.append(phi)
+                pivots.append(o)
+            u = cmath.exp(-1j * phi)
+        tip = o + self.lengths[-1] * u
+        rates = qd.tolist()[2:]
+        jx, jz = [1.0, 0.0], [0.0, 1.0]
+        bias, w, prev = 0j, 0.0, 0.0
+        for piv, rate in zip(pivots, rates):
+            r = tip - piv
+            jx.append(r.imag)  # d tip / d q_k = -i r = (r_z, -r_x)
+            jz.append(-r.real)
+            w += rate
+            bias -= (w * w - prev) * r
+            prev = w * w
+        return (np.array([tip.real, tip.imag]), np.array([jx, jz]),
+                np.array([bias.real, bias.imag]))
+
+    def evaluate(self, q: FloatArray, qd: FloatArray):
+        """``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` at ``(q, qd)`` (no validation)."""
+        n = self.n
+        qv = q.tolist()
+        th = qv[2]
+        base = complex(qv[0], qv[1])
+        ub = cmath.exp(-1j * th)
+        us = [ub]
+        org = [base]
+        piv = [base, base, base]  # rows 0, 1 of the pivots are masked out
+        o = base + ub * self.mount
+        phi = th + self.mount_angle
+        for b in range(1, n):
+            if b > 1:
+                o += self.lengths[b - 1] * ub
+            k = self.link_joint[b - 1]
+            if k >= 0:
+                phi += qv[k] + self.offsets[b - 1]
+                piv.append(o)
+            ub = cmath.exp(-1j * phi)
+            us.append(ub)
             org.append(o)
-        # omega of the segment after each rotation coordinate, and the bias coefficients
         coef, prev, w = [], 0.0, 0.0
         for rate in qd.tolist()[2:]:
             w += rate
             coef.append(w * w - prev)
             prev = w * w
-        u = np.exp(-1j * np.array(ang))  # body x axis in the world, per body
-        orgs = np.array(org)
+        u = np.array(us)  # body x axes in the world
         ids = self.ids
-        p = orgs[ids] + u[ids] * self.local  # every point, complex (m,)
-        r = (p[:, None] - orgs[self.pivot_body]) * self.mask  # (m, nq)
+        p = np.array(org)[ids] + u[ids] * self.local  # every point (COMs, COBs, tip)
+        r = (p[:, None] - np.array(piv)) * self.mask  # (m, nq)
         jac = r * -1j + self.base  # d p / d q
-        acc = r[:, 2:] @ np.array(coef)  # minus Jdot qd of every point
+        acc = r[:, 2:] @ coef  # -Jdot qd of every point
         v = jac @ qd
         uc = u.conj()
-        jb = uc[:, None] * jac[n : 2 * n]  # COB Jacobians in body axes: real u, imag w
-        vb = v[n : 2 * n]
-        nu_abs = uc * vb  # body-frame velocity
+        jb = jac[n : 2 * n] * uc[:, None]  # COB Jacobians in body axes: real u, imag w
+        nu_abs = v[n : 2 * n] * uc  # body-frame COB velocity
         nu = nu_abs - uc * self.cur  # ... relative to the water
-        acc_b = uc * acc[n : 2 * n]
+        acc_b = acc[n : 2 * n] * uc
         omega_b = self.a @ qd
-        gmat = np.concatenate([jac[:n] * self.sqrt_m, (jb.view(float) * self.sqrt_a).view(complex)])
-        gr = np.concatenate([gmat.real, gmat.imag])
+        gr = self._g
+        gr[:n] = jac[:n].real
+        gr[n : 2 * n] = jac[:n].imag
+        gr[: 2 * n] *= self.sqrt_m2
+        gr[2 * n : 3 * n] = jb.real
+        gr[3 * n :] = jb.imag
+        gr[2 * n :] *= self.sqrt_a2
         mm = gr.T @ gr + self.m_rot
+        # body-frame COB force: -A acc_b (acc is -Jdot qd), Munk coupling, minus drag
+        f_body = (self.iso * acc_b + self.aniso * acc_b.conj()) * -1.0
+        f_body += (omega_b * self.dA) * 1j * nu_abs.conj()
         nu2 = nu.view(float).reshape(n, 2)
-        nua2 = nu_abs.view(float).reshape(n, 2)
-        # body force: -A acc_b (acc holds -Jdot qd) + omega dA swap(nu) - drag + buoyancy
-        f2 = (omega_b * self.dA)[:, None] * nua2[:, ::-1]
-        f2 -= self.added2 * acc_b.view(float).reshape(n, 2)
-        f2 -= self.damp2 * np.abs(nu2) * nu2
-        f_body = f2.view(complex).ravel() + uc * self.buoy_i
-        f_com = self.m_neg * acc[:n] - self.weight_i
-        stack = np.concatenate([jac[:n], jb])
-        rot = self.dA * nua2[:, 0] * nua2[:, 1] + self.dq * np.abs(omega_b) * omega_b
-        nonlin = (stack.conj().T @ np.concatenate([f_com, f_body])).real - self.a.T @ rot
-        je = jac[-1]
+        f_body -= (self.damp2 * np.abs(nu2) * nu2).view(complex).ravel()
+        forces = self._f
+        forces[:n] = self.m_neg * acc[:n] - self.weight_i
+        forces[n:] = f_body * u + self.buoy_i  # to the world frame; buoyancy up
+        rot = self.dA * (nu_abs.real * nu_abs.imag) + self.dq * np.abs(omega_b) * omega_b
+        nonlin = (forces @ jac[: 2 * n].conj()).real - rot @ self.a
         pe = p[-1]
-        return mm, nonlin, np.array([pe.real, pe.imag]), np.array([je.real, je.imag])
+        ae = -acc[-1]  # Jdot_e qd
+        je = jac[-1]
+        return (mm, nonlin, np.array([pe.real, pe.imag]), np.array([je.real, je.imag]),
+                np.array([ae.real, ae.imag]))

@@ -207,7 +207,7 @@ class HCTSystem:
         return self._stat
 
     def dynamics_evaluator(self) -> PlanarTermsEvaluator:
-        """A fast evaluator of ``(M, C qd + D + Q, x_e, J_e)`` (planar only; no validation).
+        """A fast evaluator of ``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` (planar; no validation).
 
         For simulators and controllers that call the model every tick; same
         model as :meth:`dynamics_terms`.

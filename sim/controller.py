@@ -1,0 +1,101 @@
+"""Motion-and-force controller: model-based feed-forward, hybrid feedback, null-space posture.
+
+Every tick, at the estimated state ``(q, qd)`` and force ``F``:
+
+1. task-space acceleration: along x a PD on the circle,
+   ``a_x = xdd_ref + kd (xd_ref - xd) + kp (x_ref - x)``; along s (force
+   direction) the force loop, ``a_z = zdd_ref + kd (zd_ref - zd) + kf (F - F_d)
+   + ki int(F - F_d)`` (z points down: too much force moves the tip down);
+2. joint-space acceleration with a weighted pseudo-inverse ``J# = W^-1 J^T
+   (J W^-1 J^T)^-1`` (vehicle translation cheap, pitch and joints dear):
+   ``qdd = J# (a - Jdot qd) + (I - J# J)(kp0 (q_0 - q) - kd0 qd)``, the null
+   space holding the capable posture ``q_0`` of :func:`sim.task.capable_posture`;
+3. generalized force, eq. (2): ``f_q = M qdd + C qd + D + Q + J_e^T f_e^d`` with
+   ``f_e^d = (0, -F_d)``, the task force fed forward. The model terms M and
+   ``C qd + D + Q`` are refreshed every ``model_every`` ticks (250 Hz by
+   default: they change on the time scale of the motion, seconds); the
+   kinematics ``x_e``, ``J_e``, ``Jdot_e qd`` and the feedback run every tick;
+4. allocation with :class:`hctctrl.Allocator`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hctctrl.allocation import AllocationResult, Allocator
+from hctctrl.model.system import HCTSystem
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Gains: task PD [1/s^2, 1/s], force loop [m/s^2/N, m/s^3/N], posture PD."""
+
+    kp: float = 4.0
+    kd: float = 4.0
+    kf: float = 0.002
+    ki: float = 0.001
+    kp_posture: float = 4.0
+    kd_posture: float = 4.0
+    weights: tuple[float, ...] = (1.0, 1.0, 10.0, 10.0, 10.0)
+    integral_limit: float = 2000.0  # [N s]
+    model_every: int = 4  # refresh M and C qd + D + Q every N ticks (250 Hz at 1 kHz)
+
+
+class MotionForceController:
+    """Produces f_q each tick and allocates it."""
+
+    def __init__(self, system: HCTSystem, allocator: Allocator, posture: np.ndarray,
+                 force: float, params: ControllerParams) -> None:
+        self.system = system
+        self.alloc = allocator
+        self.ev = system.dynamics_evaluator()
+        self.p = params
+        n = system.n_q
+        w = np.ones(n)
+        w[: min(n, len(params.weights))] = params.weights[:n]
+        self.w_inv = 1.0 / w
+        self.posture = posture.copy()
+        self.posture_mask = np.r_[np.zeros(2), np.ones(n - 2)]  # translation is free
+        self.kp_vec = self.posture_mask * params.kp_posture
+        self.force = force
+        self.f_ed = np.array([0.0, -force])
+        self.integral = 0.0
+        self.last_acc = np.zeros(n)
+        self.ticks = 0
+        self.mm = np.eye(n)
+        self.nonlin = np.zeros(n)
+
+    def step(self, q: np.ndarray, qd: np.ndarray, f_meas: float,
+             ref: tuple[np.ndarray, np.ndarray, np.ndarray], dt: float
+             ) -> tuple[np.ndarray, AllocationResult]:
+        """``(f_q, allocation)`` for the estimated state and the task reference."""
+        p = self.p
+        if self.ticks % p.model_every == 0:
+            self.mm, self.nonlin, x_e, j_e, jdqd = self.ev.evaluate(q, qd)
+        else:
+            x_e, j_e, jdqd = self.ev.end_effector(q, qd)
+        self.ticks += 1
+        mm, nonlin = self.mm, self.nonlin
+        x_ref, v_ref, a_ref = ref
+        xr, zr, vxr, vzr = x_ref.tolist() + v_ref.tolist()
+        xe, ze = x_e.tolist()
+        vx, vz = (j_e @ qd).tolist()
+        err_f = f_meas - self.force
+        self.integral = min(max(self.integral + err_f * dt, -p.integral_limit),
+                            p.integral_limit)
+        ax = float(a_ref[0]) + p.kd * (vxr - vx) + p.kp * (xr - xe)
+        az = float(a_ref[1]) + p.kd * (vzr - vz) + p.kf * err_f + p.ki * self.integral
+        jw = j_e * self.w_inv  # J W^-1
+        (a00, a01), (a10, a11) = (jw @ j_e.T).tolist()
+        det = a00 * a11 - a01 * a10
+        posture = self.kp_vec * (self.posture - q) - p.kd_posture * qd
+        # qdd = J# (a - Jdot qd - J posture) + posture, J# = W^-1 J^T (J W^-1 J^T)^-1
+        r0, r1 = (np.array([ax, az]) - jdqd - j_e @ posture).tolist()
+        y = np.array([(a11 * r0 - a01 * r1) / det, (a00 * r1 - a10 * r0) / det])
+        qdd = posture + y @ jw
+        f_q = mm @ qdd + nonlin - self.force * j_e[1]  # + J_e^T (0, -F_d)
+        res = self.alloc.allocate(q, f_q)
+        self.last_acc = qdd
+        return f_q, res

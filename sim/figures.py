@@ -1,0 +1,114 @@
+"""Figures of a simulation: path, contact force, actuators, force capability."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+COLORS = {"hct": "tab:blue", "cable_free": "tab:red"}
+LABELS = {"hct": "HCT (with cables)", "cable_free": "cable-free"}
+
+
+def _plt() -> Any:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as exc:  # pragma: no cover - depends on the extra
+        raise ImportError("figures need matplotlib: pip install 'hctctrl[plot]'") from exc
+    return plt
+
+
+def make_figures(out: Path, results: list, config: Any) -> list[Path]:
+    """Write path.png, force.png, actuators_<label>.png and capability.png to ``out``."""
+    plt = _plt()
+    written = []
+    settle = config.settle_time()
+    force = config.contact.force
+    # path in the plane
+    fig, ax = plt.subplots(figsize=(6, 5.5))
+    for r in results:
+        log = r.log
+        c = COLORS.get(r.label, None)
+        ax.plot(log["x_e"][:, 0], log["x_e"][:, 1], color=c, label=f"tip, {LABELS.get(r.label)}")
+        ax.plot(log["q"][:, 0], log["q"][:, 1], color=c, ls=":", lw=1,
+                label=f"vehicle, {LABELS.get(r.label)}")
+    ref = results[0].log["x_ref"]
+    ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="reference circle")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m] (down)")
+    ax.invert_yaxis()
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("path in the vertical plane")
+    written.append(_save(fig, out / "path.png", plt))
+    # contact force
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    for r in results:
+        ax.plot(r.log["t"], r.log["force"], color=COLORS.get(r.label), lw=1,
+                label=LABELS.get(r.label))
+    ax.axhline(force, color="k", ls="--", lw=1, label=f"task {force:g} N")
+    ax.axvspan(0, settle, color="0.9", label="settling")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("contact force along s [N]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    written.append(_save(fig, out / "force.png", plt))
+    # actuators
+    for r in results:
+        written.append(_actuators(plt, out, r))
+    # capability along the executed path
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    for r in results:
+        s = r.summary
+        t = np.array(s["capability_t"])
+        ax.plot(t, s["capability_alpha_max_N"], color=COLORS.get(r.label),
+                label=rf"$\alpha_M$, {LABELS.get(r.label)}")
+        ax.plot(t, s["capability_alpha_min_N"], color=COLORS.get(r.label), ls=":",
+                label=rf"$\alpha_m$, {LABELS.get(r.label)}")
+    ax.axhline(force, color="k", ls="--", lw=1, label=f"task {force:g} N")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("force range along s [N]")
+    ax.set_title("force capability along the executed path (eq. 18, static)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    written.append(_save(fig, out / "capability.png", plt))
+    return written
+
+
+def _actuators(plt: Any, out: Path, r: Any) -> Path:
+    from hctctrl import models  # only for the names and bounds of the run's system
+
+    log = r.log
+    sysm = models.paper_planar(cables=r.label != "cable_free")
+    lo, hi = sysm.actuator_bounds()
+    kinds = np.array(sysm.actuator_kinds)
+    if log["f_a_command"].shape[1] != kinds.size:  # a user model: no names
+        kinds = np.array(["actuator"] * log["f_a_command"].shape[1])
+    groups = [("thruster", "thrust [N]"), ("cable", "tension [N]"), ("joint", "torque [N m]")]
+    groups = [g for g in groups if np.any(kinds == g[0])]
+    fig, axes = plt.subplots(len(groups), 1, figsize=(8, 2.4 * len(groups)), sharex=True,
+                             squeeze=False)
+    for ax, (kind, ylabel) in zip(axes[:, 0], groups):
+        idx = np.nonzero(kinds == kind)[0]
+        for j in idx:
+            ax.plot(log["t"], log["f_a_applied"][:, j], lw=1, label=sysm.actuator_names[j])
+        ax.axhline(hi[idx[0]], color="k", ls="--", lw=0.8)
+        ax.axhline(lo[idx[0]], color="k", ls="--", lw=0.8)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=4)
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[0, 0].set_title(f"actuators, {LABELS.get(r.label, r.label)} (dashed: limits)")
+    return _save(fig, out / f"actuators_{r.label}.png", plt)
+
+
+def _save(fig: Any, path: Path, plt: Any) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -1,0 +1,139 @@
+"""The closed-loop simulator: integrators, plant, contact, Kalman filter, a short run."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from hctctrl import models
+from hctctrl.allocation import Allocator
+from hctctrl.cli import main
+from sim.actuators import ActuatorParams, Actuators
+from sim.environment import ContactParams, CurrentParams, MovingContact
+from sim.estimator import EstimatorParams, StateEstimator
+from sim.integrator import rk4, semi_implicit_euler
+from sim.plant import Plant
+from sim.runner import SimConfig, run
+from sim.sensors import SensorParams, Sensors
+from sim.task import CircleTask, TaskParams
+
+
+def _oscillator_error(step, dt, t_end=2.0, w=3.0):
+    def acc(q, qd):
+        return -w * w * q
+
+    q, qd = np.array([1.0]), np.array([0.0])
+    for _ in range(int(round(t_end / dt))):
+        q, qd = step(acc, q, qd, dt)
+    return abs(q[0] - np.cos(w * t_end))
+
+
+@pytest.mark.parametrize("step,order", [(semi_implicit_euler, 1.0), (rk4, 4.0)])
+def test_integrator_order_of_accuracy(step, order):
+    """Halving dt divides the error of q(t) = cos(w t) by 2^order."""
+    e1, e2 = _oscillator_error(step, 2e-3), _oscillator_error(step, 1e-3)
+    assert np.log2(e1 / e2) == pytest.approx(order, abs=0.2)
+
+
+def test_plant_at_rest_holding_the_static_bias_stays_at_rest():
+    system = models.paper_planar()
+    q0 = np.array([25.0, 10.0, -0.175, 0.25, 0.0])
+    f_a = Allocator(system).allocate(q0, system.bias(q0)).f_a
+    act = Actuators(system, ActuatorParams(), f_a)
+    task = CircleTask(system.end_effector_position(q0) - np.array([0.0, 5.0]), TaskParams())
+    contact = MovingContact(ContactParams(force=0.0, stiffness=1.0, damping=0.0), task.z_ref)
+    assert Allocator(system).allocate(q0, system.bias(q0)).feasible
+    plant = Plant(system, q0, act, contact, CurrentParams())
+    for _ in range(2000):
+        plant.observe()
+        plant.step(f_a, 1e-3)
+    assert np.max(np.abs(plant.q - q0)) < 1e-8
+    assert np.max(np.abs(plant.qd)) < 1e-8
+
+
+def test_contact_force_matches_its_formula():
+    task = CircleTask(np.array([0.0, 5.0]), TaskParams())
+    p = ContactParams(stiffness=2000.0, damping=200.0, force=150.0)
+    c = MovingContact(p, task.z_ref)
+    t = 10.0
+    z, zd = task.z_ref(t)
+    x_e = np.array([0.3, z - 0.01])  # 1 cm higher than the reference: pressed in more
+    v_e = np.array([0.0, zd + 0.02])
+    expect = 2000.0 * (z + 150.0 / 2000.0 - x_e[1]) + 200.0 * (zd - v_e[1])
+    assert c.force(t, x_e, v_e) == pytest.approx(expect)
+    assert c.force(t, np.array([0.0, z + 1.0]), v_e) == 0.0  # off the pad: no pull
+
+
+def test_kalman_filter_error_shrinks(rng):
+    """A seeded noisy run of a moving system: the estimate converges from a 5 cm error."""
+    n, dt = 5, 1e-3
+    sp = SensorParams()
+    truth = np.array([25.0, 10.0, 0.1, 0.3, -0.2])
+    est = StateEstimator(n, dt, truth + np.r_[0.05, -0.05, 0.02, 0.0, 0.0], 150.0,
+                         EstimatorParams(), sp)
+    sensors = Sensors(sp, 3000, 2, rng)
+    vel = np.array([0.1, -0.05, 0.01, 0.02, 0.0])
+    first = None
+    for k in range(3000):
+        truth = truth + dt * vel
+        est.predict(np.zeros(n))
+        if k % 20 == 0:
+            est.update_pose(sensors.pose(k, truth))
+        if k % 4 == 0:
+            est.update_fast(sensors.encoders(k, truth), sensors.force(k, 150.0))
+        if k == 20:
+            first = np.linalg.norm(est.q[:2] - truth[:2])
+    final = np.linalg.norm(est.q[:2] - truth[:2])
+    assert final < 0.2 * 0.0707 and final < first
+    assert abs(est.force - 150.0) < 2.0
+    assert np.linalg.norm(est.qd[:2] - vel[:2]) < 0.05
+
+
+def test_actuators_lag_and_cables_never_push():
+    system = models.paper_planar()
+    act = Actuators(system, ActuatorParams(), np.zeros(8))
+    cmd = np.array([75.0, 0, 0, 0, -500.0, 500.0, 0, 0])
+    f = act.step(cmd, 0.05)
+    assert f[0] == pytest.approx(75.0 * (1 - np.exp(-1.0)))
+    assert f[4] == 0.0  # a cable commanded to push stays slack
+    assert f[5] == pytest.approx(500.0 * (1 - np.exp(-0.5)))
+
+
+def test_short_closed_loop_run_meets_loose_thresholds():
+    """Three seconds of the circle with cables: force and path errors small, no infeasibility."""
+    cfg = SimConfig(duration=5.0, settle=2.0, task=TaskParams(t_hold=1.0, t_ramp=2.0))
+    res = run(models.paper_planar(), cfg, "hct")
+    s = res.summary
+    assert s["status"] == "completed"
+    assert s["force_rms_error_N"] < 10.0
+    assert s["position_rms_error_m"] < 0.05
+    assert s["infeasible_ticks"] == 0
+    assert res.log["t"].size == 5000
+
+
+def test_divergence_stops_cleanly_with_a_partial_log():
+    cfg = SimConfig(duration=3.0, max_speed=1e-6)
+    res = run(models.paper_planar(), cfg, "hct")
+    assert res.summary["status"].startswith("diverged: runaway velocity")
+    assert 0 < res.log["t"].size < 3000
+
+
+def test_cli_simulate_writes_summary_and_figures(tmp_path):
+    out = tmp_path / "run"
+    rec = tmp_path / "rec.npz"
+    assert main(["simulate", "--out", str(out), "--duration", "1.5", "--no-progress",
+                 "--record", str(rec)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    for key in ("hct", "cable_free"):
+        for field in ("force_rms_error_N", "position_rms_error_m", "max_force_error_N",
+                      "infeasible_ticks", "saturated_ticks", "real_time_factor",
+                      "allocation_median_us"):
+            assert field in summary[key]
+    for name in ("path.png", "force.png", "actuators_hct.png", "capability.png",
+                 "log_hct.npz", "log_cable_free.npz"):
+        assert (out / name).exists()
+    data = np.load(rec)
+    assert data["hct_J_aT"].shape == (1500, 5, 8)
+    assert data["cable_free_J_aT"].shape == (1500, 5, 6)
