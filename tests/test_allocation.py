@@ -295,3 +295,15 @@ def test_spatial_system_allocates(spatial, rng):
         fq = feasible_request(spatial, rng, q)
         res = alloc.allocate(q, fq)
         assert res.feasible and res.residual <= 1e-6 * max(1.0, np.max(np.abs(fq)))
+
+
+def test_nan_from_every_solver_never_reaches_the_command(rng):
+    alloc = Allocator(PAPER)
+    for name in ("daqp", "proxsuite", "osqp"):
+        for n_eq in (0, 5):
+            alloc._backends[(name, n_eq)] = _NaN(8, n_eq)
+    q = PAPER.default_configuration()
+    for fq in (feasible_request(PAPER, rng, q), np.array([0.0, -5000.0, 0.0, 0.0, 0.0])):
+        res = alloc.allocate(q, fq)
+        assert res.status is AllocationStatus.HOLD
+        check_command(PAPER, res, q)

@@ -46,6 +46,10 @@ _EMPTY_I = np.zeros(0, dtype=np.intp)
 _EMPTY_F = np.zeros(0)
 
 
+def _finite(x: FloatArray) -> bool:
+    return math.isfinite(float(x @ x))
+
+
 def default_backend() -> str:
     """The fastest installed backend that meets the accuracy bar (daqp, see the README)."""
     names = available_backends()
@@ -135,6 +139,7 @@ class Allocator:
             self.priority = self._vec("priority", priority, nq)
         self.ls_weight = float(ls_weight)
         self.feasibility_tol = float(feasibility_tol)
+        self._tol2 = self.feasibility_tol**2
         self.fallback = bool(fallback)
         self.use_precheck = bool(precheck)
         self._pre = FqPrecheck(self._lower, self._upper, refresh_tol)
@@ -143,7 +148,6 @@ class Allocator:
         if system.planar:
             system._act.fill_constant(self._jat)
         self._h = np.diag(self.weights + self.continuity)
-        self._h_sent: dict[str, bool] = {}
         self._backends: dict[tuple[str, int], Backend] = {}
         self._backend(self.solver, nq)  # fail now if the solver is missing
         self.f_prev = np.clip(self.f_ref, self._lower, self._upper)
@@ -231,6 +235,10 @@ class Allocator:
         self.f_prev = np.clip(self.f_ref, self._lower, self._upper)
 
     # ------------------------------------------------------------ helpers
+    @property
+    def _primary(self) -> Backend:
+        return self._backends[(self.solver, self.n_q)]
+
     def _backend(self, name: str, n_eq: int) -> Backend:
         key = (name, n_eq)
         be = self._backends.get(key)
@@ -313,6 +321,14 @@ class Allocator:
         feasible = verdict == "inside"
         scale = 1.0
         if verdict != "outside":
+            # fast path: the chosen backend, almost always enough
+            res = self._solve(self._primary, h, g, jat, fq, lo, hi, h_custom)
+            if res[1] == "solved":
+                achieved = self._clip_and_check(res[0], jat, fq, lo, hi)
+                if achieved is not None:
+                    x, iters = res[0], res[2]
+                    feasible = True
+        if x is None and verdict != "outside":
             failures: list[str] = []
             for name in self._chain:
                 try:
@@ -356,26 +372,19 @@ class Allocator:
     def _clip_and_check(self, x: FloatArray, jat: FloatArray, fq: FloatArray, lo: FloatArray,
                         hi: FloatArray) -> FloatArray | None:
         """Clip ``x`` in place; ``J x`` if ``||J x - f_q|| <= tol max(1, ||f_q||)``, else None."""
-        np.maximum(x, lo, out=x)
-        np.minimum(x, hi, out=x)
+        np.clip(x, lo, hi, out=x)
         achieved = jat @ x
         d = achieved - fq
-        tol = self.feasibility_tol
-        return achieved if d @ d <= tol * tol * max(1.0, float(fq @ fq)) else None
+        return achieved if d @ d <= self._tol2 * max(1.0, fq @ fq) else None
 
     def _solve(self, be: Backend, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
                lo: FloatArray, hi: FloatArray, h_custom: bool) -> tuple[FloatArray, str, int]:
-        key = f"{be.name}/{be.n_eq}"
-        changed = h_custom or self._h_sent.get(key, False)
         try:
-            out = be.solve(h, g, a, b, lo, hi, changed)
+            out = be.solve(h, g, a, b, lo, hi, h_custom or be.h_stale)
         except Exception as exc:  # noqa: BLE001 - any solver exception means "try the next one"
             return (np.full(self.n_a, np.nan), f"exception {type(exc).__name__}: {exc}", -1)
-        self._h_sent[key] = h_custom
-        x = out.x
-        if out.status == "solved" and not np.isfinite(x).all():
-            return (x, "non-finite solution", out.iterations)
-        return (x, out.status, out.iterations)
+        be.h_stale = h_custom
+        return out  # NaN in x fails the accuracy check of _clip_and_check
 
     def _infeasible(self, mode, h, g, jat, fq, lo, hi, feasible, note, h_custom):
         """Least squares or direction-preserving scaling; HOLD if every solver fails."""
@@ -387,7 +396,7 @@ class Allocator:
                 lam *= 1.0 - 1e-9
                 res = self._solve(self._backend(self.solver, self.n_q), h, g, jat, lam * fq,
                                   lo, hi, h_custom)
-                if res[1] == "solved":
+                if res[1] == "solved" and _finite(res[0]):
                     return (res[0], AllocationStatus.SCALED, self.solver, res[2], lam, note)
                 note = (note + "; " if note else "") + "scaled request failed, least squares"
             else:
@@ -399,7 +408,7 @@ class Allocator:
             except HCTError:
                 continue
             res = self._solve(be, h_ls, g_ls, jat[:0], fq[:0], lo, hi, True)
-            if res[1] == "solved":
+            if res[1] == "solved" and _finite(res[0]):
                 if feasible:
                     note = (note + "; " if note else "") + "feasible request, solvers failed"
                 return (res[0], AllocationStatus.LEAST_SQUARES, name, res[2], 1.0, note)

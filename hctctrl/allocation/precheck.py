@@ -6,10 +6,11 @@ F_q is computed by hyperplane shifting at a *reference* matrix ``J_ref``. At a
 new ``J = J_a^T(q)`` the true set is ``Z(J) = {J f : f in box}``; for any
 ``f`` in the box ``|J f - J_ref f| <= delta`` with
 
-    delta = sum_j ||J_j - J_ref,j|| b_j,   b_j = max(|lower_j|, |upper_j|)
+    delta = sum_j ||J_j - J_ref,j||_1 b_j,   b_j = max(|lower_j|, |upper_j|)
 
 (column by column, so the strong but slowly turning cables do not inflate
-the thrusters' share), so the Hausdorff distance between ``Z(J)`` and ``Z(J_ref)`` is at most delta.
+the thrusters' share; the 1-norm bounds the 2-norm and is one numpy call),
+so the Hausdorff distance between ``Z(J)`` and ``Z(J_ref)`` is at most delta.
 With unit facet normals the slack ``d - C f_q`` is a distance, hence:
 
 * ``min slack >= delta``: a ball of radius delta around f_q is inside the old
@@ -93,14 +94,13 @@ class FqPrecheck:
         if self.j_ref is None:
             self.refresh(j)
         else:
-            dj = j - self.j_ref
-            self.delta = float(np.sqrt(np.einsum("ij,ij->j", dj, dj)) @ self.bmax)
+            self.delta = float(np.einsum("ij,j->", np.abs(j - self.j_ref), self.bmax))
             if self.delta > self.refresh_tol:
                 self.refresh(j)
         if self.flat:
             return "off", _EMPTY_I, _EMPTY_F
         slack = self.offsets - self.normals @ f_q
-        low = float(slack.min())
+        low = slack.min()
         if low >= self.delta:
             return "inside", _EMPTY_I, _EMPTY_F
         bad = np.nonzero(slack < 0.0)[0]

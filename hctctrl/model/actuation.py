@@ -61,7 +61,7 @@ class Actuation:
             (float(a[0]), float(a[1]), float(b[0]), float(b[1]), name)
             for a, b, name in zip(self.anchors.T, self.attach.T, self.cable_names)
         ]
-        self._tw = [(float(a), float(b)) for a, b in zip(*self.thruster_wrench[:2])]
+        self._tw = self.thruster_wrench[0] + 1j * self.thruster_wrench[1]  # x + i z
 
     def _rotation(self, q: FloatArray) -> FloatArray:
         if self.planar:
@@ -137,9 +137,9 @@ class Actuation:
         c, s = math.cos(th), math.sin(th)
         nt = self.n_t
         row0, row1, row2 = out[0], out[1], out[2]
-        for i, (a, b) in enumerate(self._tw):
-            row0[i] = c * a + s * b
-            row1[i] = c * b - s * a
+        rot = self._tw * complex(c, -s)  # R(theta) (a, b) = e^{-i theta} (a + i b)
+        row0[:nt] = rot.real
+        row1[:nt] = rot.imag
         for j, (ax, az, bx, bz, name) in enumerate(self._cable_data):
             dx, dz = ax - x, az - z
             ux = c * dx - s * dz - bx  # R^T (A - p) - r_b, R = [[c, s], [-s, c]]

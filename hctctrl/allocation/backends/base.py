@@ -12,14 +12,13 @@ construction.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from hctctrl._validation import FloatArray
 
 
-@dataclass(frozen=True)
-class BackendResult:
-    """Raw output of one backend solve.
+class BackendResult(NamedTuple):
+    """Raw output of one backend solve (a tuple: cheap on the hot path).
 
     ``status`` is ``"solved"``, ``"infeasible"`` or a solver-specific failure text.
     """
@@ -37,6 +36,8 @@ class Backend:
     def __init__(self, n: int, n_eq: int) -> None:
         self.n = n
         self.n_eq = n_eq
+        #: The allocator sets this when the Hessian it last sent differs from the default.
+        self.h_stale = False
 
     def solve(
         self, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,

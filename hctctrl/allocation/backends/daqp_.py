@@ -57,5 +57,6 @@ class DaqpBackend(Backend):
         else:
             self._model.update(f=g, A=a, bupper=self._bu, blower=self._bl)
         x, _, flag, info = self._model.solve()
-        return BackendResult(np.asarray(x), _STATUS.get(int(flag), f"exitflag {flag}"),
-                             int(info["iterations"]))
+        status = _STATUS.get(flag)
+        return BackendResult(x, status if status is not None else f"exitflag {flag}",
+                             info["iterations"])
