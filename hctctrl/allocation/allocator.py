@@ -375,7 +375,8 @@ class Allocator:
         np.clip(x, lo, hi, out=x)
         achieved = jat @ x
         d = achieved - fq
-        return achieved if d @ d <= self._tol2 * max(1.0, fq @ fq) else None
+        scale = fq @ fq
+        return achieved if d @ d <= self._tol2 * (scale if scale > 1.0 else 1.0) else None
 
     def _solve(self, be: Backend, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
                lo: FloatArray, hi: FloatArray, h_custom: bool) -> tuple[FloatArray, str, int]:
