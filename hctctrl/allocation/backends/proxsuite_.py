@@ -1,4 +1,12 @@
-"""ProxSuite backend: ``proxqp.dense.QP`` with box constraints, warm-started."""
+"""ProxSuite backend: a persistent ``proxqp.dense.QP`` with box constraints.
+
+The workspace is initialised once and updated every tick. Initial guess: the
+equality-constrained one, not ``WARM_START_WITH_PREVIOUS_RESULT``: on our
+problems it needs 2-3 iterations either way, and after an infeasible or very
+different request the previous-result warm start took up to 10^5 inner
+iterations and failed 75 % of random problems (``benchmarks/solvers.py``,
+README), while the equality-constrained guess never failed.
+"""
 
 from __future__ import annotations
 
@@ -36,10 +44,9 @@ class ProxsuiteBackend(Backend):
         aa = a if self.n_eq else None
         bb = b if self.n_eq else None
         if not self._init:
+            qp.settings.initial_guess = self._px.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
             qp.init(h, g, aa, bb, None, None, None, lower, upper)
             qp.solve()
-            # warm start only once a previous result exists (ProxSuite 0.8 crashes otherwise)
-            qp.settings.initial_guess = self._px.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
             self._init = True
         else:
             qp.update(H=h if h_changed else None, g=g, A=aa, b=bb, l_box=lower, u_box=upper)

@@ -1,0 +1,35 @@
+"""The benchmark code runs on tiny inputs, so that it cannot rot (speed is not checked)."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+pytest.importorskip("matplotlib", reason="the benchmark figure needs matplotlib")
+
+
+def test_solver_benchmark_on_a_tiny_problem_set(tmp_path):
+    from benchmarks import solvers
+
+    assert solvers.main(["--quick", "--size", "6", "--out", str(tmp_path)]) == 0
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    names = {r["name"] for r in rows}
+    assert "hctctrl daqp (warm)" in names and "solve_qp(proxqp) baseline" in names
+    daqp = [r for r in rows if r["name"] == "hctctrl daqp (warm)"]
+    assert all(float(r["success"]) == 1.0 for r in daqp)
+    assert (tmp_path / "table.md").read_text().count("|") > 50
+    assert (tmp_path / "solvers.png").exists()
+
+
+def test_allocation_benchmark_runs():
+    from benchmarks import allocation
+
+    assert allocation.main(["--ticks", "50", "--lap", "1"]) == 0
+
+
+def test_capability_benchmark_runs():
+    pytest.importorskip("pycapacity", reason="the capability benchmark compares with pycapacity")
+    from benchmarks import capability
+
+    assert capability.main(["--repeat", "3"]) == 0
