@@ -33,12 +33,13 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from benchmarks._timing import machine
 from hctctrl import models
-from hctctrl.allocation import Allocator, AllocationProblem
+from hctctrl.allocation import AllocationProblem, Allocator
 from hctctrl.allocation.backends import PERSISTENT, available_backends, make_backend
 from hctctrl.capability import generalized_force_set
 from hctctrl.model.system import HCTSystem
@@ -138,7 +139,7 @@ def _qpsolvers(solver: str) -> Solve:
 
     def solve(p: AllocationProblem) -> tuple[np.ndarray | None, str]:
         prob = qpsolvers.Problem(p.H, p.g, None, None, p.A, p.b, p.lower, p.upper)
-        sol = qpsolvers.solve_problem(prob, solver, **kwargs)
+        sol = qpsolvers.solve_problem(prob, solver, None, False, **kwargs)
         return (sol.x if sol.found and sol.x is not None else None), (
             "solved" if sol.found else "not found")
 
@@ -181,20 +182,20 @@ def _errors(p: AllocationProblem, x: np.ndarray) -> tuple[float, float]:
     return p.equality_residual(x) / scale, p.bound_violation(x) / scale
 
 
-def evaluate(name: str, solve: Solve, problems: list[Problem]) -> dict[str, float]:
+def evaluate(name: str, solve: Solve, problems: list[Problem]) -> dict[str, Any]:
     """Run one contender over a set; per-problem times, successes, residuals."""
     times, ok, resid, detect, detect_t, xs = [], [], [], [], [], []
     for pr in problems:
         t0 = time.perf_counter()
         try:
-            x, status = solve(pr.qp)
+            x, _ = solve(pr.qp)
         except Exception:  # noqa: BLE001 - a crash counts as a failure
-            x, status = None, "exception"
+            x = None
         dt = time.perf_counter() - t0
         if pr.feasible:
             times.append(dt)
             good = x is not None and bool(np.all(np.isfinite(x)))
-            e_eq, e_box = _errors(pr.qp, x) if good else (math.inf, math.inf)
+            e_eq, e_box = _errors(pr.qp, x) if x is not None and good else (math.inf, math.inf)
             ok.append(good and e_eq <= TOL and e_box <= TOL)
             resid.append(max(e_eq, e_box))
             xs.append(x if good else None)
@@ -212,7 +213,7 @@ def evaluate(name: str, solve: Solve, problems: list[Problem]) -> dict[str, floa
         "worst_residual": float(np.max(resid)) if resid else math.nan,
         "infeasible_detected": float(np.mean(detect)) if detect else math.nan,
         "infeasible_median_us": float(np.median(detect_t) * 1e6) if detect_t else math.nan,
-        "_x": xs,  # type: ignore[dict-item]
+        "_x": xs,
     }
 
 
