@@ -30,6 +30,7 @@ import argparse
 import csv
 import math
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -186,12 +187,15 @@ def evaluate(name: str, solve: Solve, problems: list[Problem]) -> dict[str, Any]
     """Run one contender over a set; per-problem times, successes, residuals."""
     times, ok, resid, detect, detect_t, xs = [], [], [], [], [], []
     for pr in problems:
-        t0 = time.perf_counter()
-        try:
-            x, _ = solve(pr.qp)
-        except Exception:  # noqa: BLE001 - a crash counts as a failure
-            x = None
-        dt = time.perf_counter() - t0
+        with warnings.catch_warnings():
+            # dense-to-sparse conversions and solver status chatter: part of the plain call
+            warnings.simplefilter("ignore")
+            t0 = time.perf_counter()
+            try:
+                x, _ = solve(pr.qp)
+            except Exception:  # noqa: BLE001 - a crash counts as a failure
+                x = None
+            dt = time.perf_counter() - t0
         if pr.feasible:
             times.append(dt)
             good = x is not None and bool(np.all(np.isfinite(x)))

@@ -233,11 +233,16 @@ def test_solver_failure_falls_back_and_says_so(broken, rng):
     assert res.feasible and np.all(np.isfinite(res.f_a))
 
 
-def test_everything_failing_holds_a_safe_command(rng):
+def _break_all(alloc, monkeypatch, cls):
+    import hctctrl.allocation.allocator as module
+
+    monkeypatch.setattr(module, "make_backend", lambda name, n, n_eq: cls(n, n_eq))
+    alloc._backends.clear()
+
+
+def test_everything_failing_holds_a_safe_command(rng, monkeypatch):
     alloc = Allocator(PAPER)
-    for name in ("daqp", "proxsuite", "osqp"):
-        for n_eq in (0, 5):
-            alloc._backends[(name, n_eq)] = _Broken(8, n_eq)
+    _break_all(alloc, monkeypatch, _Broken)
     q = PAPER.default_configuration()
     res = alloc.allocate(q, feasible_request(PAPER, rng, q))
     assert res.status is AllocationStatus.HOLD and "every solver failed" in res.note
@@ -297,11 +302,9 @@ def test_spatial_system_allocates(spatial, rng):
         assert res.feasible and res.residual <= 1e-6 * max(1.0, np.max(np.abs(fq)))
 
 
-def test_nan_from_every_solver_never_reaches_the_command(rng):
+def test_nan_from_every_solver_never_reaches_the_command(rng, monkeypatch):
     alloc = Allocator(PAPER)
-    for name in ("daqp", "proxsuite", "osqp"):
-        for n_eq in (0, 5):
-            alloc._backends[(name, n_eq)] = _NaN(8, n_eq)
+    _break_all(alloc, monkeypatch, _NaN)
     q = PAPER.default_configuration()
     for fq in (feasible_request(PAPER, rng, q), np.array([0.0, -5000.0, 0.0, 0.0, 0.0])):
         res = alloc.allocate(q, fq)

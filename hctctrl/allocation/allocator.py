@@ -148,8 +148,10 @@ class Allocator:
         if system.planar:
             system._act.fill_constant(self._jat)
         self._h = np.diag(self.weights + self.continuity)
-        self._backends: dict[tuple[str, int], Backend] = {}
+        self._backends: dict[tuple, Backend] = {}
         self._backend(self.solver, nq)  # fail now if the solver is missing
+        self._backend(self.solver, nq, n + nq)  # least-squares workspace, ready before the loop
+        self._ls: tuple[FloatArray, ...] | None = None
         self.f_prev = np.clip(self.f_ref, self._lower, self._upper)
         self._neg_wf = -(self.weights * self.f_ref)
         self._chain = [self.solver] + (
@@ -237,13 +239,16 @@ class Allocator:
     # ------------------------------------------------------------ helpers
     @property
     def _primary(self) -> Backend:
-        return self._backends[(self.solver, self.n_q)]
+        be = self._backends.get((self.solver, self.n_q))
+        return be if be is not None else self._backend(self.solver, self.n_q)
 
-    def _backend(self, name: str, n_eq: int) -> Backend:
-        key = (name, n_eq)
+    def _backend(self, name: str, n_eq: int, n: int | None = None) -> Backend:
+        """Backend ``name`` for ``n`` variables (default n_a) and ``n_eq`` equalities."""
+        nv = self.n_a if n is None else n
+        key = (name, n_eq) if nv == self.n_a else (name, n_eq, nv)
         be = self._backends.get(key)
         if be is None:
-            be = make_backend(name, self.n_a, n_eq)
+            be = make_backend(name, nv, n_eq)
             self._backends[key] = be
         return be
 
@@ -402,18 +407,31 @@ class Allocator:
                 note = (note + "; " if note else "") + "scaled request failed, least squares"
             else:
                 note = (note + "; " if note else "") + "origin outside F_q, least squares"
-        h_ls, g_ls = least_squares_terms(h, g, jat, fq, self.priority, self.ls_weight)
+        n, nq = self.n_a, self.n_q
+        if h_custom or self._ls is None:
+            self._ls = least_squares_terms(h, self.priority, self.ls_weight, nq)
+        h_ls, a_ls, lo_ls, hi_ls, g_ls = self._ls
+        a_ls[:, :n] = jat
+        g_ls[:n] = g
+        lo_ls[:n] = lo
+        hi_ls[:n] = hi
+        failures = []
         for name in self._chain:
             try:
-                be = self._backend(name, 0)
+                be = self._backend(name, nq, n + nq)
             except HCTError:
                 continue
-            res = self._solve(be, h_ls, g_ls, jat[:0], fq[:0], lo, hi, True)
+            res = self._solve(be, h_ls, g_ls, a_ls, fq, lo_ls, hi_ls, h_custom)
             if res[1] == "solved" and _finite(res[0]):
                 if feasible:
-                    note = (note + "; " if note else "") + "feasible request, solvers failed"
-                return (res[0], AllocationStatus.LEAST_SQUARES, name, res[2], 1.0, note)
-        note = (note + "; " if note else "") + "every solver failed: holding previous command"
+                    failures.insert(0, "feasible request, exact solves failed")
+                if failures:
+                    note = "; ".join(([note] if note else []) + failures)
+                return (res[0][:n].copy(), AllocationStatus.LEAST_SQUARES, name, res[2], 1.0,
+                        note)
+            failures.append(f"least squares with {name} failed ({res[1]})")
+        note = "; ".join(([note] if note else []) + failures
+                         + ["every solver failed: holding previous command"])
         return (self.f_prev.copy(), AllocationStatus.HOLD, "none", 0, 1.0, note)
 
     def _overrides(self, ov: dict[str, Any]):
