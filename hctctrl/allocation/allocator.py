@@ -415,7 +415,7 @@ class Allocator:
         g_ls[:n] = g
         lo_ls[:n] = lo
         hi_ls[:n] = hi
-        failures = []
+        failures: list[str] = []
         for name in self._chain:
             try:
                 be = self._backend(name, nq, n + nq)
