@@ -289,24 +289,30 @@ class PlanarTermsEvaluator:
         self._g = np.empty((4 * n, nq))
         self._f = np.empty(2 * n, dtype=complex)
 
-    def end_effector(self, q: FloatArray, qd: FloatArray):
-        """``(x_e, J_e, Jdot_e qd)`` only, in plain Python arithmetic (no validation)."""
-        n = self.n
-        qv = q.tolist()
+    def _walk(self, qv: list[float]) -> tuple[list[complex], list[complex], list[complex]]:
+        """Body x axes ``u_b``, body origins and rotation pivots along the chain (complex)."""
         th = qv[2]
         base = complex(qv[0], qv[1])
-        u = cmath.exp(-1j * th)
-        o = base + u * self.mount
+        ub = cmath.exp(-1j * th)
+        us, org, piv = [ub], [base], [base]
+        o = base + ub * self.mount
         phi = th + self.mount_angle
-        pivots = [base]
-        for b in range(1, n):
+        for b in range(1, self.n):
             if b > 1:
-                o += self.lengths[b - 1] * u
+                o += self.lengths[b - 1] * ub
             k = self.link_joint[b - 1]
             if k >= 0:
                 phi += qv[k] + self.offsets[b - 1]
-                pivots.append(o)
-            u = cmath.exp(-1j * phi)
+                piv.append(o)
+            ub = cmath.exp(-1j * phi)
+            us.append(ub)
+            org.append(o)
+        return us, org, piv
+
+    def end_effector(self, q: FloatArray, qd: FloatArray):
+        """``(x_e, J_e, Jdot_e qd)`` only, in plain Python arithmetic (no validation)."""
+        us, org, pivots = self._walk(q.tolist())
+        u, o = us[-1], org[-1]
         tip = o + self.lengths[-1] * u
         rates = qd.tolist()[2:]
         jx, jz = [1.0, 0.0], [0.0, 1.0]
@@ -324,25 +330,8 @@ class PlanarTermsEvaluator:
     def evaluate(self, q: FloatArray, qd: FloatArray):
         """``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` at ``(q, qd)`` (no validation)."""
         n = self.n
-        qv = q.tolist()
-        th = qv[2]
-        base = complex(qv[0], qv[1])
-        ub = cmath.exp(-1j * th)
-        us = [ub]
-        org = [base]
-        piv = [base, base, base]  # rows 0, 1 of the pivots are masked out
-        o = base + ub * self.mount
-        phi = th + self.mount_angle
-        for b in range(1, n):
-            if b > 1:
-                o += self.lengths[b - 1] * ub
-            k = self.link_joint[b - 1]
-            if k >= 0:
-                phi += qv[k] + self.offsets[b - 1]
-                piv.append(o)
-            ub = cmath.exp(-1j * phi)
-            us.append(ub)
-            org.append(o)
+        us, org, piv = self._walk(q.tolist())
+        piv = [piv[0], piv[0], *piv]  # rows 0, 1 of the pivots are masked out
         coef, prev, w = [], 0.0, 0.0
         for rate in qd.tolist()[2:]:
             w += rate
