@@ -70,7 +70,8 @@ def main(argv: list[str] | None = None) -> int:
             t0 = clock()
             probe._pre.check(jat, fq)
             pre[i] = clock() - t0
-        rows.append((name, *_stats(times), float(np.median(pre)), alloc._pre.refreshes))
+        rows.append((name, *_stats(times), float(np.median(pre)), float(np.mean(pre)),
+                     float(np.mean(times)), alloc._pre.refreshes))
     # baselines on the same QPs
     import daqp
     import qpsolvers
@@ -102,15 +103,16 @@ def main(argv: list[str] | None = None) -> int:
     bare_med, bare_p99 = _stats(t_bare)
     print(f"machine: {machine()}; {len(qs)} ticks at 1 kHz along the circle "
           f"({args.lap:g} s per lap), J_a^T new every tick\n")
-    print("| call | median [us] | p99 [us] | vs solve_qp(proxqp) | pre-check share | "
-          "F_q refreshes |")
-    print("|---|---|---|---|---|---|")
-    for name, med, p99, pre_med, refr in rows:
+    print("| call | median [us] | p99 [us] | vs solve_qp(proxqp), medians | pre-check share, "
+          "medians | pre-check share, means (refreshes included) | F_q refreshes |")
+    print("|---|---|---|---|---|---|---|")
+    for name, med, p99, pre_med, pre_mean, mean, refr in rows:
         print(f"| Allocator('{name}').allocate | {us(med)} | {us(p99)} | "
-              f"{qps_med / med:.1f}x faster | {100 * pre_med / med:.0f} % | {refr} |")
-    print(f"| qpsolvers.solve_qp(proxqp) | {us(qps_med)} | {us(qps_p99)} | 1.0x | - | - |")
+              f"{qps_med / med:.1f}x faster | {100 * pre_med / med:.0f} % | "
+              f"{100 * pre_mean / mean:.0f} % | {refr} |")
+    print(f"| qpsolvers.solve_qp(proxqp) | {us(qps_med)} | {us(qps_p99)} | 1.0x | - | - | - |")
     print(f"| bare daqp.Model update+solve (floor) | {us(bare_med)} | {us(bare_p99)} | "
-          f"{qps_med / bare_med:.1f}x faster | - | - |")
+          f"{qps_med / bare_med:.1f}x faster | - | - | - |")
     return 0
 
 

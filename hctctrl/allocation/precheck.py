@@ -20,12 +20,13 @@ With unit facet normals the slack ``d - C f_q`` is a distance, hence:
 * otherwise **band**: the QP decides.
 
 The verdicts are therefore never wrong, whatever the age of F_q. F_q is
-recomputed when delta exceeds ``refresh_tol`` (default 5 % of the thinnest
-half-width of F_q at the last refresh), so the band stays thin; the refresh
-costs one hyperplane shifting and happens only as the configuration drifts.
-A wide band costs little: the QP runs for every request that is not surely
-outside anyway, so the band only decides whether an infeasible request first
-tries the exact QP.
+recomputed only when it matters: when a request falls in the band while
+delta exceeds ``refresh_tol`` (default 5 % of the thinnest half-width of F_q
+at the last refresh). Requests deep inside (the common case) or far outside
+are decided by the old F_q however old it is, so a refresh (one hyperplane
+shifting, about 80 us) happens only near the boundary of F_q as the
+configuration drifts. The violated facets reported for an "outside" request
+are those of F_q at its last refresh.
 If F_q is flat (a fault left too few actuators) the check is ``off``.
 """
 
@@ -95,14 +96,20 @@ class FqPrecheck:
             self.refresh(j)
         else:
             self.delta = float(np.einsum("ij,j->", np.abs(j - self.j_ref), self.bmax))
-            if self.delta > self.refresh_tol:
-                self.refresh(j)
         if self.flat:
             return "off", _EMPTY_I, _EMPTY_F
         slack = self.offsets - self.normals @ f_q
         low = slack.min()
-        if low >= self.delta:
+        if low >= self.delta:  # conclusive however old F_q is: no refresh needed
             return "inside", _EMPTY_I, _EMPTY_F
+        if -low <= self.delta and self.delta > self.refresh_tol:
+            self.refresh(j)  # in the band with a stale F_q: make it exact, then decide
+            if self.flat:
+                return "off", _EMPTY_I, _EMPTY_F
+            slack = self.offsets - self.normals @ f_q
+            low = slack.min()
+            if low >= 0.0:
+                return "inside", _EMPTY_I, _EMPTY_F
         bad = np.nonzero(slack < 0.0)[0]
         verdict = "outside" if -low > self.delta else "band"
         return verdict, bad, -slack[bad]
