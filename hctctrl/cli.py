@@ -12,7 +12,7 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -161,9 +161,49 @@ def _ranges(deg: np.ndarray, gap: float = 5.0) -> str:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run the closed-loop circular force-contact task (see :mod:`sim`)."""
-    from sim.runner import main_simulate
+    from hctctrl import models
+    from sim.environment import ContactParams
+    from sim.runner import SimConfig, run, write_outputs
 
-    return main_simulate(args)
+    hct = load_system(args.file) if args.file else models.paper_planar()
+    if not hct.planar:
+        raise HCTError(f"--model {args.file}: the simulator is planar; give a planar model")
+    overrides: dict[str, Any] = {"seed": args.seed, "solver": args.solver}
+    if args.duration is not None:
+        overrides["duration"] = args.duration
+    if args.force is not None:
+        overrides["contact"] = ContactParams(force=args.force)
+    config = SimConfig(**overrides)
+    systems = []
+    if args.which in (None, "hct"):
+        systems.append(("hct", hct))
+    if args.which in (None, "cable_free"):
+        systems.append(("cable_free", hct.without_cables()))
+    results = []
+    n_ticks = int(round(config.total_time() / config.dt))
+    for label, sysm in systems:
+        with progress_bar(n_ticks, f"simulate {label}", not args.no_progress) as bar:
+            results.append(run(sysm, config, label, bar, record=bool(args.record)))
+    written = write_outputs(Path(args.out), results, config, not args.no_figures, args.record)
+    print(f"task: {config.contact.force:g} N along s = (0, -1) on a {config.task.radius:g} m "
+          f"circle ({config.task.period:g} s per lap), {config.total_time():.1f} s simulated, "
+          f"metrics after {config.settle_time():.1f} s")
+    keys = ["status", "force_rms_error_N", "position_rms_error_m", "max_force_error_N",
+            "infeasible_ticks", "saturated_ticks", "real_time_factor", "allocation_median_us",
+            "alpha_max_min_along_path_N"]
+    width = max(len(k) for k in keys)
+    print(f"{'':{width}s} " + " ".join(f"{r.label:>14s}" for r in results))
+    for key in keys:
+        vals = []
+        for r in results:
+            v = r.summary[key]
+            vals.append(f"{v:>14.4g}" if isinstance(v, float) else f"{str(v)[:14]:>14s}")
+        print(f"{key:{width}s} " + " ".join(vals))
+    for r in results:
+        if r.summary["status"] != "completed":
+            print(f"{r.label}: {r.summary['status']} (partial log written)")
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:

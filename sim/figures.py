@@ -36,8 +36,9 @@ def make_figures(out: Path, results: list, config: Any) -> list[Path]:
         ax.plot(log["x_e"][:, 0], log["x_e"][:, 1], color=c, label=f"tip, {LABELS.get(r.label)}")
         ax.plot(log["q"][:, 0], log["q"][:, 1], color=c, ls=":", lw=1,
                 label=f"vehicle, {LABELS.get(r.label)}")
-    ref = results[0].log["x_ref"]
-    ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="reference circle")
+        ref = log["x_ref"]  # each run starts the circle at the tip of its own posture
+        ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1,
+                label="reference circles" if r is results[0] else None)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m] (down)")
     ax.invert_yaxis()
