@@ -82,14 +82,10 @@ def make_figures(out: Path, results: list, config: Any) -> list[Path]:
 
 
 def _actuators(plt: Any, out: Path, r: Any) -> Path:
-    from hctctrl import models  # only for the names and bounds of the run's system
-
     log = r.log
-    sysm = models.paper_planar(cables=r.label != "cable_free")
+    sysm = r.system
     lo, hi = sysm.actuator_bounds()
     kinds = np.array(sysm.actuator_kinds)
-    if log["f_a_command"].shape[1] != kinds.size:  # a user model: no names
-        kinds = np.array(["actuator"] * log["f_a_command"].shape[1])
     groups = [("thruster", "thrust [N]"), ("cable", "tension [N]"), ("joint", "torque [N m]")]
     groups = [g for g in groups if np.any(kinds == g[0])]
     fig, axes = plt.subplots(len(groups), 1, figsize=(8, 2.4 * len(groups)), sharex=True,

@@ -77,6 +77,7 @@ class RunResult:
     log: dict[str, np.ndarray]
     summary: dict[str, Any]
     record: dict[str, np.ndarray] | None = None
+    system: HCTSystem | None = None
 
 
 def _status_of(res: Any) -> int:
@@ -189,7 +190,7 @@ def run(system: HCTSystem, config: SimConfig, label: str = "run", progress: Any 
     if rec is not None:
         rec["lower"] = np.array(lo)
         rec["upper"] = np.array(hi)
-    return RunResult(label, log, summary, rec)
+    return RunResult(label, log, summary, rec, system)
 
 
 def summarize(system: HCTSystem, log: dict[str, np.ndarray], cfg: SimConfig, wall: float,
