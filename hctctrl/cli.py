@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
@@ -22,19 +22,6 @@ from hctctrl.model.system import HCTSystem, load_system
 T = TypeVar("T")
 
 
-def progress(items: Iterable[T], total: int, desc: str, enable: bool = True) -> Iterator[T]:
-    """Wrap ``items`` in a tqdm progress bar on stderr when tqdm is installed."""
-    if enable:
-        try:
-            from tqdm import tqdm
-        except ImportError:  # the bar is a comfort, not a requirement
-            pass
-        else:
-            yield from tqdm(items, total=total, desc=desc, file=sys.stderr, leave=False)
-            return
-    yield from items
-
-
 @contextmanager
 def progress_bar(total: int, desc: str, enable: bool = True) -> Iterator[Callable[[int], None]]:
     """A ``tqdm`` bar on stderr as an ``update(n)`` callable (a no-op without tqdm)."""
@@ -42,7 +29,7 @@ def progress_bar(total: int, desc: str, enable: bool = True) -> Iterator[Callabl
     if enable:
         try:
             from tqdm import tqdm
-        except ImportError:
+        except ImportError:  # the bar is a comfort, not a requirement
             bar = None
         else:
             bar = tqdm(total=total, desc=desc, file=sys.stderr, leave=False, unit="tick")
@@ -115,13 +102,15 @@ def cmd_capability(args: argparse.Namespace) -> int:
         highs: list[float] = []
         bmin: list[str] = []
         bmax: list[str] = []
-        for i in progress(range(path.q.shape[0]), path.q.shape[0], f"F_e along path ({label})",
-                          not args.no_progress):
-            r = capability_along_path(sysm, path.q[i : i + 1], s)
-            lows.append(float(r.alpha_min[0]))
-            highs.append(float(r.alpha_max[0]))
-            bmin.append(r.binding_min[0])
-            bmax.append(r.binding_max[0])
+        k = path.q.shape[0]
+        with progress_bar(k, f"F_e along path ({label})", not args.no_progress) as bar:
+            for i in range(k):
+                r = capability_along_path(sysm, path.q[i : i + 1], s)
+                lows.append(float(r.alpha_min[0]))
+                highs.append(float(r.alpha_max[0]))
+                bmin.append(r.binding_min[0])
+                bmax.append(r.binding_max[0])
+                bar(1)
         results[label] = (np.array(lows), np.array(highs), bmin, bmax)
     elapsed = time.perf_counter() - t0
     csv_path = write_capability_csv(out / "capability.csv", path, results)
