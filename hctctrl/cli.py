@@ -257,6 +257,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except HCTError as exc:
         print(f"hctctrl {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. piped into head: stop quietly
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover
