@@ -85,10 +85,6 @@ class CircleTask:
         pos, vel, _ = self.reference(t)
         return float(pos[1]), float(vel[1])
 
-    def lap_done(self, t: float) -> bool:
-        """Whether one full lap has been completed."""
-        return self.angle(t)[0] >= 2.0 * math.pi
-
 
 def capable_posture(system: HCTSystem, q_start: np.ndarray, force: float,
                     params: TaskParams, steps: int = 9) -> tuple[np.ndarray, float]:

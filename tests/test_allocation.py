@@ -310,3 +310,11 @@ def test_nan_from_every_solver_never_reaches_the_command(rng, monkeypatch):
         res = alloc.allocate(q, fq)
         assert res.status is AllocationStatus.HOLD
         check_command(PAPER, res, q)
+
+
+def test_reset_forgets_the_previous_command(rng):
+    alloc = Allocator(PAPER)
+    q = PAPER.default_configuration()
+    alloc.allocate(q, feasible_request(PAPER, rng, q))
+    alloc.reset()
+    assert np.allclose(alloc.f_prev, alloc.f_ref)

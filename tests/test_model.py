@@ -282,3 +282,15 @@ def test_fast_end_effector_kinematics(paper, rng):
         full = ev.evaluate(q, qd)
         for a, b in zip(ev.end_effector(q, qd), full[2:]):
             assert np.allclose(a, b, atol=1e-12)
+
+
+def test_thruster_matrix_and_body_frames(paper):
+    """J_t^T is Table I in the vehicle frame; the arm hangs from the front face when straight."""
+    jt = paper.thruster_matrix()
+    assert np.array_equal(jt[:, 0], [1.0, 0.0, -0.25])
+    assert np.array_equal(jt[:, 3], [0.0, 1.0, 0.25])
+    q = np.array([25.0, 10.0, 0.0, 0.0, 0.0])
+    origins, ends = paper.body_frames(q)
+    assert np.allclose(origins[1], [25.1735, 10.0])  # mount at x = L/2 of the vehicle
+    assert np.allclose(ends[-1], [25.1735, 10.0 + 0.315 + 0.45 + 0.5])  # straight down (+z)
+    assert np.allclose(ends[-1], paper.end_effector_position(q))

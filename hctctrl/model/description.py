@@ -18,7 +18,7 @@ as ``X_uu`` are ``<= 0`` (Table IV of the paper prints them negative).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from hctctrl.exceptions import ModelError
@@ -438,8 +438,3 @@ class SystemDescription:
             default_configuration=self.default_configuration,
             notes=self.notes,
         )
-
-
-def field_names(cls: type) -> list[str]:
-    """Names of a description dataclass's fields, in declaration order."""
-    return [f.name for f in fields(cls)]
