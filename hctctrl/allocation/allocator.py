@@ -326,18 +326,11 @@ class Allocator:
         feasible = verdict == "inside"
         scale = 1.0
         if verdict != "outside":
-            # fast path: the chosen backend, almost always enough
-            res = self._solve(self._primary, h, g, jat, fq, lo, hi, h_custom)
-            if res[1] == "solved":
-                achieved = self._clip_and_check(res[0], jat, fq, lo, hi)
-                if achieved is not None:
-                    x, iters = res[0], res[2]
-                    feasible = True
-        if x is None and verdict != "outside":
+            # the chosen backend first (almost always enough), then the others
             failures: list[str] = []
-            for name in self._chain:
+            for k, name in enumerate(self._chain):
                 try:
-                    be = self._backend(name, nq)
+                    be = self._primary if k == 0 else self._backend(name, nq)
                 except HCTError:
                     continue
                 res = self._solve(be, h, g, jat, fq, lo, hi, h_custom)
