@@ -151,18 +151,31 @@ def _ranges(deg: np.ndarray, gap: float = 5.0) -> str:
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run the closed-loop circular force-contact task (see :mod:`sim`)."""
     from hctctrl import models
-    from sim.environment import ContactParams
+    from sim.environment import ContactParams, CurrentParams
     from sim.runner import SimConfig, run, write_outputs
 
     hct = load_system(args.file) if args.file else models.paper_planar()
     if not hct.planar:
         raise HCTError(f"--model {args.file}: the simulator is planar; give a planar model")
-    overrides: dict[str, Any] = {"seed": args.seed, "solver": args.solver}
+    if args.control_rate <= 0 or args.plant_substeps < 1:
+        raise HCTError(
+            f"--control-rate {args.control_rate} / --plant-substeps {args.plant_substeps}: "
+            "give a positive rate [Hz] and at least one substep"
+        )
+    overrides: dict[str, Any] = {
+        "seed": args.seed, "solver": args.solver, "dt": 1.0 / args.control_rate,
+        "substeps": args.plant_substeps, "integrator": args.integrator,
+        "current": CurrentParams(amplitude=args.current_variation),
+    }
     if args.duration is not None:
         overrides["duration"] = args.duration
     if args.force is not None:
         overrides["contact"] = ContactParams(force=args.force)
     config = SimConfig(**overrides)
+    if config.total_time() <= config.settle_time():
+        print(f"note: --duration {config.total_time():g} s ends before the "
+              f"{config.settle_time():g} s settling time; the error metrics will be empty (null)",
+              file=sys.stderr)
     systems = []
     if args.which in (None, "hct"):
         systems.append(("hct", hct))
@@ -242,6 +255,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", dest="file", default=None, help="a planar system .toml file")
     p.add_argument("--solver", default=None, help="allocator backend (default: the allocator's)")
     p.add_argument("--force", type=float, default=None, help="task force along s [N] (150)")
+    p.add_argument("--control-rate", type=float, default=1000.0,
+                   help="control rate [Hz] (default 1000)")
+    p.add_argument("--plant-substeps", type=int, default=1,
+                   help="plant integration steps per control tick (default 1)")
+    p.add_argument("--integrator", choices=["semi_implicit_euler", "rk4"],
+                   default="semi_implicit_euler", help="plant integrator")
+    p.add_argument("--current-variation", type=float, default=0.0,
+                   help="amplitude of a slow (60 s) sinusoidal current variation [m/s]")
     p.add_argument("--record", default=None, help="save every allocation problem to this .npz")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")

@@ -235,6 +235,19 @@ def summarize(system: HCTSystem, log: dict[str, np.ndarray], cfg: SimConfig, wal
     }
 
 
+def _json_safe(obj: Any) -> Any:
+    """NaN and inf become null (strict JSON); numpy scalars become floats."""
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(float(obj)) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
 def write_outputs(out: Path, results: list[RunResult], config: SimConfig, figures: bool,
                   record_path: str | None) -> list[Path]:
     """summary.json, one log per run (npz), figures, and the optional record file."""
@@ -246,7 +259,7 @@ def write_outputs(out: Path, results: list[RunResult], config: SimConfig, figure
     }
     summary["config"] = asdict(config)
     p = out / "summary.json"
-    p.write_text(json.dumps(summary, indent=2, default=float), encoding="utf-8")
+    p.write_text(json.dumps(_json_safe(summary), indent=2), encoding="utf-8")
     written.append(p)
     for r in results:
         p = out / f"log_{r.label}.npz"
