@@ -12,14 +12,12 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 import numpy as np
 
 from hctctrl.exceptions import HCTError
 from hctctrl.model.system import HCTSystem, load_system
-
-T = TypeVar("T")
 
 
 @contextmanager

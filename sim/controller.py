@@ -60,7 +60,6 @@ class MotionForceController:
         self.posture_mask = np.r_[np.zeros(2), np.ones(n - 2)]  # translation is free
         self.kp_vec = self.posture_mask * params.kp_posture
         self.force = force
-        self.f_ed = np.array([0.0, -force])
         self.integral = 0.0
         self.last_acc = np.zeros(n)
         self.ticks = 0

@@ -34,7 +34,7 @@ import numpy as np
 
 from hctctrl._validation import FloatArray
 from hctctrl.allocation.backends import PERSISTENT, Backend, available_backends, make_backend
-from hctctrl.allocation.precheck import FqPrecheck
+from hctctrl.allocation.precheck import EMPTY_F, EMPTY_I, FqPrecheck
 from hctctrl.allocation.problem import AllocationProblem, least_squares_terms
 from hctctrl.allocation.result import AllocationResult, AllocationStatus
 from hctctrl.exceptions import AllocationError, HCTError
@@ -42,8 +42,6 @@ from hctctrl.model.system import HCTSystem
 
 DEFAULT_WEIGHTS = {"thruster": 1e-2, "cable": 1e-4, "joint": 1e-3}
 MODES = ("least_squares", "scale")
-_EMPTY_I = np.zeros(0, dtype=np.intp)
-_EMPTY_F = np.zeros(0)
 
 
 def _finite(x: FloatArray) -> bool:
@@ -300,7 +298,11 @@ class Allocator:
         nq = self.n_q
         qq = np.asarray(q, dtype=float)
         fq = np.asarray(f_q, dtype=float)
-        if qq.shape != (nq,) or fq.shape != (nq,) or not math.isfinite(qq @ qq + fq @ fq):
+        if qq.shape != (nq,) or fq.shape != (nq,):
+            self._vec("q", q, nq)
+            self._vec("f_q", f_q, nq)
+        fq2 = float(fq @ fq)  # also the scale of the residual check
+        if not math.isfinite(qq @ qq + fq2):
             self._vec("q", q, nq)
             self._vec("f_q", f_q, nq)
         h, w, r, f_ref, rate, mode = self._h, self.weights, self.continuity, self.f_ref, \
@@ -317,7 +319,7 @@ class Allocator:
             if verdict == "inside" and rate is not None:
                 verdict = "band"  # F_q is for the full box, not the rate-limited one
         else:
-            verdict, bad, amount = "off", _EMPTY_I, _EMPTY_F
+            verdict, bad, amount = "off", EMPTY_I, EMPTY_F
         note = ""
         x: FloatArray | None = None
         achieved = None
@@ -335,7 +337,7 @@ class Allocator:
                     continue
                 res = self._solve(be, h, g, jat, fq, lo, hi, h_custom)
                 if res[1] == "solved":
-                    achieved = self._clip_and_check(res[0], jat, fq, lo, hi)
+                    achieved = self._clip_and_check(res[0], jat, fq, lo, hi, fq2)
                     if achieved is None:
                         res = (res[0], "inaccurate: equality residual above feasibility_tol", -1)
                 if res[1] == "solved":
@@ -368,13 +370,15 @@ class Allocator:
         )
 
     def _clip_and_check(self, x: FloatArray, jat: FloatArray, fq: FloatArray, lo: FloatArray,
-                        hi: FloatArray) -> FloatArray | None:
-        """Clip ``x`` in place; ``J x`` if ``||J x - f_q|| <= tol max(1, ||f_q||)``, else None."""
+                        hi: FloatArray, fq2: float) -> FloatArray | None:
+        """Clip ``x`` in place; ``J x`` if ``||J x - f_q|| <= tol max(1, ||f_q||)``, else None.
+
+        ``fq2`` is ``f_q @ f_q``, already computed by the input check.
+        """
         np.clip(x, lo, hi, out=x)
         achieved = jat @ x
         d = achieved - fq
-        scale = fq @ fq
-        return achieved if d @ d <= self._tol2 * (scale if scale > 1.0 else 1.0) else None
+        return achieved if d @ d <= self._tol2 * (fq2 if fq2 > 1.0 else 1.0) else None
 
     def _solve(self, be: Backend, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
                lo: FloatArray, hi: FloatArray, h_custom: bool) -> tuple[FloatArray, str, int]:

@@ -38,10 +38,11 @@ from hctctrl._validation import FloatArray
 from hctctrl.capability.hyperplane_shifting import zonotope_hrep
 from hctctrl.exceptions import CapabilityError
 
-_EMPTY_I = np.zeros(0, dtype=np.intp)
-_EMPTY_F = np.zeros(0)
-_EMPTY_I.setflags(write=False)
-_EMPTY_F.setflags(write=False)
+#: Shared read-only "no facet violated" answers.
+EMPTY_I = np.zeros(0, dtype=np.intp)
+EMPTY_F = np.zeros(0)
+EMPTY_I.setflags(write=False)
+EMPTY_F.setflags(write=False)
 
 
 class FqPrecheck:
@@ -97,19 +98,19 @@ class FqPrecheck:
         else:
             self.delta = float(np.einsum("ij,j->", np.abs(j - self.j_ref), self.bmax))
         if self.flat:
-            return "off", _EMPTY_I, _EMPTY_F
+            return "off", EMPTY_I, EMPTY_F
         slack = self.offsets - self.normals @ f_q
         low = slack.min()
         if low >= self.delta:  # conclusive however old F_q is: no refresh needed
-            return "inside", _EMPTY_I, _EMPTY_F
+            return "inside", EMPTY_I, EMPTY_F
         if -low <= self.delta and self.delta > self.refresh_tol:
             self.refresh(j)  # in the band with a stale F_q: make it exact, then decide
             if self.flat:
-                return "off", _EMPTY_I, _EMPTY_F
+                return "off", EMPTY_I, EMPTY_F
             slack = self.offsets - self.normals @ f_q
             low = slack.min()
             if low >= 0.0:
-                return "inside", _EMPTY_I, _EMPTY_F
+                return "inside", EMPTY_I, EMPTY_F
         bad = np.nonzero(slack < 0.0)[0]
         verdict = "outside" if -low > self.delta else "band"
         return verdict, bad, -slack[bad]

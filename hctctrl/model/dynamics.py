@@ -280,7 +280,6 @@ class PlanarTermsEvaluator:
         self.base[0, 0], self.base[0, 1] = 1.0, 1j
         self.dq = t.damping[:, 2]
         self.damp2 = np.ascontiguousarray(t.damping[:, :2])
-        self.added2 = np.ascontiguousarray(t.added[:, :2])
         self.m_neg = -t.mass
         self.iso = 0.5 * (t.added[:, 0] + t.added[:, 1])
         self.aniso = 0.5 * (t.added[:, 0] - t.added[:, 1])
