@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from random_systems import random_system
 from scipy.optimize import linprog
 
-from hctctrl import AllocationError, SolverNotAvailable, models
+from hctctrl import AllocationError, ModelError, SolverNotAvailable, models
 from hctctrl.allocation import AllocationStatus, Allocator, available_backends
 from hctctrl.allocation.backends.base import Backend, BackendResult
 
@@ -224,7 +224,7 @@ class _NaN(Backend):
 @pytest.mark.parametrize("broken", [_Broken, _NaN])
 def test_solver_failure_falls_back_and_says_so(broken, rng):
     alloc = Allocator(PAPER)
-    alloc._backends[("daqp", 5)] = broken(8, 5)
+    alloc._backends[("daqp", 5)] = alloc._primary_be = broken(8, 5)
     q = PAPER.default_configuration()
     fq = feasible_request(PAPER, rng, q)
     res = alloc.allocate(q, fq)
@@ -238,6 +238,7 @@ def _break_all(alloc, monkeypatch, cls):
 
     monkeypatch.setattr(module, "make_backend", lambda name, n, n_eq: cls(n, n_eq))
     alloc._backends.clear()
+    alloc._primary_be = alloc._backend(alloc.solver, alloc.n_q)
 
 
 def test_everything_failing_holds_a_safe_command(rng, monkeypatch):
@@ -266,6 +267,27 @@ def test_bad_input_raises_before_solving():
         Allocator(PAPER, infeasible="panic")
     with pytest.raises(AllocationError, match=r"mask must be a boolean array of shape \(8,\)"):
         alloc.set_available([True])
+
+
+def test_bad_input_on_the_compiled_front_names_the_argument(rng):
+    """After the first tick the planar allocator checks inputs in compiled code: same messages."""
+    alloc = Allocator(PAPER)
+    q = PAPER.default_configuration()
+    alloc.allocate(q, feasible_request(PAPER, rng, q))
+    assert alloc._pre.ready  # the next calls take the compiled front
+    with pytest.raises(AllocationError, match=r"f_q = .* contains NaN or inf"):
+        alloc.allocate(q, [0, np.nan, 0, 0, 0])
+    with pytest.raises(AllocationError, match=r"q = .* contains NaN or inf"):
+        alloc.allocate(np.r_[q[:4], np.inf], np.zeros(5))
+    # a cable whose anchor is at its attachment point: the model's own error
+    anchor = PAPER.description.cables[0].anchor
+    attach = PAPER.description.cables[0].attachment
+    q_bad = q.copy()
+    q_bad[:3] = (anchor[0] - attach[0], anchor[1] - attach[1], 0.0)
+    with pytest.raises(ModelError, match=r"cable '.*' has zero length"):
+        alloc.allocate(q_bad, np.zeros(5))
+    res = alloc.allocate(q, feasible_request(PAPER, rng, q))  # and the allocator still works
+    assert res.feasible and res.precheck == "inside"
 
 
 def test_unknown_solver_lists_available():

@@ -140,6 +140,12 @@ class Allocator:
         self._tol2 = self.feasibility_tol**2
         self.fallback = bool(fallback)
         self.use_precheck = bool(precheck)
+        from hctctrl.allocation import _compiled  # lazy: numba only once an allocator exists
+
+        self._linear_term = _compiled.linear_term
+        self._front = _compiled.planar_front
+        self._planar_front = system.planar and self.use_precheck
+        self._clip_residual = _compiled.clip_and_residual
         self._pre = FqPrecheck(self._lower, self._upper, refresh_tol)
         # persistent work buffers
         self._jat = np.zeros((nq, n))
@@ -147,7 +153,7 @@ class Allocator:
             system._act.fill_constant(self._jat)
         self._h = np.diag(self.weights + self.continuity)
         self._backends: dict[tuple, Backend] = {}
-        self._backend(self.solver, nq)  # fail now if the solver is missing
+        self._primary_be = self._backend(self.solver, nq)  # fail now if the solver is missing
         self._backend(self.solver, nq, n + nq)  # least-squares workspace, ready before the loop
         self._ls: tuple[FloatArray, ...] | None = None
         self.f_prev = np.clip(self.f_ref, self._lower, self._upper)
@@ -235,11 +241,6 @@ class Allocator:
         self.f_prev = np.clip(self.f_ref, self._lower, self._upper)
 
     # ------------------------------------------------------------ helpers
-    @property
-    def _primary(self) -> Backend:
-        be = self._backends.get((self.solver, self.n_q))
-        return be if be is not None else self._backend(self.solver, self.n_q)
-
     def _backend(self, name: str, n_eq: int, n: int | None = None) -> Backend:
         """Backend ``name`` for ``n`` variables (default n_a) and ``n_eq`` equalities."""
         nv = self.n_a if n is None else n
@@ -301,25 +302,36 @@ class Allocator:
         if qq.shape != (nq,) or fq.shape != (nq,):
             self._vec("q", q, nq)
             self._vec("f_q", f_q, nq)
-        fq2 = float(fq @ fq)  # also the scale of the residual check
-        if not math.isfinite(qq @ qq + fq2):
-            self._vec("q", q, nq)
-            self._vec("f_q", f_q, nq)
         h, w, r, f_ref, rate, mode = self._h, self.weights, self.continuity, self.f_ref, \
             self.rate_limit, self.infeasible
         h_custom = False
         if overrides:
             h, w, r, f_ref, rate, mode, h_custom = self._overrides(overrides)
-        jat = self.actuation_matrix(qq)
-        lo, hi = self._box(rate)
-        g = (self._neg_wf if f_ref is self.f_ref and w is self.weights else -(w * f_ref)) \
-            - r * self.f_prev
-        if self.use_precheck:
-            verdict, bad, amount = self._pre.check(jat, fq)
-            if verdict == "inside" and rate is not None:
-                verdict = "band"  # F_q is for the full box, not the rate-limited one
+        g = np.empty(self.n_a)  # fresh: problem() and the fallbacks may keep it
+        neg_wf = self._neg_wf if f_ref is self.f_ref and w is self.weights else -(w * f_ref)
+        jat, pre = self._jat, self._pre
+        if self._planar_front and pre.ready:
+            # one compiled call: input check, g, J_a^T(q), pre-check bound and slack
+            act = self.system._act
+            code, fq2, pre.delta, low = self._front(
+                qq, fq, neg_wf, r, self.f_prev, g, act._tw, act._anchors_c, act._attach_c, jat,
+                pre.j_ref, pre.bmax, pre.normals, pre.offsets, pre._slack)
+            if code:
+                self._bad_input(q, f_q, qq)
+            verdict, bad, amount = pre.classify(jat, fq, low)
         else:
-            verdict, bad, amount = "off", EMPTY_I, EMPTY_F
+            # g = -W f_ref - R f_prev, and f_q . f_q (NaN if q or f_q is not finite)
+            fq2 = self._linear_term(qq, fq, neg_wf, r, self.f_prev, g)
+            if fq2 != fq2:
+                self._bad_input(q, f_q, qq)
+            jat = self.actuation_matrix(qq)
+            if self.use_precheck:
+                verdict, bad, amount = pre.check(jat, fq)
+            else:
+                verdict, bad, amount = "off", EMPTY_I, EMPTY_F
+        if verdict == "inside" and rate is not None:
+            verdict = "band"  # F_q is for the full box, not the rate-limited one
+        lo, hi = (self._lower, self._upper) if rate is None else self._box(rate)
         note = ""
         x: FloatArray | None = None
         achieved = None
@@ -332,7 +344,7 @@ class Allocator:
             failures: list[str] = []
             for k, name in enumerate(self._chain):
                 try:
-                    be = self._primary if k == 0 else self._backend(name, nq)
+                    be = self._primary_be if k == 0 else self._backend(name, nq)
                 except HCTError:
                     continue
                 res = self._solve(be, h, g, jat, fq, lo, hi, h_custom)
@@ -364,10 +376,17 @@ class Allocator:
         self.f_prev = x
         self.ticks += 1
         x.setflags(write=False)
-        return AllocationResult(
+        return AllocationResult._fast(
             x, status, feasible, fq, achieved, scale, solver_used, iters,
             time.perf_counter() - t0, verdict, bad, amount, note, self._slices,
         )
+
+    def _bad_input(self, q: Any, f_q: Any, qq: FloatArray) -> None:
+        """Raise the error that names the bad argument (NaN/inf input or a zero-length cable)."""
+        self._vec("q", q, self.n_q)
+        self._vec("f_q", f_q, self.n_q)
+        self.actuation_matrix(qq)  # raises ModelError for a zero-length cable
+        raise AllocationError(f"q = {q!r} or f_q = {f_q!r} was rejected by the compiled check")
 
     def _clip_and_check(self, x: FloatArray, jat: FloatArray, fq: FloatArray, lo: FloatArray,
                         hi: FloatArray, fq2: float) -> FloatArray | None:
@@ -375,10 +394,9 @@ class Allocator:
 
         ``fq2`` is ``f_q @ f_q``, already computed by the input check.
         """
-        np.clip(x, lo, hi, out=x)
-        achieved = jat @ x
-        d = achieved - fq
-        return achieved if d @ d <= self._tol2 * (fq2 if fq2 > 1.0 else 1.0) else None
+        achieved = np.empty(self.n_q)
+        d2 = self._clip_residual(x, lo, hi, jat, fq, achieved)
+        return achieved if d2 <= self._tol2 * (fq2 if fq2 > 1.0 else 1.0) else None
 
     def _solve(self, be: Backend, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
                lo: FloatArray, hi: FloatArray, h_custom: bool) -> tuple[FloatArray, str, int]:

@@ -58,6 +58,10 @@ class FqPrecheck:
     """
 
     def __init__(self, lower: FloatArray, upper: FloatArray, refresh_tol: float | None = None):
+        from hctctrl.allocation import _compiled  # lazy: numba only once an allocator exists
+
+        self._bound = _compiled.hausdorff_bound
+        self._min_slack = _compiled.min_slack
         self.user_tol = refresh_tol
         self.refreshes = 0
         self.set_bounds(lower, upper)
@@ -70,6 +74,7 @@ class FqPrecheck:
         self.j_ref: FloatArray | None = None
         self.normals = np.zeros((0, 0))
         self.offsets = np.zeros(0)
+        self._slack = np.zeros(0)
         self.flat = False
         self.refresh_tol = 0.0
         self.delta = 0.0
@@ -85,32 +90,46 @@ class FqPrecheck:
             self.flat = True
             return
         self.flat = False
-        self.normals, self.offsets = poly.normals, poly.offsets
+        self.normals = np.ascontiguousarray(poly.normals, dtype=float)
+        self.offsets = np.ascontiguousarray(poly.offsets, dtype=float)
+        self._slack = np.empty(self.offsets.shape[0])
         half = self.normals.shape[0] // 2  # rows are [e; -e]
         width = 0.5 * (self.offsets[:half] + self.offsets[half:])
         auto = 0.05 * float(np.min(width)) if half else 0.0
         self.refresh_tol = auto if self.user_tol is None else float(self.user_tol)
+
+    @property
+    def ready(self) -> bool:
+        """F_q is known and full-dimensional: :meth:`classify` may be called directly."""
+        return self.j_ref is not None and not self.flat
 
     def check(self, j: FloatArray, f_q: FloatArray) -> tuple[str, np.ndarray, FloatArray]:
         """Classify ``f_q`` at ``J = j``: ``(verdict, violated facets, violations)``."""
         if self.j_ref is None:
             self.refresh(j)
         else:
-            self.delta = float(np.einsum("ij,j->", np.abs(j - self.j_ref), self.bmax))
+            self.delta = self._bound(j, self.j_ref, self.bmax)
         if self.flat:
             return "off", EMPTY_I, EMPTY_F
-        slack = self.offsets - self.normals @ f_q
-        low = slack.min()
+        return self.classify(j, f_q, self._min_slack(self.normals, self.offsets, f_q, self._slack))
+
+    def classify(self, j: FloatArray, f_q: FloatArray, low: float
+                 ) -> tuple[str, np.ndarray, FloatArray]:
+        """The verdict once :attr:`delta` and the slack buffer are current; ``low`` its minimum.
+
+        The allocator's compiled front computes both for planar systems;
+        :meth:`check` does it otherwise.
+        """
         if low >= self.delta:  # conclusive however old F_q is: no refresh needed
             return "inside", EMPTY_I, EMPTY_F
         if -low <= self.delta and self.delta > self.refresh_tol:
             self.refresh(j)  # in the band with a stale F_q: make it exact, then decide
             if self.flat:
                 return "off", EMPTY_I, EMPTY_F
-            slack = self.offsets - self.normals @ f_q
-            low = slack.min()
+            low = self._min_slack(self.normals, self.offsets, f_q, self._slack)
             if low >= 0.0:
                 return "inside", EMPTY_I, EMPTY_F
+        slack = self._slack
         bad = np.nonzero(slack < 0.0)[0]
         verdict = "outside" if -low > self.delta else "band"
         return verdict, bad, -slack[bad]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from enum import Enum
 
 import numpy as np
@@ -79,6 +79,16 @@ class AllocationResult:
     note: str
     _slices: tuple[slice, slice, slice]
 
+    @classmethod
+    def _fast(cls, *values: object) -> AllocationResult:
+        """Build without the frozen ``__init__``'s per-field ``object.__setattr__`` (hot path).
+
+        ``values`` in field order; the instance is as frozen as any other.
+        """
+        obj = object.__new__(cls)
+        obj.__dict__.update(zip(_FIELDS, values, strict=True))
+        return obj
+
     @property
     def thrust(self) -> FloatArray:
         """Thruster forces [N]."""
@@ -103,3 +113,6 @@ class AllocationResult:
     def residual(self) -> float:
         """Largest absolute entry of the shortfall [N or N m]."""
         return float(np.max(np.abs(self.f_q - self.achieved)))
+
+
+_FIELDS = tuple(f.name for f in fields(AllocationResult))

@@ -11,6 +11,7 @@ The actuator order inside ``f_a`` is always thrusters, cables, joints (eq. 7).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -56,12 +57,11 @@ class Actuation:
         dim = 2 if self.planar else 3
         self.anchors = np.array([c.anchor for c in desc.cables]).reshape(-1, dim).T
         self.attach = np.array([c.attachment for c in desc.cables]).reshape(-1, dim).T
-        # planar fast path: plain floats, no per-call numpy temporaries
-        self._cable_data = [
-            (float(a[0]), float(a[1]), float(b[0]), float(b[1]), name)
-            for a, b, name in zip(self.anchors.T, self.attach.T, self.cable_names)
-        ]
-        self._tw = self.thruster_wrench[0] + 1j * self.thruster_wrench[1]  # x + i z
+        # planar fast path: contiguous copies for the compiled kernel
+        self._tw = np.ascontiguousarray(self.thruster_wrench, dtype=float)
+        self._anchors_c = np.ascontiguousarray(self.anchors, dtype=float)
+        self._attach_c = np.ascontiguousarray(self.attach, dtype=float)
+        self._kernel: Any = None
 
     def _rotation(self, q: FloatArray) -> FloatArray:
         if self.planar:
@@ -131,28 +131,28 @@ class Actuation:
         """Update the configuration-dependent entries of a planar J_a^T in ``out``.
 
         ``out`` must have been prepared by :meth:`fill_constant`; this is the
-        control-loop path (no allocation but two small arrays).
+        control-loop path: one compiled call, no allocation
+        (:func:`hctctrl.model._compiled.planar_fill`).
         """
-        x, z, th = float(q[0]), float(q[1]), float(q[2])
-        c, s = math.cos(th), math.sin(th)
-        nt = self.n_t
-        row0, row1, row2 = out[0], out[1], out[2]
-        rot = self._tw * complex(c, -s)  # R(theta) (a, b) = e^{-i theta} (a + i b)
-        row0[:nt] = rot.real
-        row1[:nt] = rot.imag
-        for j, (ax, az, bx, bz, name) in enumerate(self._cable_data):
-            dx, dz = ax - x, az - z
-            ux = c * dx - s * dz - bx  # R^T (A - p) - r_b, R = [[c, s], [-s, c]]
-            uz = s * dx + c * dz - bz
-            length = math.sqrt(ux * ux + uz * uz)
-            if length < 1e-9:
-                raise ModelError(
-                    f"cable '{name}' has zero length at q = {list(map(float, q))}: its anchor "
-                    "coincides with its attachment point; move the vehicle or the anchor"
-                )
-            ux /= length
-            uz /= length
-            k = nt + j
-            row0[k] = c * ux + s * uz
-            row1[k] = c * uz - s * ux
-            row2[k] = bz * ux - bx * uz
+        kernel = self._kernel
+        if kernel is None:
+            kernel = self._load_kernel()
+        code = kernel(q, self._tw, self._anchors_c, self._attach_c, out)
+        if code != -1:
+            self._fill_failed(q, code)
+
+    def _load_kernel(self) -> Any:
+        from hctctrl.model import _compiled  # lazy: numba only when a loop needs it
+
+        self._kernel = _compiled.planar_fill
+        return self._kernel
+
+    def _fill_failed(self, q: FloatArray, code: int) -> None:
+        if code == -2:
+            raise ModelError(
+                f"q = {list(map(float, q))} has NaN or inf in its vehicle pose; pass finite values"
+            )
+        raise ModelError(
+            f"cable '{self.cable_names[code]}' has zero length at q = {list(map(float, q))}: its "
+            "anchor coincides with its attachment point; move the vehicle or the anchor"
+        )
