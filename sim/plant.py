@@ -39,6 +39,7 @@ class Plant:
         self.contact_force = 0.0
         self.x_e = np.zeros(2)
         self._cache: tuple | None = None
+        self._f_e = np.zeros(2)
         self._steps = 0
 
     def observe(self) -> tuple[np.ndarray, float]:
@@ -57,21 +58,20 @@ class Plant:
     def _acc(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         c = self._cache
         if c is not None and c[0] is q and c[1] is qd:
-            mm, nonlin, x_e, j_e, _ = c[2]
+            terms = c[2]
             f = self.contact_force
         else:
-            mm, nonlin, x_e, j_e, _ = self.ev.evaluate(q, qd)
-            f = self.contact.force(self.t, x_e, j_e @ qd)
+            terms = self.ev.evaluate(q, qd)
+            f = self.contact.force(self.t, terms[2], terms[3] @ qd)
         self.system._act.fill_planar(q, self._jat)
-        rhs = self._jat @ self.f_applied - nonlin
-        rhs += j_e[1] * f  # - J_e^T f_e with f_e = (0, -F)
-        return np.linalg.solve(mm, rhs)
+        self._f_e[1] = -f  # the tip pushes the pad along s = (0, -1)
+        return self.ev.acceleration(terms, self._jat, self.f_applied, self._f_e)
 
     def step(self, command: np.ndarray, dt: float) -> None:
         """Advance by ``dt`` [s] with the actuator ``command``."""
         if self.current_params.amplitude:
             cur = current_at(self.base_current, self.current_params, self.t)
-            self.ev.cur = complex(cur[0], cur[1])
+            self.ev.current = (cur[0], cur[1])
             self._cache = None
         self.f_applied = self.act.step(command, dt)
         self.q, self.qd = self.step_fn(self._acc, self.q, self.qd, dt)

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import random_q
+from random_systems import random_system
 
-from hctctrl import models
+from hctctrl import ModelError, models
 from hctctrl.model.kinematics import rpy_matrix
 
 H = 1e-6
@@ -273,6 +274,43 @@ def test_fast_evaluator_matches_christoffel_model(paper, rng):
         h = 1e-6
         jdot = (paper.end_effector_jacobian(q + h * qd) - paper.end_effector_jacobian(q - h * qd))
         assert np.allclose(jdqd, jdot / (2 * h) @ qd, atol=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fast_evaluator_on_random_chains(seed):
+    """Compiled evaluator, 1-3 joint chains in a current: the terms of the Christoffel model."""
+    system = random_system(seed)
+    rng = np.random.default_rng(seed)
+    ev = system.dynamics_evaluator()
+    for _ in range(5):
+        q = np.array(system.default_configuration()) + 0.3 * rng.standard_normal(system.n_q)
+        qd = rng.standard_normal(system.n_q)
+        mm, nonlin, xe, je, _ = ev.evaluate(q, qd)
+        m2, cqd, d, r = system.dynamics_terms(q, qd)
+        assert np.allclose(mm, m2, atol=1e-10)
+        assert np.allclose(nonlin, cqd + d + r, atol=1e-9)
+        assert np.allclose(je, system.end_effector_jacobian(q))
+    ev.current = (0.0, 0.0)  # the settable current reaches the drag
+    still = system.dynamics_evaluator()
+    q, qd = np.array(system.default_configuration()), np.zeros(system.n_q)
+    assert not np.allclose(ev.evaluate(q, qd)[1], still.evaluate(q, qd)[1])
+
+
+def test_compiled_forward_dynamics_solves_eq2(paper, rng):
+    """``acceleration`` (Cholesky in compiled code) against numpy's dense solve of eq. (2)."""
+    ev = paper.dynamics_evaluator()
+    lo, hi = paper.actuator_bounds()
+    for _ in range(10):
+        q, qd = random_q(paper, rng), rng.standard_normal(5)
+        f_a, f_e = rng.uniform(lo, hi), rng.uniform(-200, 200, 2)
+        terms = ev.evaluate(q, qd)
+        mm, nonlin, _, j_e, _ = terms
+        jat = paper.actuation_matrix(q)
+        expected = np.linalg.solve(mm, jat @ f_a - nonlin - j_e.T @ f_e)
+        assert np.allclose(ev.acceleration(terms, jat, f_a, f_e), expected, rtol=1e-10, atol=1e-12)
+    bad = (-np.eye(5), *terms[1:])
+    with pytest.raises(ModelError, match="mass matrix is not positive definite"):
+        ev.acceleration(bad, jat, f_a, f_e)
 
 
 def test_fast_end_effector_kinematics(paper, rng):

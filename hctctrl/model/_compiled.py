@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 
 @nb.njit(cache=True, nogil=True)
@@ -59,3 +60,163 @@ def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover -
         out[1, k] = c * uz - s * ux
         out[2, k] = bz * ux - bx * uz
     return -1
+
+
+@nb.njit(cache=True, nogil=True)
+def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a, m_rot,
+                 body, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - compiled
+    """``M``, ``C qd + D + Q``, ``x_e``, ``J_e``, ``Jdot_e qd`` of a planar chain, in place.
+
+    The arithmetic of :class:`hctctrl.model.dynamics.PlanarTermsEvaluator`
+    (whose docstring derives it) in scalar loops over complex numbers.
+
+    Parameters
+    ----------
+    q, qd : numpy.ndarray
+        (n_q,) configuration and velocity.
+    geo : numpy.ndarray
+        ``(mount_x, mount_z, mount_angle, current_x, current_z)`` [m, rad, m/s].
+    lengths : numpy.ndarray
+        (n,) segment lengths [m]; ``link_joint`` (n-1,) int and
+        ``joint_offsets`` (n-1,) [rad] per link.
+    local : numpy.ndarray
+        (2n+1,) complex body-frame points: COMs, COBs, tip.
+    mask, a, m_rot : numpy.ndarray
+        (2n+1, n_q) which coordinates move each point, (n, n_q) angle
+        coefficients, (n_q, n_q) rotational inertia.
+    body : numpy.ndarray
+        (11, n) per body: mass, added x, added z, iso, aniso, dA, rotational
+        drag, drag x, drag z, weight, buoyancy [SI].
+    full : bool
+        False: only the end-effector outputs (``mm``, ``nonlin`` untouched).
+    """
+    n, nq = lengths.shape[0], q.shape[0]
+    m = 2 * n + 1
+    # walk the chain: body x axes, origins, pivots
+    us = np.empty(n, dtype=np.complex128)
+    org = np.empty(n, dtype=np.complex128)
+    piv = np.empty(nq, dtype=np.complex128)
+    th = q[2]
+    base = complex(q[0], q[1])
+    ub = complex(math.cos(th), -math.sin(th))
+    us[0], org[0] = ub, base
+    piv[0], piv[1], piv[2] = base, base, base
+    npiv = 3
+    o = base + ub * complex(geo[0], geo[1])
+    phi = th + geo[2]
+    for b in range(1, n):
+        if b > 1:
+            o += lengths[b - 1] * ub
+        k = link_joint[b - 1]
+        if k >= 0:
+            phi += q[k] + joint_offsets[b - 1]
+            piv[npiv] = o
+            npiv += 1
+        ub = complex(math.cos(phi), -math.sin(phi))
+        us[b], org[b] = ub, o
+    coef = np.empty(nq)
+    coef[0], coef[1] = 0.0, 0.0
+    w, prev = 0.0, 0.0
+    for c in range(2, nq):
+        w += qd[c]
+        coef[c] = w * w - prev
+        prev = w * w
+    first = 0 if full else m - 1
+    jac = np.zeros((m, nq), dtype=np.complex128)
+    acc = np.zeros(m, dtype=np.complex128)
+    vel = np.zeros(m, dtype=np.complex128)
+    for i in range(first, m):
+        bi = i % n if i < 2 * n else n - 1
+        p = org[bi] + us[bi] * local[i]
+        if i == m - 1:
+            x_e[0], x_e[1] = p.real, p.imag
+        jac[i, 0], jac[i, 1] = 1.0, 1j
+        vel[i] = qd[0] + 1j * qd[1]
+        for c in range(2, nq):
+            if mask[i, c] != 0.0:
+                r = p - piv[c]
+                acc[i] += r * coef[c]
+                jac[i, c] = -1j * r
+                vel[i] += jac[i, c] * qd[c]
+    for c in range(nq):
+        j_e[0, c], j_e[1, c] = jac[m - 1, c].real, jac[m - 1, c].imag
+    jd_qd[0], jd_qd[1] = -acc[m - 1].real, -acc[m - 1].imag
+    if not full:
+        return
+    cur = complex(geo[3], geo[4])
+    for c in range(nq):
+        for d in range(nq):
+            mm[c, d] = m_rot[c, d]
+        nonlin[c] = 0.0
+    jb = np.empty(nq, dtype=np.complex128)
+    for b in range(n):
+        mass, ax, az = body[0, b], body[1, b], body[2, b]
+        uc = us[b].conjugate()
+        i = n + b  # the COB point of body b
+        for c in range(nq):
+            jb[c] = jac[i, c] * uc
+        for c in range(nq):
+            jr, ji, br, bi = jac[b, c].real, jac[b, c].imag, jb[c].real, jb[c].imag
+            for d in range(c, nq):
+                v = mass * (jr * jac[b, d].real + ji * jac[b, d].imag) \
+                    + ax * br * jb[d].real + az * bi * jb[d].imag
+                mm[c, d] += v
+                if d != c:
+                    mm[d, c] += v
+        nu_abs = vel[i] * uc
+        nu = nu_abs - uc * cur
+        acc_b = acc[i] * uc
+        omega = 0.0
+        for c in range(nq):
+            omega += a[b, c] * qd[c]
+        f_body = -(body[3, b] * acc_b + body[4, b] * acc_b.conjugate())
+        f_body += omega * body[5, b] * 1j * nu_abs.conjugate()
+        f_body -= complex(body[7, b] * abs(nu.real) * nu.real, body[8, b] * abs(nu.imag) * nu.imag)
+        f_com = -mass * acc[b] - 1j * body[9, b]
+        f_cob = f_body * us[b] + 1j * body[10, b]
+        rot = body[5, b] * (nu_abs.real * nu_abs.imag) + body[6, b] * abs(omega) * omega
+        for c in range(nq):
+            nonlin[c] += (f_com * jac[b, c].conjugate()).real \
+                + (f_cob * jac[i, c].conjugate()).real - rot * a[b, c]
+
+
+@nb.njit(cache=True, nogil=True)
+def forward_dynamics(mm, nonlin, jat, f_a, j_e, f_e, qdd):  # pragma: no cover - compiled
+    """Eq. (2) solved for ``qdd``: ``M qdd = J_a^T f_a - (C qd + D + Q) - J_e^T f_e``, in place.
+
+    ``M`` is symmetric positive definite: a Cholesky factorisation (in a
+    scratch copy; ``mm`` is not modified). Returns False if M is not positive
+    definite (``qdd`` then undefined).
+    """
+    n = mm.shape[0]
+    rhs = np.empty(n)
+    for i in range(n):
+        v = -nonlin[i] - j_e[0, i] * f_e[0] - j_e[1, i] * f_e[1]
+        for k in range(jat.shape[1]):
+            v += jat[i, k] * f_a[k]
+        rhs[i] = v
+    low = np.zeros((n, n))
+    for j in range(n):
+        d = mm[j, j]
+        for k in range(j):
+            d -= low[j, k] * low[j, k]
+        if not d > 0.0:
+            return False
+        d = math.sqrt(d)
+        low[j, j] = d
+        for i in range(j + 1, n):
+            v = mm[i, j]
+            for k in range(j):
+                v -= low[i, k] * low[j, k]
+            low[i, j] = v / d
+    for i in range(n):  # L y = rhs
+        v = rhs[i]
+        for k in range(i):
+            v -= low[i, k] * qdd[k]
+        qdd[i] = v / low[i, i]
+    for i in range(n - 1, -1, -1):  # L^T qdd = y
+        v = qdd[i]
+        for k in range(i + 1, n):
+            v -= low[k, i] * qdd[k]
+        qdd[i] = v / low[i, i]
+    return True

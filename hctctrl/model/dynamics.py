@@ -27,12 +27,12 @@ not fix it:
 
 from __future__ import annotations
 
-import cmath
 import math
 
 import numpy as np
 
 from hctctrl._validation import FloatArray
+from hctctrl.exceptions import ModelError
 from hctctrl.model.description import Body, SystemDescription
 from hctctrl.model.kinematics import S2, PlanarChain, SpatialChain
 
@@ -260,115 +260,75 @@ class PlanarTermsEvaluator:
         self.t = t
         n, nq = t.n, ch.n_q
         self.n, self.nq = n, nq
-        self.mount = complex(ch.mount[0], ch.mount[1])
-        self.lengths = [float(v) for v in ch.lengths]
-        self.link_joint = list(ch.link_joint)
-        self.offsets = [float(v) for v in ch.offsets]
-        self.mount_angle = ch.mount_angle
-        self.ids = np.concatenate([np.arange(n), np.arange(n), [n - 1]])  # COMs, COBs, EE
+        ids = np.concatenate([np.arange(n), np.arange(n), [n - 1]])  # COMs, COBs, tip
         loc = np.concatenate([t.com, t.cob, [[ch.lengths[-1], 0.0]]])
-        self.local = loc[:, 0] + 1j * loc[:, 1]
-        self.mask = ch.affects[self.ids].astype(float)  # (m, nq)
-        self.pivot_body = ch.pivot_body
-        self.a = ch.angle_coeff  # (n, nq)
-        self.m_rot = (self.a.T * (t.inertia + t.added[:, 2])) @ self.a
-        self.dA = t.added[:, 1] - t.added[:, 0]
-        self.cur = complex(t.current[0], t.current[1])
-        self.weight_i = 1j * t.weight  # Q = -J_c^T (0, m g) + J_b^T (0, rho V g)
-        self.buoy_i = 1j * t.buoyancy
-        self.base = np.zeros((1, nq), dtype=complex)
-        self.base[0, 0], self.base[0, 1] = 1.0, 1j
-        self.dq = t.damping[:, 2]
-        self.damp2 = np.ascontiguousarray(t.damping[:, :2])
-        self.m_neg = -t.mass
-        self.iso = 0.5 * (t.added[:, 0] + t.added[:, 1])
-        self.aniso = 0.5 * (t.added[:, 0] - t.added[:, 1])
-        self.sqrt_m2 = np.concatenate([np.sqrt(t.mass)] * 2)[:, None]
-        self.sqrt_a2 = np.concatenate([np.sqrt(t.added[:, 0]), np.sqrt(t.added[:, 1])])[:, None]
-        self._g = np.empty((4 * n, nq))
-        self._f = np.empty(2 * n, dtype=complex)
+        self._local = np.ascontiguousarray(loc[:, 0] + 1j * loc[:, 1])
+        self._mask = np.ascontiguousarray(ch.affects[ids], dtype=float)  # (2n+1, nq)
+        self._a = np.ascontiguousarray(ch.angle_coeff, dtype=float)  # (n, nq)
+        self._m_rot = np.ascontiguousarray((self._a.T * (t.inertia + t.added[:, 2])) @ self._a)
+        self._lengths = np.ascontiguousarray(ch.lengths, dtype=float)
+        self._link_joint = np.array(ch.link_joint, dtype=np.int64)
+        self._joint_offsets = np.array(ch.offsets, dtype=float)
+        ax, az = t.added[:, 0], t.added[:, 1]
+        self._body = np.ascontiguousarray(np.vstack([
+            t.mass, ax, az, 0.5 * (ax + az), 0.5 * (ax - az), az - ax,
+            t.damping[:, 2], t.damping[:, 0], t.damping[:, 1], t.weight, t.buoyancy,
+        ]), dtype=float)
+        self._geo = np.array([ch.mount[0], ch.mount[1], ch.mount_angle,
+                              t.current[0], t.current[1]], dtype=float)
+        self._dummy_m = np.zeros((0, 0))
+        self._dummy_v = np.zeros(0)
+        from hctctrl.model import _compiled  # lazy: numba only when a loop needs it
 
-    def _walk(self, qv: list[float]) -> tuple[list[complex], list[complex], list[complex]]:
-        """Body x axes ``u_b``, body origins and rotation pivots along the chain (complex)."""
-        th = qv[2]
-        base = complex(qv[0], qv[1])
-        ub = cmath.exp(-1j * th)
-        us, org, piv = [ub], [base], [base]
-        o = base + ub * self.mount
-        phi = th + self.mount_angle
-        for b in range(1, self.n):
-            if b > 1:
-                o += self.lengths[b - 1] * ub
-            k = self.link_joint[b - 1]
-            if k >= 0:
-                phi += qv[k] + self.offsets[b - 1]
-                piv.append(o)
-            ub = cmath.exp(-1j * phi)
-            us.append(ub)
-            org.append(o)
-        return us, org, piv
+        self._kernel = _compiled.planar_terms
+        self._forward = _compiled.forward_dynamics
+
+    @property
+    def current(self) -> tuple[float, float]:
+        """Water current (x, z) in the world frame [m/s] (settable: a varying current)."""
+        return float(self._geo[3]), float(self._geo[4])
+
+    @current.setter
+    def current(self, value: tuple[float, float]) -> None:
+        self._geo[3], self._geo[4] = float(value[0]), float(value[1])
 
     def end_effector(self, q: FloatArray, qd: FloatArray):
-        """``(x_e, J_e, Jdot_e qd)`` only, in plain Python arithmetic (no validation)."""
-        us, org, pivots = self._walk(q.tolist())
-        u, o = us[-1], org[-1]
-        tip = o + self.lengths[-1] * u
-        rates = qd.tolist()[2:]
-        jx, jz = [1.0, 0.0], [0.0, 1.0]
-        bias, w, prev = 0j, 0.0, 0.0
-        for piv, rate in zip(pivots, rates):
-            r = tip - piv
-            jx.append(r.imag)  # d tip / d q_k = -i r = (r_z, -r_x)
-            jz.append(-r.real)
-            w += rate
-            bias -= (w * w - prev) * r
-            prev = w * w
-        return (np.array([tip.real, tip.imag]), np.array([jx, jz]),
-                np.array([bias.real, bias.imag]))
+        """``(x_e, J_e, Jdot_e qd)`` only (no validation)."""
+        x_e, j_e, jd = np.empty(2), np.empty((2, self.nq)), np.empty(2)
+        self._kernel(q, qd, self._geo, self._lengths, self._link_joint, self._joint_offsets,
+                     self._local, self._mask, self._a, self._m_rot, self._body, False,
+                     self._dummy_m, self._dummy_v, x_e, j_e, jd)
+        return x_e, j_e, jd
 
     def evaluate(self, q: FloatArray, qd: FloatArray):
-        """``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` at ``(q, qd)`` (no validation)."""
-        n = self.n
-        us, org, piv = self._walk(q.tolist())
-        piv = [piv[0], piv[0], *piv]  # rows 0, 1 of the pivots are masked out
-        coef, prev, w = [], 0.0, 0.0
-        for rate in qd.tolist()[2:]:
-            w += rate
-            coef.append(w * w - prev)
-            prev = w * w
-        u = np.array(us)  # body x axes in the world
-        ids = self.ids
-        p = np.array(org)[ids] + u[ids] * self.local  # every point (COMs, COBs, tip)
-        r = (p[:, None] - np.array(piv)) * self.mask  # (m, nq)
-        jac = r * -1j + self.base  # d p / d q
-        acc = r[:, 2:] @ coef  # -Jdot qd of every point
-        v = jac @ qd
-        uc = u.conj()
-        jb = jac[n : 2 * n] * uc[:, None]  # COB Jacobians in body axes: real u, imag w
-        nu_abs = v[n : 2 * n] * uc  # body-frame COB velocity
-        nu = nu_abs - uc * self.cur  # ... relative to the water
-        acc_b = acc[n : 2 * n] * uc
-        omega_b = self.a @ qd
-        gr = self._g
-        gr[:n] = jac[:n].real
-        gr[n : 2 * n] = jac[:n].imag
-        gr[: 2 * n] *= self.sqrt_m2
-        gr[2 * n : 3 * n] = jb.real
-        gr[3 * n :] = jb.imag
-        gr[2 * n :] *= self.sqrt_a2
-        mm = gr.T @ gr + self.m_rot
-        # body-frame COB force: -A acc_b (acc is -Jdot qd), Munk coupling, minus drag
-        f_body = (self.iso * acc_b + self.aniso * acc_b.conj()) * -1.0
-        f_body += (omega_b * self.dA) * 1j * nu_abs.conj()
-        nu2 = nu.view(float).reshape(n, 2)
-        f_body -= (self.damp2 * np.abs(nu2) * nu2).view(complex).ravel()
-        forces = self._f
-        forces[:n] = self.m_neg * acc[:n] - self.weight_i
-        forces[n:] = f_body * u + self.buoy_i  # to the world frame; buoyancy up
-        rot = self.dA * (nu_abs.real * nu_abs.imag) + self.dq * np.abs(omega_b) * omega_b
-        nonlin = (forces @ jac[: 2 * n].conj()).real - rot @ self.a
-        pe = p[-1]
-        ae = -acc[-1]  # Jdot_e qd
-        je = jac[-1]
-        return (mm, nonlin, np.array([pe.real, pe.imag]), np.array([je.real, je.imag]),
-                np.array([ae.real, ae.imag]))
+        """``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` at ``(q, qd)`` (no validation; new arrays)."""
+        nq = self.nq
+        mm, nonlin = np.empty((nq, nq)), np.empty(nq)
+        x_e, j_e, jd = np.empty(2), np.empty((2, nq)), np.empty(2)
+        self._kernel(q, qd, self._geo, self._lengths, self._link_joint, self._joint_offsets,
+                     self._local, self._mask, self._a, self._m_rot, self._body, True,
+                     mm, nonlin, x_e, j_e, jd)
+        return mm, nonlin, x_e, j_e, jd
+
+    def acceleration(self, terms: tuple, jat: FloatArray, f_a: FloatArray,
+                     f_e: FloatArray) -> FloatArray:
+        """``qdd`` from eq. (2) with the terms of :meth:`evaluate` (one compiled call).
+
+        Parameters
+        ----------
+        terms : tuple
+            ``evaluate(q, qd)`` at the same state.
+        jat : numpy.ndarray
+            J_a^T(q) (n_q, n_a).
+        f_a : numpy.ndarray
+            Applied actuator forces (n_a,) [N, N m].
+        f_e : numpy.ndarray
+            Force the end-effector applies to the environment (2,) [N].
+        """
+        mm, nonlin, _, j_e, _ = terms
+        qdd = np.empty(self.nq)
+        if not self._forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):
+            raise ModelError("the mass matrix is not positive definite at this state; "
+                             "check the body masses and added masses of the description")
+        return qdd
+
