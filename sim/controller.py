@@ -65,36 +65,31 @@ class MotionForceController:
         self.ticks = 0
         self.mm = np.eye(n)
         self.nonlin = np.zeros(n)
+        self.n = n
+        self._gains = np.array([params.kp, params.kd, params.kf, params.ki, params.kd_posture,
+                                params.integral_limit, force, 0.0])
+        from sim import _compiled  # lazy: numba only when a loop runs
 
-    def step(self, q: np.ndarray, qd: np.ndarray, f_meas: float,
-             ref: tuple[np.ndarray, np.ndarray, np.ndarray], dt: float
+        self._law = _compiled.motion_force_law
+
+    def step(self, q: np.ndarray, qd: np.ndarray, f_meas: float, ref: np.ndarray, dt: float
              ) -> tuple[np.ndarray, AllocationResult]:
-        """``(f_q, allocation)`` for the estimated state and the task reference."""
+        """``(f_q, allocation)`` for the estimated state and the (3, 2) task reference.
+
+        Steps 1-3 of the module notes run in one compiled call
+        (:func:`sim._compiled.motion_force_law`).
+        """
         p = self.p
         if self.ticks % p.model_every == 0:
             self.mm, self.nonlin, x_e, j_e, jdqd = self.ev.evaluate(q, qd)
         else:
             x_e, j_e, jdqd = self.ev.end_effector(q, qd)
         self.ticks += 1
-        mm, nonlin = self.mm, self.nonlin
-        x_ref, v_ref, a_ref = ref
-        xr, zr, vxr, vzr = x_ref.tolist() + v_ref.tolist()
-        xe, ze = x_e.tolist()
-        vx, vz = (j_e @ qd).tolist()
-        err_f = f_meas - self.force
-        self.integral = min(max(self.integral + err_f * dt, -p.integral_limit),
-                            p.integral_limit)
-        ax = float(a_ref[0]) + p.kd * (vxr - vx) + p.kp * (xr - xe)
-        az = float(a_ref[1]) + p.kd * (vzr - vz) + p.kf * err_f + p.ki * self.integral
-        jw = j_e * self.w_inv  # J W^-1
-        (a00, a01), (a10, a11) = (jw @ j_e.T).tolist()
-        det = a00 * a11 - a01 * a10
-        posture = self.kp_vec * (self.posture - q) - p.kd_posture * qd
-        # qdd = J# (a - Jdot qd - J posture) + posture, J# = W^-1 J^T (J W^-1 J^T)^-1
-        r0, r1 = (np.array([ax, az]) - jdqd - j_e @ posture).tolist()
-        y = np.array([(a11 * r0 - a01 * r1) / det, (a00 * r1 - a10 * r0) / det])
-        qdd = posture + y @ jw
-        f_q = mm @ qdd + nonlin - self.force * j_e[1]  # + J_e^T (0, -F_d)
+        self._gains[7] = dt
+        qdd, f_q = np.empty(self.n), np.empty(self.n)
+        self.integral = self._law(q, qd, f_meas, ref, self.mm, self.nonlin, x_e, j_e, jdqd,
+                                  self._gains, self.w_inv, self.posture, self.kp_vec,
+                                  self.integral, qdd, f_q)
         res = self.alloc.allocate(q, f_q)
         self.last_acc = qdd
         return f_q, res

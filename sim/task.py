@@ -63,27 +63,32 @@ class CircleTask:
         ang0 = self.omega * p.t_ramp * 0.5
         return ang0 + self.omega * (s - p.t_ramp), self.omega, 0.0
 
-    def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(x_ref, xd_ref, xdd_ref)`` at time ``t`` [m, m/s, m/s^2] (the last one is cached)."""
+    def reference(self, t: float) -> np.ndarray:
+        """(3, 2) rows ``x_ref, xd_ref, xdd_ref`` at time ``t`` [m, m/s, m/s^2].
+
+        Read-only; the last one is cached (the pad and the controller ask for
+        the same time).
+        """
         if t == self._t_cached:
             return self._cached
         self._t_cached = t
         self._cached = self._reference(t)
         return self._cached
 
-    def _reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _reference(self, t: float) -> np.ndarray:
         a, w, al = self.angle(t)
         r = self.p.radius
         c, s = math.cos(a), math.sin(a)
-        pos = self.centre + r * np.array([c, s])
-        vel = r * w * np.array([-s, c])
-        acc = r * al * np.array([-s, c]) - r * w * w * np.array([c, s])
-        return pos, vel, acc
+        ref = np.array([[self.centre[0] + r * c, self.centre[1] + r * s],
+                        [-r * w * s, r * w * c],
+                        [-r * al * s - r * w * w * c, r * al * c - r * w * w * s]])
+        ref.setflags(write=False)
+        return ref
 
     def z_ref(self, t: float) -> tuple[float, float]:
         """Vertical reference and its rate (drives the contact pad)."""
-        pos, vel, _ = self.reference(t)
-        return float(pos[1]), float(vel[1])
+        ref = self.reference(t)
+        return float(ref[0, 1]), float(ref[1, 1])
 
 
 def capable_posture(system: HCTSystem, q_start: np.ndarray, force: float,

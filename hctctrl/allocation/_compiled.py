@@ -5,6 +5,10 @@ by ``import hctctrl``) and cached on disk by numba. Each kernel replaces a
 handful of small numpy calls whose dispatch, not their arithmetic, dominated
 the tick; see the README's allocation benchmark for the before and after.
 No validation here: the allocator interprets the return values.
+
+Developers: numba's on-disk cache of :func:`planar_front` does not notice
+edits to :mod:`hctctrl.model._compiled`, which it calls; after changing that
+file, delete the ``*.nbi``/``*.nbc`` files under ``hctctrl/*/__pycache__``.
 """
 
 from __future__ import annotations
