@@ -8,7 +8,7 @@ from __future__ import annotations
 import numba as nb
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def motion_force_law(q, qd, f_meas, ref, terms_mm, terms_n, x_e, j_e, jd_qd, gains, w_inv,
                      posture, kp_vec, integral, qdd, f_q):  # pragma: no cover - compiled
     """One tick of :class:`sim.controller.MotionForceController`, in place.

@@ -71,6 +71,17 @@ class MotionForceController:
         from sim import _compiled  # lazy: numba only when a loop runs
 
         self._law = _compiled.motion_force_law
+        self._warm_up(posture)
+
+    def _warm_up(self, q: np.ndarray) -> None:
+        """Compile (or load from numba's cache) the law with the loop's argument types."""
+        q = np.array(q, dtype=float)
+        qd = np.zeros(self.n)
+        mm, nonlin, x_e, j_e, jd = self.ev.evaluate(q, qd)
+        ref = np.zeros((3, 2))
+        ref[0] = x_e
+        self._law(q, qd, float(self.force), ref, mm, nonlin, x_e, j_e, jd, self._gains,
+                  self.w_inv, self.posture, self.kp_vec, 0.0, np.empty(self.n), np.empty(self.n))
 
     def step(self, q: np.ndarray, qd: np.ndarray, f_meas: float, ref: np.ndarray, dt: float
              ) -> tuple[np.ndarray, AllocationResult]:

@@ -34,6 +34,7 @@ class Plant:
         self.step_fn = INTEGRATORS[integrator]
         self._jat = np.zeros((system.n_q, system.n_a))
         system._act.fill_constant(self._jat)
+        system._act.fill_planar(self.q, self._jat)  # also compiles the kernel before the loop
         self.t = 0.0
         self.f_applied = actuators.f
         self.contact_force = 0.0

@@ -66,8 +66,8 @@ class CircleTask:
     def reference(self, t: float) -> np.ndarray:
         """(3, 2) rows ``x_ref, xd_ref, xdd_ref`` at time ``t`` [m, m/s, m/s^2].
 
-        Read-only; the last one is cached (the pad and the controller ask for
-        the same time).
+        The last one is cached (the pad and the controller ask for the same
+        time): do not modify it.
         """
         if t == self._t_cached:
             return self._cached
@@ -82,7 +82,6 @@ class CircleTask:
         ref = np.array([[self.centre[0] + r * c, self.centre[1] + r * s],
                         [-r * w * s, r * w * c],
                         [-r * al * s - r * w * w * c, r * al * c - r * w * w * s]])
-        ref.setflags(write=False)
         return ref
 
     def z_ref(self, t: float) -> tuple[float, float]:

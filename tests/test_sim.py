@@ -137,3 +137,44 @@ def test_cli_simulate_writes_summary_and_figures(tmp_path):
     data = np.load(rec)
     assert data["hct_J_aT"].shape == (1500, 5, 8)
     assert data["cable_free_J_aT"].shape == (1500, 5, 6)
+
+
+_NO_COMPILE_IN_LOOP = """
+import json
+import sys
+from hctctrl import models
+from hctctrl.allocation import _compiled as alloc_kernels
+from hctctrl.model import _compiled as model_kernels
+from sim import _compiled as sim_kernels
+from sim import runner
+
+kernels = {f"{m.__name__}.{n}": getattr(m, n) for m in (model_kernels, alloc_kernels, sim_kernels)
+           for n in dir(m) if hasattr(getattr(m, n), "signatures")}
+seen = {}
+
+class Probe(runner.MotionForceController):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)  # the last object built before the loop
+        seen.update({k: len(f.signatures) for k, f in kernels.items()})
+
+runner.MotionForceController = Probe
+system = models.paper_planar() if sys.argv[1] == "hct" else models.paper_planar().without_cables()
+runner.run(system, runner.SimConfig(duration=1.0))
+print(json.dumps({k: [seen[k], len(f.signatures)] for k, f in kernels.items()}))
+"""
+
+
+@pytest.mark.parametrize("label", ["hct", "cable_free"])
+def test_no_kernel_compiles_inside_the_timed_loop(label):
+    """A fresh interpreter: every kernel the loop calls was compiled (or loaded) before it."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _NO_COMPILE_IN_LOOP, label], check=True,
+                         capture_output=True, text=True).stdout
+    counts = json.loads(out.strip().splitlines()[-1])
+    assert len(counts) >= 8
+    grew = {k: v for k, v in counts.items() if v[1] != v[0]}
+    assert not grew, f"compiled inside the loop (before, after): {grew}"
+    used = [k for k in counts if k.endswith(("planar_front", "planar_terms", "motion_force_law"))]
+    assert all(counts[k][0] >= 1 for k in used)

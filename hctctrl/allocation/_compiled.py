@@ -20,7 +20,7 @@ import numba as nb
 from hctctrl.model._compiled import planar_fill
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def linear_term(q, f_q, neg_wf, r, f_prev, g):  # pragma: no cover - compiled
     """``g = -W f_ref - R f_prev`` in place; returns ``f_q . f_q``, NaN if q or f_q is not finite.
 
@@ -39,7 +39,7 @@ def linear_term(q, f_q, neg_wf, r, f_prev, g):  # pragma: no cover - compiled
     return fq2
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def hausdorff_bound(j, j_ref, bmax):  # pragma: no cover - compiled
     """``delta = sum_ij |J_ij - J_ref,ij| b_j``: bound on the distance between the zonotopes."""
     delta = 0.0
@@ -49,7 +49,7 @@ def hausdorff_bound(j, j_ref, bmax):  # pragma: no cover - compiled
     return delta
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def min_slack(normals, offsets, f_q, slack):  # pragma: no cover - compiled
     """``slack = d - C f_q`` in place; returns its minimum (+inf for no facet)."""
     low = math.inf
@@ -63,7 +63,7 @@ def min_slack(normals, offsets, f_q, slack):  # pragma: no cover - compiled
     return low
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def clip_and_residual(x, lower, upper, j, f_q, achieved):  # pragma: no cover - compiled
     """Clip ``x`` to the box in place, ``achieved = J x``; returns ``|J x - f_q|^2``.
 
@@ -90,7 +90,7 @@ def clip_and_residual(x, lower, upper, j, f_q, achieved):  # pragma: no cover - 
     return d2
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def planar_front(q, f_q, neg_wf, r, f_prev, g, thruster_wrench, anchors, attach, j,
                  j_ref, bmax, normals, offsets, slack):  # pragma: no cover - compiled
     """The front of a planar tick in one compiled call.

@@ -162,6 +162,26 @@ class Allocator:
             [n for n in PERSISTENT if n != self.solver] if self.fallback else []
         )
         self.ticks = 0
+        self.warm_up()
+
+    def warm_up(self) -> None:
+        """Compile (or load from numba's disk cache) the tick's kernels now, not in the loop.
+
+        Called by the constructor: two allocations of a feasible request at the
+        default configuration (the first takes the numpy path, the second the
+        compiled front), then the allocator forgets them (F_q, ``f_prev``,
+        ``ticks``). A later call with other argument types (say read-only or
+        non-contiguous arrays) compiles once more, about 1 s the first time on a
+        machine, then comes from the cache.
+        """
+        q = np.array(self.system.default_configuration(), dtype=float)
+        f_q = self.actuation_matrix(q) @ np.clip(self.f_ref, self._lower, self._upper)
+        for _ in range(2):
+            self.allocate(q, f_q)
+        self._pre.set_bounds(self._lower, self._upper)
+        self._pre.refreshes = 0
+        self.reset()
+        self.ticks = 0
 
     # ----------------------------------------------------------- validation
     @staticmethod

@@ -15,7 +15,7 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover - compiled
     """Write the configuration-dependent entries of a planar J_a^T (eq. 8) into ``out``.
 
@@ -62,7 +62,7 @@ def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover -
     return -1
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a, m_rot,
                  body, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - compiled
     """``M``, ``C qd + D + Q``, ``x_e``, ``J_e``, ``Jdot_e qd`` of a planar chain, in place.
@@ -180,7 +180,7 @@ def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a,
                 + (f_cob * jac[i, c].conjugate()).real - rot * a[b, c]
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def forward_dynamics(mm, nonlin, jat, f_a, j_e, f_e, qdd):  # pragma: no cover - compiled
     """Eq. (2) solved for ``qdd``: ``M qdd = J_a^T f_a - (C qd + D + Q) - J_e^T f_e``, in place.
 

@@ -282,6 +282,11 @@ class PlanarTermsEvaluator:
 
         self._kernel = _compiled.planar_terms
         self._forward = _compiled.forward_dynamics
+        # compile (or load from numba's cache) now, not in the caller's loop
+        terms = self.evaluate(np.zeros(nq), np.zeros(nq))
+        self.end_effector(np.zeros(nq), np.zeros(nq))
+        self._forward(terms[0], terms[1], np.zeros((nq, 1)), np.zeros(1), terms[3],
+                      np.zeros(2), np.empty(nq))
 
     @property
     def current(self) -> tuple[float, float]:
