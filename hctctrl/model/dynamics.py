@@ -251,8 +251,11 @@ class PlanarTermsEvaluator:
       - a_b (A_z - A_x) nu_u nu_w`` (the last term is the Munk moment);
     * rotational inertia: constant, no Coriolis term.
 
-    The tests check the result against the Christoffel symbols of
-    :class:`PlanarDynamics`.
+    The arithmetic runs in one compiled call
+    (:func:`hctctrl.model._compiled.planar_terms`, about 3 us for the paper's
+    system), compiled or loaded from numba's cache when the evaluator is
+    built. The tests check the result against the Christoffel symbols of
+    :class:`PlanarDynamics` on the paper's system and on random chains.
     """
 
     def __init__(self, dyn: PlanarDynamics) -> None:
