@@ -37,8 +37,54 @@ def requests(ticks: int, lap: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
     return path_q, fq
 
 
+def spatial_requests(ticks: int) -> tuple[np.ndarray, np.ndarray]:
+    """The spatial example drifting around its default pose, with feasible requests."""
+    sysm = models.spatial_example()
+    lo, hi = sysm.actuator_bounds()
+    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    t = np.arange(ticks) * 1e-3
+    drift = np.sin(2.0 * np.pi * 0.05 * t[:, None] + np.arange(float(sysm.n_q)))
+    qs = np.array(sysm.default_configuration()) + 0.05 * drift  # +-5 cm, +-0.05 rad
+    f = mid + 0.8 * half * np.sin(2.0 * np.pi * t[:, None] + np.arange(float(sysm.n_a)))
+    fqs = np.array([sysm.actuation_matrix(q) @ fi for q, fi in zip(qs, f)])
+    return qs, fqs
+
+
 def _stats(times: np.ndarray) -> tuple[float, float]:
     return float(np.median(times)), float(np.percentile(times, 99))
+
+
+def _time_allocate(alloc: Allocator, qs: np.ndarray, fqs: np.ndarray) -> np.ndarray:
+    """Wall time [s] of each ``allocate`` call; every request must come out feasible."""
+    clock = time.perf_counter
+    alloc.allocate(qs[0], fqs[0])  # set-up outside the timing
+    times = np.empty(len(qs))
+    for i, (q, fq) in enumerate(zip(qs, fqs)):
+        t0 = clock()
+        res = alloc.allocate(q, fq)
+        times[i] = clock() - t0
+        if not res.feasible:
+            raise SystemExit(f"{alloc.solver}: tick {i} not feasible ({res.note})")
+    return times
+
+
+def _solve_qp_baseline(system, qs: np.ndarray, fqs: np.ndarray) -> tuple[list, np.ndarray]:
+    """The QPs a daqp allocator solves along the sequence, and ``solve_qp(proxqp)`` on each."""
+    import qpsolvers
+
+    alloc = Allocator(system, "daqp")
+    probs = []
+    for q, fq in zip(qs, fqs):
+        probs.append(alloc.problem(q, fq))
+        alloc.allocate(q, fq)  # keeps f_prev (hence g) as in the timed runs
+    clock = time.perf_counter
+    times = np.empty(len(probs))
+    for i, p in enumerate(probs):
+        t0 = clock()
+        qpsolvers.solve_qp(p.H, p.g, None, None, p.A, p.b, p.lower, p.upper, solver="proxqp",
+                           eps_abs=1e-9)
+        times[i] = clock() - t0
+    return probs, times
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,16 +100,9 @@ def main(argv: list[str] | None = None) -> int:
     backends = [b for b in ("daqp", "proxsuite", "osqp") if b in available_backends()]
     for name in backends:
         alloc = Allocator(paper, name)
-        alloc.allocate(qs[0], fqs[0])  # set-up outside the timing
-        times = np.empty(len(qs))
-        pre = np.empty(len(qs))
-        for i, (q, fq) in enumerate(zip(qs, fqs)):
-            t0 = clock()
-            res = alloc.allocate(q, fq)
-            times[i] = clock() - t0
-            if not res.feasible:
-                raise SystemExit(f"{name}: tick {i} not feasible ({res.note})")
+        times = _time_allocate(alloc, qs, fqs)
         # the pre-check alone, on the same sequence (a fresh allocator: same refreshes)
+        pre = np.empty(len(qs))
         probe = Allocator(paper, name)
         for i, (q, fq) in enumerate(zip(qs, fqs)):
             jat = probe.actuation_matrix(q)
@@ -74,19 +113,8 @@ def main(argv: list[str] | None = None) -> int:
                      float(np.mean(times)), alloc._pre.refreshes))
     # baselines on the same QPs
     import daqp
-    import qpsolvers
 
-    alloc = Allocator(paper, "daqp")
-    probs = []
-    for q, fq in zip(qs, fqs):
-        probs.append(alloc.problem(q, fq))
-        alloc.allocate(q, fq)  # keeps f_prev (hence g) as in the runs above
-    t_qps = np.empty(len(probs))
-    for i, p in enumerate(probs):
-        t0 = clock()
-        qpsolvers.solve_qp(p.H, p.g, None, None, p.A, p.b, p.lower, p.upper, solver="proxqp",
-                           eps_abs=1e-9)
-        t_qps[i] = clock() - t0
+    probs, t_qps = _solve_qp_baseline(paper, qs, fqs)
     n = paper.n_a
     sense = np.r_[np.zeros(n), np.full(paper.n_q, 5)].astype(np.int32)
     model = daqp.Model()
@@ -113,6 +141,18 @@ def main(argv: list[str] | None = None) -> int:
     print(f"| qpsolvers.solve_qp(proxqp) | {us(qps_med)} | {us(qps_p99)} | 1.0x | - | - | - |")
     print(f"| bare daqp.Model update+solve (floor) | {us(bare_med)} | {us(bare_p99)} | "
           f"{qps_med / bare_med:.1f}x faster | - | - | - |")
+    # the spatial example (9 coordinates, 13 actuators), same measures for the default backend
+    spatial = models.spatial_example()
+    sq, sfq = spatial_requests(len(qs))
+    s_med, s_p99 = _stats(_time_allocate(Allocator(spatial, "daqp"), sq, sfq))
+    b_med, b_p99 = _stats(_solve_qp_baseline(spatial, sq, sfq)[1])
+    print(f"\nspatial_example ({spatial.n_q} coordinates, {spatial.n_a} actuators), {len(sq)} "
+          "ticks drifting around the default pose, J_a^T new every tick\n")
+    print("| call | median [us] | p99 [us] | vs solve_qp(proxqp), medians |")
+    print("|---|---|---|---|")
+    print(f"| Allocator('daqp').allocate | {us(s_med)} | {us(s_p99)} | "
+          f"{b_med / s_med:.1f}x faster |")
+    print(f"| qpsolvers.solve_qp(proxqp) | {us(b_med)} | {us(b_p99)} | 1.0x |")
     return 0
 
 

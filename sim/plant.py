@@ -34,7 +34,7 @@ class Plant:
         self.step_fn = INTEGRATORS[integrator]
         self._jat = np.zeros((system.n_q, system.n_a))
         system._act.fill_constant(self._jat)
-        system._act.fill_planar(self.q, self._jat)  # also compiles the kernel before the loop
+        system._act.fill(self.q, self._jat)  # also compiles the kernel before the loop
         self.t = 0.0
         self.f_applied = actuators.f
         self.contact_force = 0.0
@@ -64,7 +64,7 @@ class Plant:
         else:
             terms = self.ev.evaluate(q, qd)
             f = self.contact.force(self.t, terms[2], terms[3] @ qd)
-        self.system._act.fill_planar(q, self._jat)
+        self.system._act.fill(q, self._jat)
         self._f_e[1] = -f  # the tip pushes the pad along s = (0, -1)
         return self.ev.acceleration(terms, self._jat, self.f_applied, self._f_e)
 

@@ -32,6 +32,48 @@ def test_end_effector_jacobian_matches_central_differences(name, rng):
         assert np.max(np.abs(system.end_effector_jacobian(q) - num)) <= 1e-6
 
 
+def _world_point(system, q, local):
+    """World position of a vehicle-frame point (an independent rotation, from the conventions)."""
+    if system.planar:
+        c, s = np.cos(q[2]), np.sin(q[2])
+        rot = np.array([[c, s], [-s, c]])  # body to world, z down, pitch positive nose up
+        return q[:2] + rot @ local, rot
+    rot = rpy_matrix(*q[3:6])
+    return q[:3] + rot @ local, rot
+
+
+@pytest.mark.parametrize("name", ["paper_planar", "spatial_example"])
+def test_actuation_matrix_is_virtual_work(name, rng):
+    """Each column of J_a^T(q) is (d B / d q)^T F for its force F at its point B(q).
+
+    Thrusters: F = R f_b at B = p + R r; cables: the unit vector from the
+    attachment point to the anchor; joints: a unit torque on their own
+    coordinate. Derivatives by central differences: independent of the
+    compiled kernels and of the wrench algebra of eqs. (5)-(9).
+    """
+    system = models.BUILTIN[name]()
+    desc = system.description
+    dim = 2 if system.planar else 3
+    for _ in range(10):
+        q = random_q(system, rng)
+        jat = system.actuation_matrix(q)
+        cols = []
+        for t in desc.thrusters:
+            r, d = np.array(t.position, float), np.array(t.direction, float)
+            d = d / np.linalg.norm(d)
+            jac = central_diff(lambda qq, r=r: _world_point(system, qq, r)[0], q)
+            cols.append(jac.T @ (_world_point(system, q, r)[1] @ d))
+        for c in desc.cables:
+            r, anchor = np.array(c.attachment, float), np.array(c.anchor, float)
+            b = _world_point(system, q, r)[0]
+            jac = central_diff(lambda qq, r=r: _world_point(system, qq, r)[0], q)
+            cols.append(jac.T @ ((anchor - b) / np.linalg.norm(anchor - b)))
+        for k in range(system.n_m):
+            cols.append(np.eye(system.n_q)[system.n_v + k])
+        assert np.allclose(jat, np.array(cols).T, atol=1e-6), name
+        assert dim == system.n_e
+
+
 def test_vehicle_jacobian_planar_matches_differences(paper, rng):
     """J_v maps qd_v to the body-frame velocity R^T p_dot and the pitch rate."""
     for _ in range(20):

@@ -176,5 +176,5 @@ def test_no_kernel_compiles_inside_the_timed_loop(label):
     assert len(counts) >= 8
     grew = {k: v for k, v in counts.items() if v[1] != v[0]}
     assert not grew, f"compiled inside the loop (before, after): {grew}"
-    used = [k for k in counts if k.endswith(("planar_front", "planar_terms", "motion_force_law"))]
-    assert all(counts[k][0] >= 1 for k in used)
+    used = [k for k in counts if k.endswith((".front", ".planar_terms", ".motion_force_law"))]
+    assert len(used) == 3 and all(counts[k][0] >= 1 for k in used)  # compiled before the loop

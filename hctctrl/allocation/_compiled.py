@@ -6,7 +6,7 @@ handful of small numpy calls whose dispatch, not their arithmetic, dominated
 the tick; see the README's allocation benchmark for the before and after.
 No validation here: the allocator interprets the return values.
 
-Developers: numba's on-disk cache of :func:`planar_front` does not notice
+Developers: numba's on-disk cache of :func:`front` does not notice
 edits to :mod:`hctctrl.model._compiled`, which it calls; after changing that
 file, delete the ``*.nbi``/``*.nbc`` files under ``hctctrl/*/__pycache__``.
 """
@@ -17,7 +17,7 @@ import math
 
 import numba as nb
 
-from hctctrl.model._compiled import planar_fill
+from hctctrl.model._compiled import planar_fill, spatial_fill
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -91,21 +91,25 @@ def clip_and_residual(x, lower, upper, j, f_q, achieved):  # pragma: no cover - 
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def planar_front(q, f_q, neg_wf, r, f_prev, g, thruster_wrench, anchors, attach, j,
-                 j_ref, bmax, normals, offsets, slack):  # pragma: no cover - compiled
-    """The front of a planar tick in one compiled call.
+def front(q, f_q, neg_wf, r, f_prev, g, thruster_wrench, anchors, attach, j,
+          j_ref, bmax, normals, offsets, slack, spatial):  # pragma: no cover - compiled
+    """The front of a tick in one compiled call.
 
     :func:`linear_term`, then J_a^T(q) into ``j``
-    (:func:`hctctrl.model._compiled.planar_fill`), then the pre-check's
-    :func:`hausdorff_bound` and :func:`min_slack` against F_q computed at
-    ``j_ref``. Returns ``(code, f_q . f_q, delta, min slack)``; ``code`` is 0
-    when done, 1 when ``q`` or ``f_q`` is not finite, 2 when a cable has zero
-    length (the steps after the failing one are not done).
+    (:func:`hctctrl.model._compiled.planar_fill` or ``spatial_fill``), then
+    the pre-check's :func:`hausdorff_bound` and :func:`min_slack` against F_q
+    computed at ``j_ref``. Returns ``(code, f_q . f_q, delta, min slack)``;
+    ``code`` is 0 when done, 1 when ``q`` or ``f_q`` is not finite, 2 when a
+    cable has zero length (the steps after the failing one are not done).
     """
     fq2 = linear_term(q, f_q, neg_wf, r, f_prev, g)
     if fq2 != fq2:
         return 1, fq2, 0.0, 0.0
-    if planar_fill(q, thruster_wrench, anchors, attach, j) != -1:
+    if spatial:
+        code = spatial_fill(q, thruster_wrench, anchors, attach, j)
+    else:
+        code = planar_fill(q, thruster_wrench, anchors, attach, j)
+    if code != -1:
         return 2, fq2, 0.0, 0.0
     delta = hausdorff_bound(j, j_ref, bmax)
     return 0, fq2, delta, min_slack(normals, offsets, f_q, slack)

@@ -143,14 +143,12 @@ class Allocator:
         from hctctrl.allocation import _compiled  # lazy: numba only once an allocator exists
 
         self._linear_term = _compiled.linear_term
-        self._front = _compiled.planar_front
-        self._planar_front = system.planar and self.use_precheck
+        self._front = _compiled.front
         self._clip_residual = _compiled.clip_and_residual
         self._pre = FqPrecheck(self._lower, self._upper, refresh_tol)
         # persistent work buffers
         self._jat = np.zeros((nq, n))
-        if system.planar:
-            system._act.fill_constant(self._jat)
+        system._act.fill_constant(self._jat)
         self._h = np.diag(self.weights + self.continuity)
         self._backends: dict[tuple, Backend] = {}
         self._primary_be = self._backend(self.solver, nq)  # fail now if the solver is missing
@@ -280,10 +278,8 @@ class Allocator:
 
     def actuation_matrix(self, q: FloatArray) -> FloatArray:
         """J_a^T(q) in the allocator's buffer (overwritten by the next call)."""
-        if self.system.planar:
-            self.system._act.fill_planar(q, self._jat)
-            return self._jat
-        return self.system._act.actuation_matrix(q, self._jat)
+        self.system._act.fill(q, self._jat)
+        return self._jat
 
     def problem(self, q: Any, f_q: Any) -> AllocationProblem:
         """The exact QP the next :meth:`allocate` would solve (copies, for inspection)."""
@@ -330,12 +326,12 @@ class Allocator:
         g = np.empty(self.n_a)  # fresh: problem() and the fallbacks may keep it
         neg_wf = self._neg_wf if f_ref is self.f_ref and w is self.weights else -(w * f_ref)
         jat, pre = self._jat, self._pre
-        if self._planar_front and pre.ready:
+        if self.use_precheck and pre.ready:
             # one compiled call: input check, g, J_a^T(q), pre-check bound and slack
             act = self.system._act
             code, fq2, pre.delta, low = self._front(
                 qq, fq, neg_wf, r, self.f_prev, g, act._tw, act._anchors_c, act._attach_c, jat,
-                pre.j_ref, pre.bmax, pre.normals, pre.offsets, pre._slack)
+                pre.j_ref, pre.bmax, pre.normals, pre.offsets, pre._slack, not act.planar)
             if code:
                 self._bad_input(q, f_q, qq)
             verdict, bad, amount = pre.classify(jat, fq, low)

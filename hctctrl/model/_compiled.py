@@ -63,6 +63,83 @@ def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover -
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
+def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover - compiled
+    """Write the configuration-dependent entries of a spatial J_a^T (eq. 8) into ``out``.
+
+    Forces are rotated to the world frame by ``R = Rz(yaw) Ry(pitch) Rx(roll)``;
+    body-frame moments ``m`` become Euler-angle generalized forces ``T^T m``
+    (``omega_b = T eta_dot``, :func:`hctctrl.model.kinematics.euler_rate_matrix`).
+
+    Parameters
+    ----------
+    q : numpy.ndarray
+        (n_q,) configuration: position [m], roll, pitch, yaw [rad], joints.
+    thruster_wrench : numpy.ndarray
+        (6, n_t) constant J_t^T in the vehicle frame.
+    anchors, attach : numpy.ndarray
+        (3, n_c) cable anchors (world) and attachment points (vehicle) [m].
+    out : numpy.ndarray
+        (n_q, n_a) J_a^T whose constant entries are already written.
+
+    Returns
+    -------
+    int
+        As :func:`planar_fill`.
+    """
+    for i in range(6):
+        if not math.isfinite(q[i]):
+            return -2
+    cr, sr = math.cos(q[3]), math.sin(q[3])
+    cp, sp = math.cos(q[4]), math.sin(q[4])
+    cy, sy = math.cos(q[5]), math.sin(q[5])
+    rot = np.empty((3, 3))
+    rot[0, 0], rot[0, 1], rot[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
+    rot[1, 0], rot[1, 1], rot[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
+    rot[2, 0], rot[2, 1], rot[2, 2] = -sp, cp * sr, cp * cr
+    t = np.zeros((3, 3))  # Euler-rate matrix
+    t[0, 0], t[0, 2] = 1.0, -sp
+    t[1, 1], t[1, 2] = cr, sr * cp
+    t[2, 1], t[2, 2] = -sr, cr * cp
+    nt = thruster_wrench.shape[1]
+    for k in range(nt):
+        for i in range(3):
+            f, m = 0.0, 0.0
+            for j in range(3):
+                f += rot[i, j] * thruster_wrench[j, k]
+                m += t[j, i] * thruster_wrench[3 + j, k]
+            out[i, k] = f
+            out[3 + i, k] = m
+    u = np.empty(3)
+    mom = np.empty(3)
+    for c in range(anchors.shape[1]):
+        length = 0.0
+        for i in range(3):  # R^T (A - p) - r_b
+            v = -attach[i, c]
+            for j in range(3):
+                v += rot[j, i] * (anchors[j, c] - q[j])
+            u[i] = v
+            length += v * v
+        length = math.sqrt(length)
+        if length < 1e-9:
+            return c
+        for i in range(3):
+            u[i] /= length
+        bx, by, bz = attach[0, c], attach[1, c], attach[2, c]
+        mom[0] = by * u[2] - bz * u[1]  # r_b x u
+        mom[1] = bz * u[0] - bx * u[2]
+        mom[2] = bx * u[1] - by * u[0]
+        k = nt + c
+        for i in range(3):
+            f, m = 0.0, 0.0
+            for j in range(3):
+                f += rot[i, j] * u[j]
+                m += t[j, i] * mom[j]
+            out[i, k] = f
+            out[3 + i, k] = m
+    return -1
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a, m_rot,
                  body, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - compiled
     """``M``, ``C qd + D + Q``, ``x_e``, ``J_e``, ``Jdot_e qd`` of a planar chain, in place.

@@ -18,7 +18,7 @@ import numpy as np
 from hctctrl._validation import FloatArray
 from hctctrl.exceptions import ModelError
 from hctctrl.model.description import SystemDescription
-from hctctrl.model.kinematics import euler_rate_matrix, rpy_matrix
+from hctctrl.model.kinematics import rpy_matrix
 
 
 def planar_wrench(points: FloatArray, directions: FloatArray) -> FloatArray:
@@ -57,7 +57,7 @@ class Actuation:
         dim = 2 if self.planar else 3
         self.anchors = np.array([c.anchor for c in desc.cables]).reshape(-1, dim).T
         self.attach = np.array([c.attachment for c in desc.cables]).reshape(-1, dim).T
-        # planar fast path: contiguous copies for the compiled kernel
+        # contiguous copies for the compiled kernels
         self._tw = np.ascontiguousarray(self.thruster_wrench, dtype=float)
         self._anchors_c = np.ascontiguousarray(self.anchors, dtype=float)
         self._attach_c = np.ascontiguousarray(self.attach, dtype=float)
@@ -92,47 +92,32 @@ class Actuation:
     def actuation_matrix(self, q: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """J_a^T(q) (n_q, n_a), eq. (8); eq. (9) when the system has no cables.
 
-        ``out`` may be a preallocated (n_q, n_a) array, filled in place.
+        ``out`` may be a preallocated (n_q, n_a) array, overwritten in place.
         """
         if out is None:
-            out = np.zeros((self.n_q, self.n_a))
-            if self.planar:
-                self.fill_constant(out)
-        if self.planar:
-            self.fill_planar(q, out)
-            return out
-        nt, nc = self.n_t, self.n_c
-        rot = self._rotation(q)
-        k = 2 if self.planar else 3
-        out[:k, :nt] = rot @ self.thruster_wrench[:k]
-        if self.planar:
-            out[2, :nt] = self.thruster_wrench[2]
-        else:
-            out[3:6, :nt] = euler_rate_matrix(q[3], q[4]).T @ self.thruster_wrench[3:]
-        if nc:
-            jc = self.cable_matrix(q)
-            out[:k, nt : nt + nc] = rot @ jc[:k]
-            if self.planar:
-                out[2, nt : nt + nc] = jc[2]
-            else:
-                out[3:6, nt : nt + nc] = euler_rate_matrix(q[3], q[4]).T @ jc[3:]
-        if self.n_m:
-            out[self.n_v :, nt + nc :] = np.eye(self.n_m)
+            out = np.empty((self.n_q, self.n_a))
+        self.fill_constant(out)
+        self.fill(q, out)
         return out
 
     def fill_constant(self, out: FloatArray) -> None:
-        """Write the configuration-independent entries of a planar J_a^T into ``out``."""
+        """Write the configuration-independent entries of J_a^T into ``out`` (zeros elsewhere).
+
+        Planar: the thrusters' moments and the joints' identity block; spatial:
+        the identity block.
+        """
         out[:] = 0.0
-        out[2, : self.n_t] = self.thruster_wrench[2]
+        if self.planar:
+            out[2, : self.n_t] = self.thruster_wrench[2]
         if self.n_m:
             out[self.n_v :, self.n_t + self.n_c :] = np.eye(self.n_m)
 
-    def fill_planar(self, q: FloatArray, out: FloatArray) -> None:
-        """Update the configuration-dependent entries of a planar J_a^T in ``out``.
+    def fill(self, q: FloatArray, out: FloatArray) -> None:
+        """Update the configuration-dependent entries of J_a^T in ``out``.
 
         ``out`` must have been prepared by :meth:`fill_constant`; this is the
         control-loop path: one compiled call, no allocation
-        (:func:`hctctrl.model._compiled.planar_fill`).
+        (:func:`hctctrl.model._compiled.planar_fill` or ``spatial_fill``).
         """
         kernel = self._kernel
         if kernel is None:
@@ -144,7 +129,7 @@ class Actuation:
     def _load_kernel(self) -> Any:
         from hctctrl.model import _compiled  # lazy: numba only when a loop needs it
 
-        self._kernel = _compiled.planar_fill
+        self._kernel = _compiled.planar_fill if self.planar else _compiled.spatial_fill
         return self._kernel
 
     def _fill_failed(self, q: FloatArray, code: int) -> None:
