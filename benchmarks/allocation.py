@@ -21,6 +21,7 @@ from benchmarks._timing import machine, us
 from hctctrl import models
 from hctctrl.allocation import Allocator, available_backends
 from hctctrl.capability import circle_path
+from hctctrl.model.system import HCTSystem
 
 
 def requests(ticks: int, lap: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
@@ -68,7 +69,8 @@ def _time_allocate(alloc: Allocator, qs: np.ndarray, fqs: np.ndarray) -> np.ndar
     return times
 
 
-def _solve_qp_baseline(system, qs: np.ndarray, fqs: np.ndarray) -> tuple[list, np.ndarray]:
+def _solve_qp_baseline(system: HCTSystem, qs: np.ndarray, fqs: np.ndarray
+                       ) -> tuple[list, np.ndarray]:
     """The QPs a daqp allocator solves along the sequence, and ``solve_qp(proxqp)`` on each."""
     import qpsolvers
 
