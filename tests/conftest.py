@@ -26,13 +26,3 @@ def paper_free():
 @pytest.fixture(scope="session")
 def spatial():
     return models.spatial_example()
-
-
-def random_q(system, rng: np.random.Generator) -> np.ndarray:
-    """A random configuration around the default one."""
-    q = system.default_configuration().copy()
-    q[: system.n_v] += rng.uniform(-1.0, 1.0, system.n_v) * np.r_[
-        np.ones(system.n_e), 0.4 * np.ones(system.n_v - system.n_e)
-    ]
-    q[system.n_v :] = rng.uniform(-np.pi, np.pi, system.n_m)
-    return q

@@ -1,4 +1,4 @@
-"""Seeded random planar HCT-UVMS descriptions for property tests."""
+"""Test helpers: seeded random systems and configurations, central differences."""
 
 from __future__ import annotations
 
@@ -50,3 +50,25 @@ def random_system(seed: int) -> HCTSystem:
         default_configuration=(0.0, 0.0, 0.0, *rng.uniform(-1, 1, n_m)),
     )
     return HCTSystem(desc)
+
+
+H = 1e-6  # central-difference step
+
+
+def central_diff(fun, q, h=H):
+    cols = []
+    for k in range(q.size):
+        e = np.zeros_like(q)
+        e[k] = h
+        cols.append((fun(q + e) - fun(q - e)) / (2 * h))
+    return np.stack(cols, axis=-1)
+
+
+def random_q(system, rng: np.random.Generator) -> np.ndarray:
+    """A random configuration around the default one."""
+    q = system.default_configuration().copy()
+    q[: system.n_v] += rng.uniform(-1.0, 1.0, system.n_v) * np.r_[
+        np.ones(system.n_e), 0.4 * np.ones(system.n_v - system.n_e)
+    ]
+    q[system.n_v :] = rng.uniform(-np.pi, np.pi, system.n_m)
+    return q

@@ -7,7 +7,7 @@ from math import comb
 
 import numpy as np
 import pytest
-from conftest import random_q
+from random_systems import random_q
 from scipy.optimize import linprog
 
 from hctctrl import CapabilityError

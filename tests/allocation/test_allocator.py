@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_q
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from random_systems import random_system
+from random_systems import random_q, random_system
 from scipy.optimize import linprog
 
 from hctctrl import AllocationError, ModelError, SolverNotAvailable, models
