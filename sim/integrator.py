@@ -1,8 +1,13 @@
 """Fixed-step integrators for ``qdd = f(q, qd)``.
 
-* :func:`semi_implicit_euler` (default): ``qd += dt qdd(q, qd); q += dt qd``.
-  First order, symplectic for conservative systems, one model call per step.
-* :func:`rk4`: classical fourth order, four model calls per step.
+* :func:`rk4` (default, :data:`DEFAULT_INTEGRATOR`): classical fourth order,
+  four model calls per step. On the conservative paper system (drag, current,
+  gravity and buoyancy off, no actuation) it keeps the energy to about 1e-11
+  over 100 s at 1 ms (tests/sim/test_integrator_energy.py).
+* :func:`semi_implicit_euler`: ``qd += dt qdd(q, qd); q += dt qd``. First
+  order, one model call per step. It is *not* symplectic here: the map is
+  symplectic only for separable Hamiltonians ``T(p) + V(q)``, and M depends on
+  q. On the same conservative system it gains about 7 % energy in 100 s at 1 ms.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ Accel = Callable[[np.ndarray, np.ndarray], np.ndarray]
 def semi_implicit_euler(
     acc: Accel, q: np.ndarray, qd: np.ndarray, dt: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """One semi-implicit (symplectic) Euler step of ``dt`` [s]."""
+    """One semi-implicit Euler step of ``dt`` [s] (not symplectic when M depends on q)."""
     qd_new = qd + dt * acc(q, qd)
     return q + dt * qd_new, qd_new
 
@@ -33,6 +38,9 @@ def rk4(acc: Accel, q: np.ndarray, qd: np.ndarray, dt: float) -> tuple[np.ndarra
         qd + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
     )
 
+
+DEFAULT_INTEGRATOR = "rk4"
+"""The integrator a run uses unless told otherwise (passes the energy test)."""
 
 INTEGRATORS: dict[str, Callable[..., tuple[np.ndarray, np.ndarray]]] = {
     "semi_implicit_euler": semi_implicit_euler,

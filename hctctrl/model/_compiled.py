@@ -1,4 +1,4 @@
-"""Compiled (numba) kernels of the planar model's control-loop paths.
+"""Compiled (numba) kernels of the model's control-loop paths (J_a^T fills, planar dynamics).
 
 Imported lazily, on the first call that needs it, so that ``import hctctrl``
 does not import numba; each kernel is compiled once and cached on disk
@@ -10,6 +10,7 @@ check inputs and turn the integer codes they return into errors.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -139,9 +140,35 @@ def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover 
     return -1
 
 
+class ChainData(NamedTuple):
+    """Per-system constants of a planar chain for :func:`planar_terms`, built once.
+
+    ``n`` bodies (vehicle, then the links), ``n_q`` coordinates; the
+    ``2n + 1`` model points are the COMs, the COBs and the tip, as complex
+    numbers ``x + i z`` in their body frame.
+    """
+
+    mount: np.ndarray  # (3,) arm mount x, z in the vehicle frame [m] and its angle [rad]
+    current: np.ndarray  # (2,) world water current (x, z) [m/s]; writable (a varying current)
+    lengths: np.ndarray  # (n,) segment lengths [m]
+    link_joint: np.ndarray  # (n-1,) int64 coordinate of each link's joint, -1 if none
+    joint_offsets: np.ndarray  # (n-1,) joint angle offsets [rad]
+    local: np.ndarray  # (2n+1,) complex body-frame points [m]
+    mask: np.ndarray  # (2n+1, n_q) 1.0 where coordinate c moves the point
+    angle_coeff: np.ndarray  # (n, n_q) body angle = angle_coeff @ q (minus constants)
+    m_rot: np.ndarray  # (n_q, n_q) rotational inertia plus rotational added mass [kg m^2]
+    mass: np.ndarray  # (n,) [kg]
+    added_x: np.ndarray  # (n,) added mass along the body x axis [kg]
+    added_z: np.ndarray  # (n,) added mass along the body z axis [kg]
+    drag_u: np.ndarray  # (n,) X_uu [N s^2/m^2], <= 0
+    drag_w: np.ndarray  # (n,) Z_ww [N s^2/m^2], <= 0
+    drag_rot: np.ndarray  # (n,) M_qq [N m s^2], <= 0
+    weight: np.ndarray  # (n,) m g [N]
+    buoyancy: np.ndarray  # (n,) rho V g [N]
+
+
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a, m_rot,
-                 body, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - compiled
+def planar_terms(chain, q, qd, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - compiled
     """``M``, ``C qd + D + Q``, ``x_e``, ``J_e``, ``Jdot_e qd`` of a planar chain, in place.
 
     The arithmetic of :class:`hctctrl.model.dynamics.PlanarTermsEvaluator`
@@ -149,24 +176,16 @@ def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a,
 
     Parameters
     ----------
+    chain : ChainData
+        The system's constants.
     q, qd : numpy.ndarray
         (n_q,) configuration and velocity.
-    geo : numpy.ndarray
-        ``(mount_x, mount_z, mount_angle, current_x, current_z)`` [m, rad, m/s].
-    lengths : numpy.ndarray
-        (n,) segment lengths [m]; ``link_joint`` (n-1,) int and
-        ``joint_offsets`` (n-1,) [rad] per link.
-    local : numpy.ndarray
-        (2n+1,) complex body-frame points: COMs, COBs, tip.
-    mask, a, m_rot : numpy.ndarray
-        (2n+1, n_q) which coordinates move each point, (n, n_q) angle
-        coefficients, (n_q, n_q) rotational inertia.
-    body : numpy.ndarray
-        (11, n) per body: mass, added x, added z, iso, aniso, dA, rotational
-        drag, drag x, drag z, weight, buoyancy [SI].
     full : bool
         False: only the end-effector outputs (``mm``, ``nonlin`` untouched).
+    mm, nonlin, x_e, j_e, jd_qd : numpy.ndarray
+        Outputs (n_q, n_q), (n_q,), (2,), (2, n_q), (2,).
     """
+    lengths, local, mask = chain.lengths, chain.local, chain.mask
     n, nq = lengths.shape[0], q.shape[0]
     m = 2 * n + 1
     # walk the chain: body x axes, origins, pivots
@@ -179,18 +198,19 @@ def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a,
     us[0], org[0] = ub, base
     piv[0], piv[1], piv[2] = base, base, base
     npiv = 3
-    o = base + ub * complex(geo[0], geo[1])
-    phi = th + geo[2]
+    o = base + ub * complex(chain.mount[0], chain.mount[1])
+    phi = th + chain.mount[2]
     for b in range(1, n):
         if b > 1:
             o += lengths[b - 1] * ub
-        k = link_joint[b - 1]
+        k = chain.link_joint[b - 1]
         if k >= 0:
-            phi += q[k] + joint_offsets[b - 1]
+            phi += q[k] + chain.joint_offsets[b - 1]
             piv[npiv] = o
             npiv += 1
         ub = complex(math.cos(phi), -math.sin(phi))
         us[b], org[b] = ub, o
+    # bias acceleration coefficients: a = -sum_s omega_s^2 w_s
     coef = np.empty(nq)
     coef[0], coef[1] = 0.0, 0.0
     w, prev = 0.0, 0.0
@@ -198,6 +218,7 @@ def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a,
         w += qd[c]
         coef[c] = w * w - prev
         prev = w * w
+    # point positions, Jacobians (jac), velocities (vel) and bias accelerations (acc)
     first = 0 if full else m - 1
     jac = np.zeros((m, nq), dtype=np.complex128)
     acc = np.zeros(m, dtype=np.complex128)
@@ -220,18 +241,20 @@ def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a,
     jd_qd[0], jd_qd[1] = -acc[m - 1].real, -acc[m - 1].imag
     if not full:
         return
-    cur = complex(geo[3], geo[4])
+    cur = complex(chain.current[0], chain.current[1])
     for c in range(nq):
         for d in range(nq):
-            mm[c, d] = m_rot[c, d]
+            mm[c, d] = chain.m_rot[c, d]
         nonlin[c] = 0.0
     jb = np.empty(nq, dtype=np.complex128)
     for b in range(n):
-        mass, ax, az = body[0, b], body[1, b], body[2, b]
+        mass, ax, az = chain.mass[b], chain.added_x[b], chain.added_z[b]
+        iso, aniso, d_a = 0.5 * (ax + az), 0.5 * (ax - az), az - ax
         uc = us[b].conjugate()
         i = n + b  # the COB point of body b
         for c in range(nq):
             jb[c] = jac[i, c] * uc
+        # M += m J_c^T J_c + J_b^T diag(A_x, A_z) J_b (body frame at the COB)
         for c in range(nq):
             jr, ji, br, bi = jac[b, c].real, jac[b, c].imag, jb[c].real, jb[c].imag
             for d in range(c, nq):
@@ -240,21 +263,24 @@ def planar_terms(q, qd, geo, lengths, link_joint, joint_offsets, local, mask, a,
                 mm[c, d] += v
                 if d != c:
                     mm[d, c] += v
-        nu_abs = vel[i] * uc
-        nu = nu_abs - uc * cur
+        # body-frame COB velocity relative to the water (Fossen's nu_r); added mass
+        # and drag act on it, the rigid body on the absolute velocity
+        nu = (vel[i] - cur) * uc
         acc_b = acc[i] * uc
         omega = 0.0
         for c in range(nq):
-            omega += a[b, c] * qd[c]
-        f_body = -(body[3, b] * acc_b + body[4, b] * acc_b.conjugate())
-        f_body += omega * body[5, b] * 1j * nu_abs.conjugate()
-        f_body -= complex(body[7, b] * abs(nu.real) * nu.real, body[8, b] * abs(nu.imag) * nu.imag)
-        f_com = -mass * acc[b] - 1j * body[9, b]
-        f_cob = f_body * us[b] + 1j * body[10, b]
-        rot = body[5, b] * (nu_abs.real * nu_abs.imag) + body[6, b] * abs(omega) * omega
+            omega += chain.angle_coeff[b, c] * qd[c]
+        f_body = -(iso * acc_b + aniso * acc_b.conjugate())
+        f_body += omega * d_a * 1j * nu.conjugate()
+        f_body -= complex(chain.drag_u[b] * abs(nu.real) * nu.real,
+                          chain.drag_w[b] * abs(nu.imag) * nu.imag)
+        f_com = -mass * acc[b] - 1j * chain.weight[b]
+        f_cob = f_body * us[b] + 1j * chain.buoyancy[b]
+        # Munk moment of the added mass, rotational drag
+        rot = d_a * (nu.real * nu.imag) + chain.drag_rot[b] * abs(omega) * omega
         for c in range(nq):
             nonlin[c] += (f_com * jac[b, c].conjugate()).real \
-                + (f_cob * jac[i, c].conjugate()).real - rot * a[b, c]
+                + (f_cob * jac[i, c].conjugate()).real - rot * chain.angle_coeff[b, c]
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")

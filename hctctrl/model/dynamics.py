@@ -10,14 +10,23 @@ not fix it:
   systems, a rotational inertia about the COM, by default that of a uniform box
   ``m (L^2 + W^2) / 12`` (``Body.inertia`` overrides it).
 * **Added mass** (no values in the paper): a diagonal matrix in the body frame
-  acting at the COB; by default strip theory for a cylinder of length L and
-  diameter W along the body x axis: transverse ``rho pi (W/2)^2 L``, axial
-  ``0.1 rho V`` (the order of an elongated body's axial coefficient), rotational
-  ``rho pi (W/2)^2 L^3 / 12``. ``Body.added_mass`` overrides it. Added mass acts
-  on the absolute velocity; the current only enters the drag.
-* **Coriolis and centrifugal** C(q, qd) are the Christoffel symbols of the full
-  M(q), so ``dM/dt - 2 C`` is skew-symmetric and the added mass produces its
-  Munk moment.
+  acting at the COB; by default that of the body's equivalent ellipsoid with
+  Lamb's k-factors (:mod:`hctctrl.model.added_mass`, which suits bluff bodies
+  such as the paper's vehicle). ``Body.added_mass`` overrides it.
+* **Current** (Fossen, *Handbook of Marine Craft Hydrodynamics and Motion
+  Control*, 2011, section 8.3, irrotational current, constant over a model
+  evaluation): the rigid body moves with its absolute velocity ``nu``; added
+  mass and drag act on the velocity relative to the water ``nu_r = nu - nu_c``:
+  ``M_RB nu_dot + C_RB(nu) nu + M_A nu_r_dot + C_A(nu_r) nu_r + D(nu_r) nu_r``.
+  In generalized coordinates ``qd_r = qd - (zeta, 0, ...)`` (the current
+  shifts only the vehicle's translation rates). The current's own acceleration
+  (``M_A nu_c_dot``) is neglected: the current varies slowly.
+* **Coriolis and centrifugal**: Christoffel symbols of the rigid-body part of
+  M(q) at ``qd`` plus those of the added-mass part at ``qd_r``, so the added
+  mass produces its Munk moment, also at rest in a current (Fossen's
+  ``C_A(nu_r) nu_r``). :meth:`PlanarDynamics.coriolis` is the Christoffel
+  matrix of the full M (``dM/dt - 2 C`` skew-symmetric); with no current its
+  product with ``qd`` is the Coriolis term of :meth:`PlanarDynamics.terms`.
 * **Drag**: Table IV's quadratic coefficients (Fossen's sign convention, <= 0)
   on the velocity of each body's COB relative to the current, in the body
   frame, plus ``M_qq |omega| omega`` on its angular velocity.
@@ -27,27 +36,23 @@ not fix it:
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from hctctrl._validation import FloatArray
 from hctctrl.exceptions import ModelError
+from hctctrl.model.added_mass import ellipsoid_added_mass
 from hctctrl.model.description import Body, SystemDescription
 from hctctrl.model.kinematics import S2, PlanarChain, SpatialChain
 
 
 def default_added_mass(body: Body, rho: float, planar: bool) -> tuple[float, ...]:
-    """Strip-theory added-mass diagonal of a body (see the module notes) [kg, kg m^2]."""
+    """Added-mass diagonal of a body [kg, kg m^2]: ``Body.added_mass`` or the equivalent ellipsoid.
+
+    See :func:`hctctrl.model.added_mass.ellipsoid_added_mass`.
+    """
     if body.added_mass is not None:
         return body.added_mass
-    area = math.pi * (0.5 * body.width) ** 2
-    trans = rho * area * body.length
-    axial = 0.1 * rho * body.volume
-    rot = rho * area * body.length**3 / 12.0
-    if planar:
-        return (axial, trans, rot)
-    return (axial, trans, trans, 0.0, rot, rot)
+    return ellipsoid_added_mass(body.length, body.width, body.volume, rho, planar)
 
 
 class _BodyTable:
@@ -121,9 +126,12 @@ class PlanarDynamics:
     def mass_matrix_derivative(self, q: FloatArray) -> FloatArray:
         """dM/dq (n_q, n_q, n_q) with ``[i, j, k] = d M_ij / d q_k``."""
         angles, _, jac, hes = self._geometry(q, hessian=True)
-        return self._dmass(angles, jac, hes)
+        rigid, added = self._dmass(angles, jac, hes)
+        return rigid + added
 
-    def _dmass(self, angles: FloatArray, jac: FloatArray, hes: FloatArray) -> FloatArray:
+    def _dmass(self, angles: FloatArray, jac: FloatArray,
+               hes: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """dM/dq as its rigid-body and added-mass parts (the rotational part is constant)."""
         n = self.t.n
         jc, jb = jac[:n], jac[n:]
         hc, hb = hes[:n], hes[n:]
@@ -132,9 +140,10 @@ class PlanarDynamics:
         a = self.chain.angle_coeff
         t1 = np.einsum("b,bink,bim->nmk", self.t.mass, hc, jc)
         t2 = np.einsum("bij,bink,bjm->nmk", kb, hb, jb)
-        dm = t1 + np.transpose(t1, (1, 0, 2)) + t2 + np.transpose(t2, (1, 0, 2))
-        dm += np.einsum("bij,bin,bjm,bk->nmk", dk, jb, jb, a)
-        return dm
+        rigid = t1 + np.transpose(t1, (1, 0, 2))
+        added = t2 + np.transpose(t2, (1, 0, 2))
+        added += np.einsum("bij,bin,bjm,bk->nmk", dk, jb, jb, a)
+        return rigid, added
 
     @staticmethod
     def christoffel(dm: FloatArray, qd: FloatArray) -> FloatArray:
@@ -145,8 +154,25 @@ class PlanarDynamics:
         return 0.5 * (a + b - c)
 
     def coriolis(self, q: FloatArray, qd: FloatArray) -> FloatArray:
-        """C(q, qd) (n_q, n_q): Coriolis and centrifugal matrix, C qd in eq. (2)."""
+        """C(q, qd) (n_q, n_q): Christoffel matrix of the full M(q) at the absolute ``qd``.
+
+        Equals the Coriolis term of :meth:`terms` (``C qd``) when there is no
+        current; in a current the added mass acts on ``qd_r`` (module notes).
+        """
         return self.christoffel(self.mass_matrix_derivative(q), qd)
+
+    def relative_rates(self, qd: FloatArray) -> FloatArray:
+        """``qd_r = qd - (zeta, 0, ...)``: generalized velocity relative to the water."""
+        qd_r = np.array(qd, dtype=float)
+        qd_r[:2] -= self.t.current
+        return qd_r
+
+    def _coriolis_terms(self, angles: FloatArray, jac: FloatArray, hes: FloatArray,
+                        qd: FloatArray) -> FloatArray:
+        """``C_RB(q, qd) qd + C_A(q, qd_r) qd_r`` (Fossen's relative-velocity form)."""
+        rigid, added = self._dmass(angles, jac, hes)
+        qd_r = self.relative_rates(qd)
+        return self.christoffel(rigid, qd) @ qd + self.christoffel(added, qd_r) @ qd_r
 
     def _drag(self, angles: FloatArray, jac_b: FloatArray, qd: FloatArray) -> FloatArray:
         t = self.t
@@ -185,13 +211,35 @@ class PlanarDynamics:
         n = self.t.n
         return float(self.t.buoyancy @ pts[n:, 1] - self.t.weight @ pts[:n, 1])
 
+    def _munk_at_rest(self, angles: FloatArray) -> FloatArray:
+        """Munk moment of the current on bodies at rest, left side: ``(A_x - A_z) u_r w_r``.
+
+        At rest ``qd_r = -(zeta, 0, ...)`` has no angular rate, so of
+        ``C_A(q, qd_r) qd_r`` only this moment on each body angle remains.
+        """
+        t = self.t
+        c, s = np.cos(angles), np.sin(angles)
+        u = -(c * t.current[0] - s * t.current[1])  # body-frame velocity relative to the water
+        w = -(s * t.current[0] + c * t.current[1])
+        return ((t.added[:, 0] - t.added[:, 1]) * u * w) @ self.chain.angle_coeff
+
+    def static_bias(self, q: FloatArray) -> FloatArray:
+        """Bias h at rest (qd = qdd = 0): Q, current drag, the current's Munk moment [N, N m]."""
+        zero = np.zeros(self.chain.n_q)
+        angles, _, jac, _ = self._geometry(q, hessian=False)
+        return (self._munk_at_rest(angles) + self._drag(angles, jac[self.t.n :], zero)
+                + self._restoring(jac))
+
     def terms(
         self, q: FloatArray, qd: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """``(M, C qd, D, Q)`` at once, sharing one kinematics evaluation (for simulators)."""
+        """``(M, C qd, D, Q)`` at once, sharing one kinematics evaluation (for simulators).
+
+        ``C qd`` is ``C_RB(q, qd) qd + C_A(q, qd_r) qd_r`` (module notes).
+        """
         angles, _, jac, hes = self._geometry(q, hessian=True)
         mm = self._mass(angles, jac)
-        cqd = self.christoffel(self._dmass(angles, jac, hes), qd) @ qd
+        cqd = self._coriolis_terms(angles, jac, hes, qd)
         return mm, cqd, self._drag(angles, jac[self.t.n :], qd), self._restoring(jac)
 
     def bias(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
@@ -247,42 +295,55 @@ class PlanarTermsEvaluator:
 
     * point masses: ``C qd = sum m J_c^T a_c``;
     * added mass ``K = R diag(A_x, A_z) R^T`` at the COB, body-frame velocity
-      ``(nu_u, nu_w)``: ``J_b^T (K a_b + omega (A_z - A_x)(nu_w u + nu_u w))
+      relative to the water ``(nu_u, nu_w)`` (Fossen's ``nu_r``):
+      ``J_b^T (K a_b + omega (A_z - A_x)(nu_w u + nu_u w))
       - a_b (A_z - A_x) nu_u nu_w`` (the last term is the Munk moment);
     * rotational inertia: constant, no Coriolis term.
 
     The arithmetic runs in one compiled call
     (:func:`hctctrl.model._compiled.planar_terms`, about 3 us for the paper's
-    system), compiled or loaded from numba's cache when the evaluator is
-    built. The tests check the result against the Christoffel symbols of
-    :class:`PlanarDynamics` on the paper's system and on random chains.
+    system) on the system's constants gathered once in a
+    :class:`hctctrl.model._compiled.ChainData`, compiled or loaded from
+    numba's cache when the evaluator is built. The tests check the result
+    against the Christoffel symbols of :class:`PlanarDynamics` on the paper's
+    system and on random chains.
     """
 
     def __init__(self, dyn: PlanarDynamics) -> None:
+        from hctctrl.model import _compiled  # lazy: numba only when a loop needs it
+
         ch, t = dyn.chain, dyn.t
         self.t = t
         n, nq = t.n, ch.n_q
         self.n, self.nq = n, nq
         ids = np.concatenate([np.arange(n), np.arange(n), [n - 1]])  # COMs, COBs, tip
         loc = np.concatenate([t.com, t.cob, [[ch.lengths[-1], 0.0]]])
-        self._local = np.ascontiguousarray(loc[:, 0] + 1j * loc[:, 1])
-        self._mask = np.ascontiguousarray(ch.affects[ids], dtype=float)  # (2n+1, nq)
-        self._a = np.ascontiguousarray(ch.angle_coeff, dtype=float)  # (n, nq)
-        self._m_rot = np.ascontiguousarray((self._a.T * (t.inertia + t.added[:, 2])) @ self._a)
-        self._lengths = np.ascontiguousarray(ch.lengths, dtype=float)
-        self._link_joint = np.array(ch.link_joint, dtype=np.int64)
-        self._joint_offsets = np.array(ch.offsets, dtype=float)
-        ax, az = t.added[:, 0], t.added[:, 1]
-        self._body = np.ascontiguousarray(np.vstack([
-            t.mass, ax, az, 0.5 * (ax + az), 0.5 * (ax - az), az - ax,
-            t.damping[:, 2], t.damping[:, 0], t.damping[:, 1], t.weight, t.buoyancy,
-        ]), dtype=float)
-        self._geo = np.array([ch.mount[0], ch.mount[1], ch.mount_angle,
-                              t.current[0], t.current[1]], dtype=float)
+        a = np.ascontiguousarray(ch.angle_coeff, dtype=float)  # (n, nq)
+
+        def arr(x: object) -> FloatArray:
+            return np.ascontiguousarray(x, dtype=float)
+
+        self.chain_data = _compiled.ChainData(
+            mount=arr([ch.mount[0], ch.mount[1], ch.mount_angle]),
+            current=np.array(t.current[:2], dtype=float),  # a copy: settable per evaluator
+            lengths=arr(ch.lengths),
+            link_joint=np.array(ch.link_joint, dtype=np.int64),
+            joint_offsets=arr(ch.offsets),
+            local=np.ascontiguousarray(loc[:, 0] + 1j * loc[:, 1]),
+            mask=arr(ch.affects[ids]),
+            angle_coeff=a,
+            m_rot=arr((a.T * (t.inertia + t.added[:, 2])) @ a),
+            mass=arr(t.mass),
+            added_x=arr(t.added[:, 0]),
+            added_z=arr(t.added[:, 1]),
+            drag_u=arr(t.damping[:, 0]),
+            drag_w=arr(t.damping[:, 1]),
+            drag_rot=arr(t.damping[:, 2]),
+            weight=arr(t.weight),
+            buoyancy=arr(t.buoyancy),
+        )
         self._dummy_m = np.zeros((0, 0))
         self._dummy_v = np.zeros(0)
-        from hctctrl.model import _compiled  # lazy: numba only when a loop needs it
-
         self._kernel = _compiled.planar_terms
         self._forward = _compiled.forward_dynamics
         # compile (or load from numba's cache) now, not in the caller's loop
@@ -294,18 +355,18 @@ class PlanarTermsEvaluator:
     @property
     def current(self) -> tuple[float, float]:
         """Water current (x, z) in the world frame [m/s] (settable: a varying current)."""
-        return float(self._geo[3]), float(self._geo[4])
+        cur = self.chain_data.current
+        return float(cur[0]), float(cur[1])
 
     @current.setter
     def current(self, value: tuple[float, float]) -> None:
-        self._geo[3], self._geo[4] = float(value[0]), float(value[1])
+        cur = self.chain_data.current
+        cur[0], cur[1] = float(value[0]), float(value[1])
 
     def end_effector(self, q: FloatArray, qd: FloatArray):
         """``(x_e, J_e, Jdot_e qd)`` only (no validation)."""
         x_e, j_e, jd = np.empty(2), np.empty((2, self.nq)), np.empty(2)
-        self._kernel(q, qd, self._geo, self._lengths, self._link_joint, self._joint_offsets,
-                     self._local, self._mask, self._a, self._m_rot, self._body, False,
-                     self._dummy_m, self._dummy_v, x_e, j_e, jd)
+        self._kernel(self.chain_data, q, qd, False, self._dummy_m, self._dummy_v, x_e, j_e, jd)
         return x_e, j_e, jd
 
     def evaluate(self, q: FloatArray, qd: FloatArray):
@@ -313,9 +374,7 @@ class PlanarTermsEvaluator:
         nq = self.nq
         mm, nonlin = np.empty((nq, nq)), np.empty(nq)
         x_e, j_e, jd = np.empty(2), np.empty((2, nq)), np.empty(2)
-        self._kernel(q, qd, self._geo, self._lengths, self._link_joint, self._joint_offsets,
-                     self._local, self._mask, self._a, self._m_rot, self._body, True,
-                     mm, nonlin, x_e, j_e, jd)
+        self._kernel(self.chain_data, q, qd, True, mm, nonlin, x_e, j_e, jd)
         return mm, nonlin, x_e, j_e, jd
 
     def acceleration(self, terms: tuple, jat: FloatArray, f_a: FloatArray,

@@ -185,7 +185,12 @@ class HCTSystem:
         return self._planar("mass_matrix").mass_matrix(self.check_q(q))
 
     def coriolis_matrix(self, q: Any, qd: Any) -> FloatArray:
-        """C(q, qd) (n_q, n_q), Christoffel symbols of M (planar only)."""
+        """C(q, qd) (n_q, n_q), Christoffel symbols of M at the absolute qd (planar only).
+
+        Without current ``C(q, qd) qd`` is the Coriolis term of
+        :meth:`dynamics_terms`; in a current that term applies the added mass to
+        the velocity relative to the water (:mod:`hctctrl.model.dynamics`).
+        """
         dyn = self._planar("coriolis_matrix")
         return dyn.coriolis(self.check_q(q), as_vector("qd", qd, self.n_q))
 
@@ -229,8 +234,9 @@ class HCTSystem:
         """h(q, qd, qdd, zeta) = M qdd + C qd + D + Q (eq. 10) [N, N m].
 
         ``qd`` and ``qdd`` default to zero: static equilibrium, where h reduces to
-        gravity, buoyancy and sea-current drag. Spatial systems support only
-        that static case.
+        gravity, buoyancy, sea-current drag and (planar) the current's Munk
+        moment on the added mass. Spatial systems support only that static
+        case, without the Munk moment.
         """
         qq = self.check_q(q)
         if self._dyn is None:
@@ -246,8 +252,7 @@ class HCTSystem:
         vd = np.zeros(self.n_q) if qd is None else as_vector("qd", qd, self.n_q)
         va = np.zeros(self.n_q) if qdd is None else as_vector("qdd", qdd, self.n_q)
         if qd is None and qdd is None:
-            dyn = self._dyn
-            return dyn.damping(qq, vd) + dyn.restoring(qq)
+            return self._dyn.static_bias(qq)
         return self._dyn.bias(qq, vd, va)
 
 

@@ -148,7 +148,85 @@ def test_bias_with_velocity_and_acceleration(paper, rng):
     qd, qdd = rng.standard_normal(5), rng.standard_normal(5)
     m, cqd, d, r = paper.dynamics_terms(q, qd)
     assert np.allclose(paper.bias(q, qd, qdd), m @ qdd + cqd + d + r)
-    assert np.allclose(paper.coriolis_matrix(q, qd) @ qd, cqd)
+
+
+def _without_current(system):
+    import dataclasses
+
+    from hctctrl.model.system import HCTSystem
+
+    d = system.description
+    zero = tuple(0.0 for _ in d.environment.current)
+    return HCTSystem(dataclasses.replace(
+        d, environment=dataclasses.replace(d.environment, current=zero)))
+
+
+def test_coriolis_matrix_is_the_coriolis_term_without_current(paper, rng):
+    still = _without_current(paper)
+    for _ in range(5):
+        q, qd = random_q(still, rng), rng.standard_normal(5)
+        assert np.allclose(still.coriolis_matrix(q, qd) @ qd, still.dynamics_terms(q, qd)[1])
+
+
+def _neutral_drifting(current):
+    """Neutrally buoyant, drag-free paper system in a uniform current."""
+    import dataclasses
+
+    from hctctrl.model.system import HCTSystem
+
+    base = _neutral_undamped().description
+    return HCTSystem(dataclasses.replace(
+        base, environment=dataclasses.replace(base.environment, current=current)))
+
+
+def test_a_system_drifting_with_the_current_feels_no_fluid_force(rng):
+    """Fossen's relative velocity: moving with the water (qd = (zeta, 0...)) means no force.
+
+    With the added mass on the absolute velocity (the old model) the Coriolis
+    term would not vanish; both evaluators are checked.
+    """
+    current = (0.4, -0.15)
+    sysm = _neutral_drifting(current)
+    ev = sysm.dynamics_evaluator()
+    qd = np.array([current[0], current[1], 0.0, 0.0, 0.0])
+    for _ in range(5):
+        q = random_q(sysm, rng)
+        m, cqd, d, r = sysm.dynamics_terms(q, qd)
+        assert np.allclose(cqd + d + r, 0.0, atol=1e-10)
+        assert np.allclose(ev.evaluate(q, qd)[1], 0.0, atol=1e-10)
+        # at rest in the same water there is a Munk moment
+        assert np.abs(sysm.dynamics_terms(q, np.zeros(5))[1]).max() > 1e-3
+
+
+def test_static_munk_moment_matches_fossens_formula(rng):
+    """At rest in a current, each body's pitch row gets (A_x - A_z) u_r w_r (Fossen C_A(nu_r) nu_r).
+
+    Checked three ways: the hand formula body by body, the Christoffel model's
+    ``C qd`` at qd = 0 and ``bias(q)`` (static bias, drag and restoring off).
+    """
+    from hctctrl.model.dynamics import default_added_mass
+
+    current = (0.5, 0.1)
+    sysm = _neutral_drifting(current)
+    d = sysm.description
+    bodies = [d.vehicle, *d.arm.links]
+    added = np.array([default_added_mass(b, d.environment.water_density, True) for b in bodies])
+    for _ in range(5):
+        q = random_q(sysm, rng)
+        mount = d.arm.mount_orientation[0]
+        angles = np.array([q[2], q[2] + mount, q[2] + mount + q[3], q[2] + mount + q[3] + q[4]])
+        c, s = np.cos(angles), np.sin(angles)
+        u = -(c * current[0] - s * current[1])  # R^T (0 - zeta), R = [[c, s], [-s, c]]
+        w = -(s * current[0] + c * current[1])
+        per_body = (added[:, 0] - added[:, 1]) * u * w
+        # generalized: the vehicle's pitch moves every body angle, joint k moves the bodies after it
+        expect = np.zeros(5)
+        expect[2] = per_body.sum()
+        expect[3] = per_body[2:].sum()
+        expect[4] = per_body[3:].sum()
+        assert np.allclose(sysm.dynamics_terms(q, np.zeros(5))[1], expect, atol=1e-10)
+        assert np.allclose(sysm.bias(q), expect, atol=1e-10)
+        assert np.abs(expect).max() > 0.1
 
 
 def test_fast_evaluator_matches_christoffel_model(paper, rng):
