@@ -21,6 +21,8 @@ class AllocationStatus(Enum):
     LEAST_SQUARES = "least_squares"
     #: Infeasible request: lambda * f_q allocated, lambda < 1 the largest feasible scale.
     SCALED = "scaled"
+    #: A baseline's command with actuators saturated does not reproduce f_q (pseudo-inverses).
+    SATURATED = "saturated"
     #: Every solver failed: the previous (or preferred) command clipped to the bounds.
     HOLD = "hold"
 
