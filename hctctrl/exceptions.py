@@ -30,3 +30,11 @@ class SolverNotAvailable(HCTError, ImportError):
 
 class SimulationError(HCTError, RuntimeError):
     """A simulation diverged or was configured inconsistently."""
+
+
+class CapabilityTooLarge(CapabilityError):
+    """A force set would need more column combinations than the stated limit.
+
+    Raised before any combination is built; the message gives the estimate and
+    the ``max_combinations=`` override.
+    """

@@ -8,7 +8,7 @@ from hctctrl.capability.force_sets import (
     end_effector_force_set,
     generalized_force_set,
 )
-from hctctrl.capability.hyperplane_shifting import hyperplane_shifting
+from hctctrl.capability.hyperplane_shifting import ShiftingSize, hyperplane_shifting, shifting_size
 from hctctrl.capability.paths import CirclePath, circle_path
 from hctctrl.capability.polytope import HPolytope
 
@@ -17,10 +17,12 @@ __all__ = [
     "Feasibility",
     "HPolytope",
     "PathCapability",
+    "ShiftingSize",
     "capability_along_path",
     "check_force",
     "circle_path",
     "end_effector_force_set",
     "generalized_force_set",
     "hyperplane_shifting",
+    "shifting_size",
 ]

@@ -91,8 +91,18 @@ class HPolytope:
         Rows with ``normals . s = 0`` only constrain the origin. Returns
         ``(nan, nan)`` when the line misses the set and ``+-inf`` on a side where
         it is unbounded.
+
+        Raises
+        ------
+        CapabilityError
+            When ``s`` is zero, has the wrong length or is not finite.
         """
         sv = self._point("s", s)
+        if not np.any(sv):
+            raise CapabilityError(
+                f"s = {sv.tolist()} is the zero vector; a ray needs a direction, e.g. "
+                f"{[0.0] * (self.dim - 1) + [-1.0]}"
+            )
         o = np.zeros(self.dim) if origin is None else self._point("origin", origin)
         return ray_range_arrays(self.normals, self.offsets - self.normals @ o, sv)
 

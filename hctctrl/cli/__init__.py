@@ -3,6 +3,21 @@
 This is the only package of the library that may import :mod:`sim`, and the
 only one that prints. A subcommand module defines ``register(sub)``, which adds
 its parser and sets ``func``; add new ones to :data:`SUBCOMMANDS`.
+
+Errors end in one line on stderr, ``hctctrl <command>: error: ...``, and a
+non-zero exit status (a traceback only with ``--debug``, before or after the
+subcommand):
+
+====  ==========================================================================
+2     bad input: a bad option value (argparse) or any
+      :class:`~hctctrl.exceptions.HCTError` (bad model file, bad parameter, ...)
+1     an operating-system error on an input or output path (missing, not
+      writable, disk full, ...)
+70    an unexpected exception: a bug in hctctrl; rerun with ``--debug`` and report it
+130   interrupted (Ctrl-C)
+====  ==========================================================================
+
+Help texts show each option's default (:class:`HelpFormatter`).
 """
 
 from __future__ import annotations
@@ -10,34 +25,109 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import traceback
 from collections.abc import Sequence
+from typing import Any, NoReturn
 
 from hctctrl.exceptions import HCTError
 
 #: Subcommand modules of :mod:`hctctrl.cli`, in the order ``--help`` lists them.
 SUBCOMMANDS = ("model_cmd", "capability_cmd", "simulate_cmd")
 
+#: Exit statuses (see the module docstring).
+EXIT_INPUT, EXIT_OS, EXIT_BUG, EXIT_INTERRUPTED = 2, 1, 70, 130
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Appends ``(default: ...)`` to an option's help unless it already names its default.
+
+    Flags (``store_true``) and options whose default is ``None`` get nothing.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" in text.lower()
+            or default is None
+            or default is argparse.SUPPRESS
+            or isinstance(default, bool)
+            or not action.option_strings
+            or action.nargs == 0
+        ):
+            return text
+        shown = " ".join(map(str, default)) if isinstance(default, (list, tuple)) else default
+        return f"{text} (default: {str(shown).replace('%', '%%')})"
+
+
+class Parser(argparse.ArgumentParser):
+    """An ArgumentParser with :class:`HelpFormatter` whose errors are one line.
+
+    Subparsers inherit both. A bad option value ends in
+    ``hctctrl <command>: error: argument --x: ... (see hctctrl <command> --help)``
+    and exit status 2.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str) -> NoReturn:
+        """Print one line and exit with status 2."""
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hctctrl`` command."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="hctctrl",
         description="Hybrid cable-thruster UVMS: model, force capability, closed-loop demo.",
     )
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser.add_argument("--debug", action="store_true",
+                        help="show the full traceback of an error")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     for name in SUBCOMMANDS:
         importlib.import_module(f"hctctrl.cli.{name}").register(sub)
+    for p in sub.choices.values():  # ``hctctrl CMD --debug`` works too
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="show the full traceback of an error")
     return parser
 
 
+def _os_message(exc: OSError) -> str:
+    what = exc.strerror or str(exc) or type(exc).__name__
+    names = [n for n in (exc.filename, exc.filename2) if n is not None]
+    return f"{what}: " + " -> ".join(repr(str(n)) for n in names) if names else what
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``hctctrl`` console script."""
+    """Entry point of the ``hctctrl`` console script; returns the exit status."""
     args = build_parser().parse_args(argv)
+    debug = bool(getattr(args, "debug", False))
+    where = f"hctctrl {args.command}"
+
+    def fail(message: str, status: int) -> int:
+        if debug:
+            traceback.print_exc()
+        print(f"{where}: error: {' '.join(message.split())}", file=sys.stderr)
+        return status
+
     try:
         return int(args.func(args))
     except HCTError as exc:
-        print(f"hctctrl {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return fail(str(exc), EXIT_INPUT)
     except BrokenPipeError:  # e.g. piped into head: stop quietly
         sys.stderr.close()
         return 0
+    except OSError as exc:
+        return fail(_os_message(exc), EXIT_OS)
+    except MemoryError:
+        return fail("out of memory; try a smaller problem (fewer actuators or points)",
+                    EXIT_OS)
+    except KeyboardInterrupt:
+        return fail("interrupted", EXIT_INTERRUPTED)
+    except Exception as exc:  # a bug: one line, the traceback on request
+        return fail(
+            f"internal error {type(exc).__name__}: {exc} (this is a bug in hctctrl; rerun with "
+            "--debug for the traceback and report it)", EXIT_BUG,
+        )

@@ -1,13 +1,29 @@
-"""Helpers shared by the subcommands: model selection, progress bar, number checks."""
+"""Helpers shared by the subcommands: model selection, progress bar, argument types.
+
+Argument types (``type=`` of ``add_argument``) refuse a bad value while the
+command line is parsed, before any work, with one line naming the value and
+the fix (argparse adds the option name and exits with status 2):
+
+* :func:`finite_float`, :func:`positive_float`, :func:`non_negative_float` and
+  the factory :func:`float_in` (a finite float in a range);
+* :func:`positive_int`, :func:`non_negative_int` and the factory :func:`int_in`;
+* :func:`output_dir`: a directory that exists or can be created, and is
+  writable (probed with a temporary file, which is removed);
+* :func:`input_file`: an existing, readable regular file.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+import tempfile
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 
-from hctctrl.exceptions import HCTError
+from hctctrl.exceptions import ModelError
 from hctctrl.model.system import HCTSystem, load_system
 
 
@@ -30,18 +46,29 @@ def progress_bar(total: int, desc: str, enable: bool = True) -> Iterator[Callabl
 
 
 def system_from_args(args: argparse.Namespace) -> HCTSystem:
-    """The system named by ``--model NAME`` or ``--file FILE`` (default: paper_planar)."""
+    """The system named by ``--model NAME`` or ``--file FILE`` (default: paper_planar).
+
+    Raises
+    ------
+    ModelError
+        For an unknown built-in name, or anything :func:`hctctrl.load_system`
+        refuses (the same error as from the Python API).
+    """
     from hctctrl import models
 
     if getattr(args, "file", None):
         return load_system(args.file)
     name = getattr(args, "model", None) or "paper_planar"
     if name not in models.BUILTIN:
-        raise HCTError(f"--model {name!r} is unknown; built-in models: {sorted(models.BUILTIN)}")
+        raise ModelError(
+            f"--model {name!r} is unknown; built-in models: {sorted(models.BUILTIN)} "
+            "(or give a description file with --file FILE)"
+        )
     return models.BUILTIN[name]()
 
 
 def fmt_row(values: Sequence[float], width: int = 8) -> str:
+    """Numbers in fixed-width columns with three decimals."""
     return " ".join(f"{v:{width}.3f}" for v in values)
 
 
@@ -50,8 +77,131 @@ def add_model_args(p: argparse.ArgumentParser, default: str = "paper_planar") ->
     from hctctrl import models
 
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--model", default=default,
+    g.add_argument("--model", default=default, metavar="NAME",
                    help=f"built-in model: {', '.join(sorted(models.BUILTIN))} (default {default})")
-    g.add_argument("--file", help="a system description .toml file (instead of --model)")
+    g.add_argument("--file", metavar="FILE",
+                   help="a system description .toml file (instead of --model)")
 
 
+# ------------------------------------------------------------ argument types
+def _number(text: str, kind: Callable[[str], float]) -> float:
+    try:
+        return kind(text)
+    except (TypeError, ValueError):
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not {'an integer' if kind is int else 'a number'}"
+        ) from None
+
+
+def float_in(
+    low: float | None = None, high: float | None = None, *, low_open: bool = False,
+    unit: str = "",
+) -> Callable[[str], float]:
+    """An argparse type: a finite float with ``low <= x <= high`` (``low < x`` if ``low_open``).
+
+    Parameters
+    ----------
+    low, high : float, optional
+        Bounds (None: unbounded on that side).
+    low_open : bool
+        Exclude ``low`` itself (e.g. a strictly positive rate).
+    unit : str
+        Unit shown in the message, e.g. ``"s"``.
+
+    Returns
+    -------
+    callable
+        ``str -> float``, raising :class:`argparse.ArgumentTypeError`.
+    """
+    u = f" [{unit}]" if unit else ""
+
+    def parse(text: str) -> float:
+        x = _number(text, float)
+        if not math.isfinite(x):
+            raise argparse.ArgumentTypeError(f"{text!r} is not finite; give a finite number{u}")
+        if low is not None and (x < low or (low_open and x == low)):
+            rel = ">" if low_open else ">="
+            raise argparse.ArgumentTypeError(f"{text!r} is out of range; give a number {rel} "
+                                             f"{low:g}{u}")
+        if high is not None and x > high:
+            raise argparse.ArgumentTypeError(f"{text!r} is too large; give a number <= {high:g}{u}")
+        return x
+
+    parse.__name__ = "float"
+    return parse
+
+
+def int_in(low: int | None = None, high: int | None = None) -> Callable[[str], int]:
+    """An argparse type: an integer with ``low <= n <= high`` (None: unbounded)."""
+
+    def parse(text: str) -> int:
+        n = int(_number(text, int))
+        if low is not None and n < low:
+            raise argparse.ArgumentTypeError(f"{text!r} is out of range; give an integer >= {low}")
+        if high is not None and n > high:
+            raise argparse.ArgumentTypeError(f"{text!r} is too large; give an integer <= {high}")
+        return n
+
+    parse.__name__ = "int"
+    return parse
+
+
+#: A finite float (``nan``, ``inf`` refused).
+finite_float = float_in()
+#: A finite float > 0.
+positive_float = float_in(0.0, low_open=True)
+#: A finite float >= 0.
+non_negative_float = float_in(0.0)
+#: An integer >= 1.
+positive_int = int_in(1)
+#: An integer >= 0.
+non_negative_int = int_in(0)
+
+
+def output_dir(text: str) -> Path:
+    """An argparse type: a directory that exists or can be created, and that is writable.
+
+    Nothing is created: the nearest existing ancestor is probed with a
+    temporary file (removed at once). The caller creates the directory when
+    it writes (``path.mkdir(parents=True, exist_ok=True)``).
+    """
+    if not text:
+        raise argparse.ArgumentTypeError("'' is not a directory; give an output directory")
+    path = Path(text).expanduser()
+    probe = path
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if not probe.is_dir():
+        what = "is a file" if probe == path else f"is below {str(probe)!r}, which is a file"
+        raise argparse.ArgumentTypeError(f"{text!r} {what}; give a directory")
+    try:
+        with tempfile.TemporaryFile(dir=probe):
+            pass
+    except OSError as exc:
+        where = "" if probe == path else f" (its parent {str(probe)!r} exists)"
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not writable{where}: {exc.strerror or exc}; give a directory you "
+            "can write to"
+        ) from None
+    return path
+
+
+def input_file(text: str) -> Path:
+    """An argparse type: an existing, readable regular file."""
+    path = Path(text).expanduser()
+    if not path.exists():
+        raise argparse.ArgumentTypeError(f"{text!r} does not exist; give the path of a file")
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"{text!r} is not a regular file (a directory?); "
+                                         "give the path of a file")
+    if not os.access(path, os.R_OK):
+        raise argparse.ArgumentTypeError(f"{text!r} is not readable; check its permissions")
+    try:
+        with path.open("rb"):
+            pass
+    except OSError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r} cannot be opened: {exc.strerror or exc}"
+                                         ) from None
+    return path

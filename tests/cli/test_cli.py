@@ -6,8 +6,18 @@ import csv
 
 import pytest
 
-from hctctrl import models
-from hctctrl.cli import main
+from hctctrl import ModelError, models
+from hctctrl.cli import Parser, main
+from hctctrl.cli._common import (
+    finite_float,
+    float_in,
+    input_file,
+    non_negative_float,
+    non_negative_int,
+    output_dir,
+    positive_float,
+    positive_int,
+)
 
 
 def test_model_summary(capsys):
@@ -42,3 +52,112 @@ def test_every_subcommand_has_help(cmd, capsys):
         main([cmd, "--help"])
     assert exc.value.code == 0
     assert "usage: hctctrl" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------ error handling
+def _one_line(err: str) -> str:
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def _patched_model_cmd(monkeypatch, exc: BaseException):
+    import hctctrl.cli.model_cmd as model_cmd
+
+    def boom(args):
+        raise exc
+
+    monkeypatch.setattr(model_cmd, "cmd_model", boom)
+
+
+@pytest.mark.parametrize(("exc", "status", "text"), [
+    (ModelError("mass = -1 must be positive"), 2, "mass = -1 must be positive"),
+    (PermissionError(13, "Permission denied", "/x/summary.json"), 1,
+     "Permission denied: '/x/summary.json'"),
+    (IsADirectoryError(21, "Is a directory", "/tmp"), 1, "Is a directory: '/tmp'"),
+    (RuntimeError("kaput"), 70, "internal error RuntimeError: kaput (this is a bug in hctctrl; "
+     "rerun with --debug"),
+    (KeyboardInterrupt(), 130, "interrupted"),
+])
+def test_errors_end_in_one_line_and_a_status(monkeypatch, capsys, exc, status, text):
+    _patched_model_cmd(monkeypatch, exc)
+    assert main(["model"]) == status
+    line = _one_line(capsys.readouterr().err)
+    assert line.startswith("hctctrl model: error: ") and text in line
+
+
+@pytest.mark.parametrize("where", ["before", "after"])
+def test_debug_shows_the_traceback(monkeypatch, capsys, where):
+    _patched_model_cmd(monkeypatch, RuntimeError("kaput"))
+    argv = ["--debug", "model"] if where == "before" else ["model", "--debug"]
+    assert main(argv) == 70
+    err = capsys.readouterr().err
+    assert "Traceback (most recent call last)" in err and "RuntimeError: kaput" in err
+    assert err.rstrip().splitlines()[-1].startswith("hctctrl model: error: internal error")
+
+
+def test_help_shows_defaults(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "random seed (default: 0)" in out
+    assert "(default: None)" not in out and "(default: False)" not in out
+
+
+# ------------------------------------------------------- argparse types
+def _parse(kind, text, capsys):
+    p = Parser(prog="t")
+    p.add_argument("--x", type=kind)
+    try:
+        return p.parse_args([f"--x={text}"]).x
+    except SystemExit as exc:
+        assert exc.code == 2
+        return _one_line(capsys.readouterr().err)
+
+
+@pytest.mark.parametrize(("kind", "text", "message"), [
+    (positive_float, "0", "'0' is out of range; give a number > 0"),
+    (positive_float, "-1", "'-1' is out of range; give a number > 0"),
+    (positive_float, "nan", "'nan' is not finite"),
+    (positive_float, "inf", "'inf' is not finite"),
+    (positive_float, "1e999", "'1e999' is not finite"),
+    (positive_float, "abc", "'abc' is not a number"),
+    (non_negative_float, "-0.1", "give a number >= 0"),
+    (finite_float, "-inf", "not finite"),
+    (float_in(0.0, 10.0, unit="s"), "11", "'11' is too large; give a number <= 10 [s]"),
+    (non_negative_int, "-1", "'-1' is out of range; give an integer >= 0"),
+    (non_negative_int, "1.5", "'1.5' is not an integer"),
+    (positive_int, "0", "give an integer >= 1"),
+])
+def test_number_types_refuse_bad_values(capsys, kind, text, message):
+    line = _parse(kind, text, capsys)
+    assert isinstance(line, str) and line.startswith("t: error: argument --x: "), line
+    assert message in line, line
+
+
+@pytest.mark.parametrize(("kind", "text", "value"), [
+    (positive_float, "1e-3", 1e-3), (non_negative_float, "0", 0.0), (finite_float, "-2", -2.0),
+    (non_negative_int, "0", 0), (positive_int, "7", 7),
+])
+def test_number_types_accept_good_values(capsys, kind, text, value):
+    assert _parse(kind, text, capsys) == value
+
+
+def test_output_dir_checked_before_any_work(tmp_path, capsys):
+    new = tmp_path / "a" / "b"
+    assert _parse(output_dir, str(new), capsys) == new
+    assert not new.exists()  # nothing created
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert "is a file; give a directory" in _parse(output_dir, str(f), capsys)
+    assert "which is a file" in _parse(output_dir, str(f / "sub"), capsys)
+    assert "is not writable" in _parse(output_dir, "/sys/hctctrl-out", capsys)
+
+
+def test_input_file(tmp_path, capsys):
+    f = tmp_path / "in.toml"
+    f.write_text("x")
+    assert _parse(input_file, str(f), capsys) == f
+    assert "does not exist" in _parse(input_file, str(tmp_path / "nope"), capsys)
+    assert "is not a regular file" in _parse(input_file, str(tmp_path), capsys)
