@@ -10,7 +10,8 @@ is ``F_d`` along ``s = (0, -1)`` everywhere.
 Redundancy (n_q - n_e = 3 here) is resolved with the force capability
 (:mod:`hctctrl.capability`): :func:`capable_posture` searches the vehicle pitch
 and the joint angles, within an attitude envelope, for the posture with the
-largest alpha_M along s whose range also contains F_d; the controller then
+largest alpha_M along s whose range also contains F_d, among the postures
+where no link collides and the system can hover; the controller then
 holds that posture in the null space of the task while the vehicle translates.
 """
 
@@ -23,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hctctrl.capability import end_effector_force_set
+from hctctrl.model.collision import check_collisions
 from hctctrl.model.system import HCTSystem
 
 
@@ -90,28 +92,93 @@ class CircleTask:
         return float(ref[0, 1]), float(ref[1, 1])
 
 
-def capable_posture(system: HCTSystem, q_start: np.ndarray, force: float,
-                    params: TaskParams, steps: int = 9) -> tuple[np.ndarray, float]:
+@dataclass(frozen=True)
+class PostureSearch:
+    """Result of :func:`search_posture`.
+
+    Attributes
+    ----------
+    q : numpy.ndarray
+        The chosen configuration [m, rad].
+    alpha_max, alpha_min : float
+        Force range along s at ``q`` [N] (static, with the current).
+    contains_force : bool
+        ``alpha_min <= force <= alpha_max``.
+    hovers : bool
+        The static bias alone (f_e = 0) is feasible at ``q``.
+    collision_free : bool
+        No link inside the vehicle box or in another link.
+    rejected_collision, rejected_hover : int
+        Grid points discarded because a link collides / because the system
+        could not hover there.
+    candidates : int
+        Grid points examined.
+    """
+
+    q: np.ndarray
+    alpha_max: float
+    alpha_min: float
+    contains_force: bool
+    hovers: bool
+    collision_free: bool
+    rejected_collision: int
+    rejected_hover: int
+    candidates: int
+
+    @property
+    def status(self) -> str:
+        """``capable`` (hovers, holds the force), ``hover_only`` or ``none`` (no valid posture)."""
+        if self.collision_free and self.hovers:
+            return "capable" if self.contains_force else "hover_only"
+        return "none"
+
+
+def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
+                   params: TaskParams, steps: int = 9) -> PostureSearch:
     """Posture (pitch, joints) with the largest alpha_M along s = (0, -1) containing ``force``.
 
     A grid search over pitch in ``[-pitch_limit, pitch_limit]`` and each joint in
     ``[-joint_limit, joint_limit]``, F_e at static equilibrium with the current
-    drag. Returns the configuration (vehicle position of ``q_start``) and its
-    alpha_M [N]; if no posture contains ``force``, the one with the largest
-    alpha_M.
+    (drag and Munk moment). A grid point counts only if no link collides
+    (:func:`hctctrl.model.collision.check_collisions`) and the system can hover
+    there (0 in F_e: the static bias is feasible with f_e = 0). Among those,
+    postures whose range contains ``force`` win, then the largest alpha_M. If
+    no grid point is collision-free and hovers, the collision-free one with the
+    largest alpha_M is returned with ``status == "none"``.
     """
     pitches = np.linspace(-params.pitch_limit, params.pitch_limit, steps)
     joints = [np.linspace(-params.joint_limit, params.joint_limit, steps)] * system.n_m
-    best_q, best_a, best_ok = q_start.copy(), -np.inf, False
     s = np.array([0.0, -1.0])
+    zero = np.zeros(2)
+    best: tuple[tuple[bool, bool, float], np.ndarray, float, float] | None = None
+    n_coll = n_hover = n_all = 0
     for combo in itertools.product(pitches, *joints):
+        n_all += 1
         q = q_start.copy()
         q[2] = combo[0]
         q[3:] = combo[1:]
-        lo, hi = end_effector_force_set(system, q).ray_range(s)
+        if not check_collisions(system, q).free:
+            n_coll += 1
+            continue
+        fe = end_effector_force_set(system, q)
+        lo, hi = fe.ray_range(s)
+        hovers = fe.contains(zero)
+        if not hovers:
+            n_hover += 1
         if not np.isfinite(hi):
             continue
-        ok = lo <= force <= hi
-        if (ok and not best_ok) or (ok == best_ok and hi > best_a):
-            best_q, best_a, best_ok = q, hi, ok
-    return best_q, float(best_a)
+        key = (hovers, bool(lo <= force <= hi), float(hi))
+        if best is None or key > best[0]:
+            best = (key, q, float(lo), float(hi))
+    if best is None:
+        return PostureSearch(q_start.copy(), -math.inf, math.inf, False, False, False,
+                             n_coll, n_hover, n_all)
+    (hovers, ok, _), q, lo, hi = best
+    return PostureSearch(q, hi, lo, ok, hovers, True, n_coll, n_hover, n_all)
+
+
+def capable_posture(system: HCTSystem, q_start: np.ndarray, force: float,
+                    params: TaskParams, steps: int = 9) -> tuple[np.ndarray, float]:
+    """``(q, alpha_M)`` of :func:`search_posture` (collision-free, hovering, largest alpha_M)."""
+    found = search_posture(system, q_start, force, params, steps)
+    return found.q, found.alpha_max

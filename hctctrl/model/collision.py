@@ -1,0 +1,139 @@
+"""Self-collision of a planar arm: links against the vehicle box and against each other.
+
+Geometry (planar systems only): the vehicle is its box, ``length`` along its x
+axis and ``width`` along its z axis, centred on the vehicle frame origin (the
+paper's arm mount sits at ``x = length / 2``, the front face). Each link is its
+centre line, from its joint to its far end, thickened by half its ``width``.
+
+* **Link against vehicle**: links without a joint between them and the
+  vehicle (a fixed mount such as the paper's Link 0) belong to the vehicle and
+  are not checked. For the others, the centre line must not enter the open
+  box (touching its faces is allowed: the paper's first joint sits on the
+  front face). The link's thickness is not added here: near a joint on the
+  face any thickness would overlap the box, and the joint housing is not
+  modelled.
+* **Link against link**: links that are not neighbours in the chain must keep
+  their centre lines at least the sum of their half widths apart.
+
+The checks are exact for segments and boxes (Liang-Barsky clipping and
+segment distances), not sampled.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hctctrl._validation import FloatArray
+from hctctrl.exceptions import ModelError
+from hctctrl.model.system import HCTSystem
+
+
+@dataclass(frozen=True)
+class CollisionReport:
+    """Which parts of the system overlap at a configuration.
+
+    Attributes
+    ----------
+    with_vehicle : tuple of str
+        Names of the links that enter the vehicle box.
+    between_links : tuple of (str, str)
+        Pairs of non-neighbour links closer than their half widths.
+    """
+
+    with_vehicle: tuple[str, ...]
+    between_links: tuple[tuple[str, str], ...]
+
+    @property
+    def free(self) -> bool:
+        """True when nothing overlaps."""
+        return not self.with_vehicle and not self.between_links
+
+
+def segment_enters_box(p0: FloatArray, p1: FloatArray, half: FloatArray) -> bool:
+    """Whether the segment ``p0 -> p1`` meets the open box ``|x| < half[0], |z| < half[1]``.
+
+    Liang-Barsky clipping in the box frame.
+    """
+    t0, t1 = 0.0, 1.0
+    d = p1 - p0
+    for axis in range(2):
+        for sign in (-1.0, 1.0):
+            # inside the slab: sign * p < half
+            num = half[axis] - sign * p0[axis]
+            den = sign * d[axis]
+            if den == 0.0:
+                if num <= 0.0:
+                    return False
+                continue
+            t = num / den
+            if den > 0.0:
+                t1 = min(t1, t)
+            else:
+                t0 = max(t0, t)
+            if t0 >= t1:
+                return False
+    return t1 - t0 > 1e-12
+
+
+def _point_segment(p: FloatArray, a: FloatArray, b: FloatArray) -> float:
+    ab = b - a
+    den = float(ab @ ab)
+    t = 0.0 if den == 0.0 else min(1.0, max(0.0, float((p - a) @ ab) / den))
+    return float(np.linalg.norm(p - (a + t * ab)))
+
+
+def _cross(u: FloatArray, v: FloatArray) -> float:
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
+def segment_distance(a0: FloatArray, a1: FloatArray, b0: FloatArray, b1: FloatArray) -> float:
+    """Distance between two planar segments [m] (0 when they cross)."""
+    da, db, r = a1 - a0, b1 - b0, b0 - a0
+    den = _cross(da, db)
+    if den != 0.0:
+        s, t = _cross(r, db) / den, _cross(r, da) / den
+        if 0.0 <= s <= 1.0 and 0.0 <= t <= 1.0:
+            return 0.0
+    return min(_point_segment(a0, b0, b1), _point_segment(a1, b0, b1),
+               _point_segment(b0, a0, a1), _point_segment(b1, a0, a1))
+
+
+def check_collisions(system: HCTSystem, q: FloatArray) -> CollisionReport:
+    """Links inside the vehicle box and pairs of links that overlap at ``q`` (module notes).
+
+    Parameters
+    ----------
+    system : HCTSystem
+        A planar system.
+    q : array_like
+        Configuration (n_q,) [m, rad].
+    """
+    desc = system.description
+    if desc.dimension != "planar":
+        raise ModelError("check_collisions: only planar systems are supported; "
+                         f"{desc.name!r} is {desc.dimension}")
+    qq = system.check_q(q)
+    starts, ends = system.body_frames(qq)
+    links = desc.arm.links
+    c, s = np.cos(qq[2]), np.sin(qq[2])
+    rot_t = np.array([[c, -s], [s, c]])  # R^T with R = [[c, s], [-s, c]]: world -> vehicle
+    half = 0.5 * np.array([desc.vehicle.length, desc.vehicle.width])
+    jointed = False
+    hits: list[str] = []
+    for k, link in enumerate(links):
+        jointed = jointed or link.joint is not None
+        if not jointed or link.length <= 0.0:
+            continue
+        p0 = rot_t @ (starts[k + 1] - qq[:2])
+        p1 = rot_t @ (ends[k + 1] - qq[:2])
+        if segment_enters_box(p0, p1, half):
+            hits.append(link.name)
+    pairs: list[tuple[str, str]] = []
+    for i in range(len(links)):
+        for j in range(i + 2, len(links)):
+            gap = segment_distance(starts[i + 1], ends[i + 1], starts[j + 1], ends[j + 1])
+            if gap < 0.5 * (links[i].width + links[j].width):
+                pairs.append((links[i].name, links[j].name))
+    return CollisionReport(tuple(hits), tuple(pairs))
