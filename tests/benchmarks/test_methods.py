@@ -1,0 +1,33 @@
+"""The methods benchmark runs on tiny inputs (it cannot rot; numbers are not checked)."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+pytest.importorskip("matplotlib", reason="the benchmark figure needs matplotlib")
+
+
+def test_methods_benchmark_on_tiny_sets(tmp_path):
+    """--quick on 4 requests per set writes the table, the CSV and the figure."""
+    from benchmarks import methods
+
+    assert methods.main(["--quick", "--size", "4", "--duration", "0.3", "--out", str(tmp_path)]) == 0
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert {r["method"] for r in rows} == set(methods.OPEN_METHODS)
+    assert {r["set"] for r in rows} >= {"boundary_planar", "boundary_spatial"}
+    qp = [r for r in rows if r["method"] == "qp" and r["feasible"] != "0"]
+    assert qp and all(float(r["exact_share"]) == 1.0 for r in qp)
+    assert "| pinv-clip |" in (tmp_path / "table.md").read_text()
+    assert (tmp_path / "methods.png").stat().st_size > 0
+
+
+def test_methods_benchmark_rejects_bad_sizes(tmp_path, capsys):
+    """--size 0 ends in a one-line usage error, not a traceback."""
+    from benchmarks import methods
+
+    with pytest.raises(SystemExit) as exc:
+        methods.main(["--size", "0", "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    assert "--size 0" in capsys.readouterr().err
