@@ -13,7 +13,8 @@ def test_methods_benchmark_on_tiny_sets(tmp_path):
     """--quick on 4 requests per set writes the table, the CSV and the figure."""
     from benchmarks import methods
 
-    assert methods.main(["--quick", "--size", "4", "--duration", "0.3", "--out", str(tmp_path)]) == 0
+    args = ["--quick", "--size", "4", "--duration", "0.3", "--out", str(tmp_path)]
+    assert methods.main(args) == 0
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
     assert {r["method"] for r in rows} == set(methods.OPEN_METHODS)
     assert {r["set"] for r in rows} >= {"boundary_planar", "boundary_spatial"}
