@@ -1,0 +1,235 @@
+"""Truth versus nominal: the plant's own system, drawn from documented dispersions.
+
+The controller, the allocator and the filter keep the *nominal* system (the
+description they are given). The plant simulates a *true* system: the nominal
+one with its parameters drawn once per run from :class:`Dispersion`, thruster
+gains the allocator does not know, and a water current that differs from the
+nominal one and varies slowly in magnitude and direction.
+
+Every draw is Gaussian with the standard deviation below, clipped to +-3
+sigma (so that masses, volumes and coefficients keep their sign), from a
+generator seeded by the run's seed. The values are typical uncertainties of
+an ROV model that has not been identified in a tank; they are not tuned to the
+closed loop's results:
+
+=========================  ============  ==========================================
+parameter                  1 sigma       basis
+=========================  ============  ==========================================
+displaced volume           2 % (rel.)    foam, payload and trim changes; the audit's
+                                         1-2 % case
+mass                       1 % (rel.)    weighed, but tools and wet cables vary
+COM offset                 1 cm / axis   the audit's +1 cm case; payload placement
+COB offset                 0.5 cm / axis computed from CAD, better known than the COM
+added mass                 20 % (rel.)   analytical estimates (ellipsoid, strip
+                                         theory) against tank tests: 10-30 %
+drag coefficients          20 % (rel.)   empirical quadratic drag: 10-30 %
+cable anchor positions     5 cm / axis   surveyed winch exit and sheave geometry
+thruster gains             5 % (rel.)    unit-to-unit spread and inflow losses
+current offset             0.1 m/s /axis what a current meter or a model misses
+current magnitude swing    20 % (rel.)   tidal / turbulent variation, period
+                                         U(60, 180) s
+current direction swing    10 deg        period U(120, 300) s
+=========================  ============  ==========================================
+
+:func:`nominal_truth` gives the truth equal to the nominal model (``--truth
+nominal``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+import numpy as np
+
+from hctctrl.model.description import Body, SystemDescription
+from hctctrl.model.dynamics import default_added_mass
+from hctctrl.model.system import HCTSystem
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """Standard deviations of the truth draw (module table) [relative, m, m/s, deg, s]."""
+
+    volume: float = 0.02
+    mass: float = 0.01
+    com: float = 0.01
+    cob: float = 0.005
+    added_mass: float = 0.20
+    drag: float = 0.20
+    anchor: float = 0.05
+    thruster_gain: float = 0.05
+    current_offset: float = 0.1
+    current_swing: float = 0.20
+    current_turn_deg: float = 10.0
+    swing_period: tuple[float, float] = (60.0, 180.0)
+    turn_period: tuple[float, float] = (120.0, 300.0)
+    clip: float = 3.0  # draws are clipped to +- clip sigma
+
+
+@dataclass(frozen=True)
+class SlowCurrent:
+    """A current varying slowly in magnitude and direction around ``mean`` (world, planar).
+
+    ``zeta(t) = (1 + swing sin(2 pi t / T_s + p_s)) R(turn sin(2 pi t / T_t + p_t)) mean``.
+    """
+
+    mean: tuple[float, float]
+    swing: float = 0.0
+    swing_period: float = math.inf
+    swing_phase: float = 0.0
+    turn: float = 0.0  # [rad]
+    turn_period: float = math.inf
+    turn_phase: float = 0.0
+
+    @property
+    def varies(self) -> bool:
+        """Whether the current changes with time."""
+        return bool(self.swing or self.turn)
+
+    def at(self, t: float) -> tuple[float, float]:
+        """Current (x, z) at time ``t`` [m/s]."""
+        if not self.varies:
+            return self.mean
+        gain = 1.0 + self.swing * math.sin(2 * math.pi * t / self.swing_period + self.swing_phase)
+        ang = self.turn * math.sin(2 * math.pi * t / self.turn_period + self.turn_phase)
+        c, s = math.cos(ang), math.sin(ang)
+        x, z = self.mean
+        return gain * (c * x - s * z), gain * (s * x + c * z)
+
+
+@dataclass(frozen=True)
+class Truth:
+    """The plant's true system and what was drawn.
+
+    Attributes
+    ----------
+    system : HCTSystem
+        The true system (its environment current is ``current.mean``).
+    thruster_gain : numpy.ndarray
+        Applied thrust = gain * thrust the actuator model produces (n_t,) [-].
+    current : SlowCurrent
+        The true current over time.
+    kind : str
+        ``"nominal"`` or ``"perturbed"``.
+    parameters : dict
+        Flat record of the drawn values (for summary.json and campaign.csv).
+    dispersion : Dispersion or None
+        The dispersion used (None for the nominal truth).
+    """
+
+    system: HCTSystem
+    thruster_gain: np.ndarray
+    current: SlowCurrent
+    kind: str
+    parameters: dict[str, float] = field(default_factory=dict)
+    dispersion: Dispersion | None = None
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready record: kind, dispersion and drawn parameters."""
+        return {"kind": self.kind,
+                "dispersion": None if self.dispersion is None
+                else dataclasses.asdict(self.dispersion),
+                "parameters": dict(self.parameters)}
+
+
+def nominal_truth(system: HCTSystem) -> Truth:
+    """The truth equal to the nominal model: unit gains, the nominal constant current."""
+    cur = system.description.environment.current
+    return Truth(system, np.ones(system.n_t), SlowCurrent((float(cur[0]), float(cur[1]))),
+                 "nominal", {})
+
+
+class _Draw:
+    def __init__(self, rng: np.random.Generator, clip: float) -> None:
+        self.rng, self.clip = rng, clip
+        self.record: dict[str, float] = {}
+
+    def normal(self, sigma: float, size: int | None = None) -> Any:
+        x = np.clip(self.rng.standard_normal(size), -self.clip, self.clip)
+        return sigma * x
+
+    def relative(self, name: str, value: float, sigma: float) -> float:
+        out = float(value * (1.0 + self.normal(sigma)))
+        self.record[name] = out
+        return out
+
+    def offsets(self, name: str, value: tuple[float, ...], sigma: float) -> tuple[float, ...]:
+        out = tuple(float(v) for v in np.asarray(value) + self.normal(sigma, len(value)))
+        for i, v in enumerate(out):
+            self.record[f"{name}[{i}]"] = v
+        return out
+
+    def scaled(self, name: str, value: tuple[float, ...], sigma: float) -> tuple[float, ...]:
+        out = tuple(float(v) for v in np.asarray(value) * (1.0 + self.normal(sigma, len(value))))
+        for i, v in enumerate(out):
+            self.record[f"{name}[{i}]"] = v
+        return out
+
+
+B = TypeVar("B", bound=Body)
+
+
+def _body(d: _Draw, body: B, rho: float, planar: bool, disp: Dispersion) -> B:
+    w = body.name
+    added = default_added_mass(body, rho, planar)  # of the nominal geometry
+    return dataclasses.replace(
+        body,
+        volume=d.relative(f"{w}.volume", body.volume, disp.volume),
+        mass=d.relative(f"{w}.mass", body.mass, disp.mass),
+        com=d.offsets(f"{w}.com", body.com, disp.com),
+        cob=d.offsets(f"{w}.cob", body.cob, disp.cob),
+        damping=d.scaled(f"{w}.damping", body.damping, disp.drag),
+        added_mass=d.scaled(f"{w}.added_mass", added, disp.added_mass),
+    )
+
+
+def perturbed_truth(system: HCTSystem, dispersion: Dispersion,
+                    rng: np.random.Generator) -> Truth:
+    """Draw a true system around the nominal ``system`` (planar; module table).
+
+    Parameters
+    ----------
+    system : HCTSystem
+        The nominal system (the controller's model).
+    dispersion : Dispersion
+        Standard deviations.
+    rng : numpy.random.Generator
+        Seeded generator (the run's).
+    """
+    desc: SystemDescription = system.description
+    disp = dispersion
+    d = _Draw(rng, disp.clip)
+    rho = desc.environment.water_density
+    planar = desc.dimension == "planar"
+    vehicle = _body(d, desc.vehicle, rho, planar, disp)
+    links = tuple(_body(d, lk, rho, planar, disp) for lk in desc.arm.links)
+    cables = tuple(
+        dataclasses.replace(c, anchor=d.offsets(f"{c.name}.anchor", c.anchor, disp.anchor))
+        for c in desc.cables
+    )
+    gains = np.array([d.relative(f"{t.name}.gain", 1.0, disp.thruster_gain)
+                      for t in desc.thrusters])
+    nominal_cur = desc.environment.current
+    mean = d.offsets("current.mean", nominal_cur, disp.current_offset)
+    swing = abs(float(d.normal(disp.current_swing)))
+    turn = math.radians(float(d.normal(disp.current_turn_deg)))
+    current = SlowCurrent(
+        mean=(mean[0], mean[1]),
+        swing=swing,
+        swing_period=float(rng.uniform(*disp.swing_period)),
+        swing_phase=float(rng.uniform(0.0, 2 * math.pi)),
+        turn=turn,
+        turn_period=float(rng.uniform(*disp.turn_period)),
+        turn_phase=float(rng.uniform(0.0, 2 * math.pi)),
+    )
+    d.record.update({"current.swing": swing, "current.turn_rad": turn,
+                     "current.swing_period_s": current.swing_period,
+                     "current.turn_period_s": current.turn_period})
+    env = dataclasses.replace(desc.environment, current=mean)
+    true_desc = dataclasses.replace(
+        desc, name=f"{desc.name} (truth)", vehicle=vehicle,
+        arm=dataclasses.replace(desc.arm, links=links), cables=cables, environment=env)
+    return Truth(HCTSystem(true_desc), gains, current, "perturbed", d.record, disp)
