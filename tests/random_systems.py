@@ -72,3 +72,57 @@ def random_q(system, rng: np.random.Generator) -> np.ndarray:
     ]
     q[system.n_v :] = rng.uniform(-np.pi, np.pi, system.n_m)
     return q
+
+
+def random_spatial_system(seed: int, n_m: int | None = None) -> HCTSystem:
+    """A random spatial system: 6-8 thrusters, 0-4 cables, 1-6 joints on random axes.
+
+    Bodies get random COMs and COBs off their axes (so every coupling of the
+    inertia is exercised), random diagonal inertias and added masses, and some
+    links are rigid (no joint).
+    """
+    rng = np.random.default_rng(seed)
+    n_t = int(rng.integers(6, 9))
+    n_c = int(rng.integers(0, 5))
+    n_m = int(rng.integers(1, 7)) if n_m is None else n_m
+    thrusters = [
+        Thruster(f"t{i}", tuple(rng.uniform(-0.5, 0.5, 3)), tuple(rng.normal(size=3)), -60, 60)
+        for i in range(n_t)
+    ]
+    cables = [
+        Cable(f"c{j}", (rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-15, -5)),
+              tuple(rng.uniform(-0.5, 0.5, 3)), 10.0, 800.0)
+        for j in range(n_c)
+    ]
+
+    def body(cls, name, **kw):
+        return cls(name=name, length=rng.uniform(0.2, 0.6), width=rng.uniform(0.05, 0.2),
+                   mass=rng.uniform(3, 10), volume=rng.uniform(0.002, 0.01),
+                   com=tuple(rng.uniform(-0.1, 0.3, 3)), cob=tuple(rng.uniform(-0.1, 0.3, 3)),
+                   damping=tuple(-rng.uniform(1, 30, 6)),
+                   added_mass=tuple(rng.uniform(0.0, 5.0, 6)),
+                   inertia=tuple(rng.uniform(0.01, 0.3, 3)), **kw)
+
+    links = []
+    k = 0
+    while k < n_m:
+        if links and rng.uniform() < 0.2:
+            links.append(body(Link, f"rigid{len(links)}"))
+            continue
+        links.append(body(Link, f"l{k}", joint=Joint(f"j{k}", -100, 100,
+                                                     axis=tuple(rng.normal(size=3)),
+                                                     offset=float(rng.uniform(-1, 1)))))
+        k += 1
+    vehicle = Vehicle(name="v", length=1.2, width=0.7, mass=120.0, volume=0.12,
+                      com=(0.01, -0.02, 0.05), cob=(-0.01, 0.01, -0.05),
+                      damping=(-50.0, -60.0, -70.0, -20.0, -25.0, -15.0),
+                      added_mass=(20.0, 60.0, 80.0, 5.0, 9.0, 7.0), inertia=(8.0, 12.0, 14.0))
+    desc = SystemDescription(
+        name=f"random_spatial{seed}", dimension="spatial", vehicle=vehicle,
+        thrusters=tuple(thrusters), cables=tuple(cables),
+        arm=Arm(tuple(rng.uniform(-0.4, 0.4, 3)), tuple(rng.uniform(-1, 1, 3)), tuple(links)),
+        environment=Environment(1025.0, 9.81, tuple(rng.uniform(-0.3, 0.3, 3))),
+        default_configuration=(0.0, 0.0, 10.0, *rng.uniform(-0.5, 0.5, 3),
+                               *rng.uniform(-1, 1, n_m)),
+    )
+    return HCTSystem(desc)

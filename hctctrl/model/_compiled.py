@@ -15,6 +15,12 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from hctctrl.model import rotations
+
+# The rotation formulas of the numpy kinematics, compiled from the same source.
+rpy_matrix = nb.njit(cache=True, nogil=True)(rotations.rpy_matrix)
+euler_rate_matrix = nb.njit(cache=True, nogil=True)(rotations.euler_rate_matrix)
+
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover - compiled
@@ -69,7 +75,7 @@ def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover 
 
     Forces are rotated to the world frame by ``R = Rz(yaw) Ry(pitch) Rx(roll)``;
     body-frame moments ``m`` become Euler-angle generalized forces ``T^T m``
-    (``omega_b = T eta_dot``, :func:`hctctrl.model.kinematics.euler_rate_matrix`).
+    (``omega_b = T eta_dot``, :func:`hctctrl.model.rotations.euler_rate_matrix`).
 
     Parameters
     ----------
@@ -90,17 +96,8 @@ def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover 
     for i in range(6):
         if not math.isfinite(q[i]):
             return -2
-    cr, sr = math.cos(q[3]), math.sin(q[3])
-    cp, sp = math.cos(q[4]), math.sin(q[4])
-    cy, sy = math.cos(q[5]), math.sin(q[5])
-    rot = np.empty((3, 3))
-    rot[0, 0], rot[0, 1], rot[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    rot[1, 0], rot[1, 1], rot[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    rot[2, 0], rot[2, 1], rot[2, 2] = -sp, cp * sr, cp * cr
-    t = np.zeros((3, 3))  # Euler-rate matrix
-    t[0, 0], t[0, 2] = 1.0, -sp
-    t[1, 1], t[1, 2] = cr, sr * cp
-    t[2, 1], t[2, 2] = -sr, cr * cp
+    rot = rpy_matrix(q[3], q[4], q[5])
+    t = euler_rate_matrix(q[3], q[4])
     nt = thruster_wrench.shape[1]
     for k in range(nt):
         for i in range(3):

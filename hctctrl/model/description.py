@@ -211,9 +211,12 @@ class Body:
     added_mass : sequence of float, optional
         Added-mass diagonal in the body frame at the COB [kg, kg m^2]; ``None``
         uses the strip-theory estimate of :mod:`hctctrl.model.dynamics`.
-    inertia : float, optional
-        Planar rotational inertia about the COM [kg m^2]; ``None`` uses a box
-        ``mass * (length**2 + width**2) / 12``.
+    inertia : float or sequence of float, optional
+        Rotational inertia about the COM [kg m^2]: planar, one float (about y);
+        spatial, the diagonal ``(I_xx, I_yy, I_zz)`` in the body frame. ``None``
+        uses a box of length ``length`` and square section ``width``: planar
+        ``mass * (length**2 + width**2) / 12``; spatial the same for I_yy and
+        I_zz and ``mass * width**2 / 6`` for I_xx.
     """
 
     name: str
@@ -225,7 +228,7 @@ class Body:
     cob: Vec
     damping: Vec
     added_mass: Vec | None = None
-    inertia: float | None = None
+    inertia: float | Vec | None = None
 
     def __post_init__(self) -> None:
         w = f"body '{self.name}'"
@@ -249,8 +252,12 @@ class Body:
             if any(a < 0.0 for a in self.added_mass):
                 raise ModelError(f"{w}.added_mass = {list(self.added_mass)} must be >= 0")
         if self.inertia is not None:
-            _set(self, "inertia", _num(f"{w}.inertia", self.inertia))
-            if self.inertia <= 0.0:
+            if isinstance(self.inertia, (int, float)):
+                _set(self, "inertia", _num(f"{w}.inertia", self.inertia))
+            else:
+                _set(self, "inertia", _vec(f"{w}.inertia", self.inertia))
+            values = self.inertia if isinstance(self.inertia, tuple) else (self.inertia,)
+            if any(v <= 0.0 for v in values):
                 raise ModelError(f"{w}.inertia = {self.inertia} kg m^2 must be positive")
 
 
@@ -381,6 +388,14 @@ class SystemDescription:
             _check_size(f"{w}.cob", body.cob, pt, d)
             _check_size(f"{w}.damping", body.damping, wr, d)
             _check_size(f"{w}.added_mass", body.added_mass, wr, d)
+            if body.inertia is not None:
+                n_i = len(body.inertia) if isinstance(body.inertia, tuple) else 0
+                if n_i != (0 if d == "planar" else 3):
+                    raise ModelError(
+                        f"{w}.inertia = {body.inertia}: a {d} body needs "
+                        + ("one number (about y)" if d == "planar" else
+                           "three numbers (I_xx, I_yy, I_zz about the COM, body frame)")
+                    )
         for t in self.thrusters:
             _check_size(f"thruster '{t.name}'.position", t.position, pt, d)
             _check_size(f"thruster '{t.name}'.direction", t.direction, pt, d)

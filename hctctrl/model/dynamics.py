@@ -1,7 +1,6 @@
 """Dynamics of eq. (2): M(q) qdd + C(q, qd) qd + D(q, qd, zeta) + Q(q) = f_q - J_e^T f_e.
 
-Planar systems get the full model; spatial systems get the static terms that
-the force sets need (restoring forces and current drag at rest).
+Planar systems (the spatial model is :mod:`hctctrl.model.spatial_dynamics`).
 
 Modelling choices, each an approximation written down because the paper does
 not fix it:
@@ -42,7 +41,7 @@ from hctctrl._validation import FloatArray
 from hctctrl.exceptions import ModelError
 from hctctrl.model.added_mass import ellipsoid_added_mass
 from hctctrl.model.description import Body, SystemDescription
-from hctctrl.model.kinematics import S2, PlanarChain, SpatialChain
+from hctctrl.model.kinematics import S2, PlanarChain
 
 
 def default_added_mass(body: Body, rho: float, planar: bool) -> tuple[float, ...]:
@@ -246,41 +245,6 @@ class PlanarDynamics:
         """H = M qdd + C qd + D + Q (eq. 10)."""
         mm, cqd, d, r = self.terms(q, qd)
         return mm @ qdd + cqd + d + r
-
-
-class SpatialStatics:
-    """Static bias of a spatial system: restoring forces and current drag at rest."""
-
-    def __init__(self, desc: SystemDescription, chain: SpatialChain) -> None:
-        self.chain = chain
-        self.t = _BodyTable(desc, planar=False)
-        self.local = np.concatenate([self.t.com, self.t.cob])
-
-    def _geometry(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        ch, t = self.chain, self.t
-        origins, rots, axes = ch.frames(q)
-        pts = ch.points(origins, rots, t.ids2, self.local)
-        return rots, ch.point_jacobians(q, origins, axes, pts, t.ids2)
-
-    def _restoring(self, jac: FloatArray) -> FloatArray:
-        n, t = self.t.n, self.t
-        return jac[n:, 2, :].T @ t.buoyancy - jac[:n, 2, :].T @ t.weight
-
-    def _drag_at_rest(self, rots: FloatArray, jac: FloatArray) -> FloatArray:
-        t = self.t
-        rel = -np.einsum("bji,j->bi", rots, t.current)  # body-frame velocity relative to water
-        f_body = t.damping[:, :3] * np.abs(rel) * rel
-        f_world = np.einsum("bij,bj->bi", rots, f_body)
-        return -np.einsum("bi,bin->n", f_world, jac[t.n :])
-
-    def restoring(self, q: FloatArray) -> FloatArray:
-        """Q(q) (n_q,) [N, N m]: gravity at the COMs, buoyancy at the COBs."""
-        return self._restoring(self._geometry(q)[1])
-
-    def static_bias(self, q: FloatArray) -> FloatArray:
-        """Q(q) + D(q, 0, zeta) (n_q,) [N, N m]."""
-        rots, jac = self._geometry(q)
-        return self._restoring(jac) + self._drag_at_rest(rots, jac)
 
 
 class PlanarTermsEvaluator:

@@ -23,44 +23,13 @@ import numpy as np
 
 from hctctrl._validation import FloatArray
 from hctctrl.model.description import SystemDescription
+from hctctrl.model.rotations import axis_angle, euler_rate_matrix, rot2, rpy_matrix
 
 # Planar 90-degree rotation: d/dphi R(phi) b = S R(phi) b.
 S2 = np.array([[0.0, 1.0], [-1.0, 0.0]])
 
-
-def rot2(phi: float) -> FloatArray:
-    """Planar rotation matrix about y (z down, x forward) [-]."""
-    c, s = math.cos(phi), math.sin(phi)
-    return np.array([[c, s], [-s, c]])
-
-
-def rpy_matrix(roll: float, pitch: float, yaw: float) -> FloatArray:
-    """Rotation ``Rz(yaw) Ry(pitch) Rx(roll)`` (body to world, marine zyx convention)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
-def euler_rate_matrix(roll: float, pitch: float) -> FloatArray:
-    """``T`` with body angular velocity ``omega_b = T @ (roll, pitch, yaw)_dot``."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    return np.array([[1.0, 0.0, -sp], [0.0, cr, sr * cp], [0.0, -sr, cr * cp]])
-
-
-def axis_angle(axis: FloatArray, angle: float) -> FloatArray:
-    """Rotation matrix of ``angle`` [rad] about the unit ``axis`` (Rodrigues)."""
-    x, y, z = axis
-    c, s = math.cos(angle), math.sin(angle)
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+__all__ = ["S2", "PlanarChain", "SpatialChain", "axis_angle", "euler_rate_matrix", "rot2",
+           "rpy_matrix"]
 
 
 class PlanarChain:

@@ -11,8 +11,9 @@ from hctctrl._validation import FloatArray, as_vector
 from hctctrl.exceptions import ModelError
 from hctctrl.model.actuation import Actuation
 from hctctrl.model.description import SystemDescription
-from hctctrl.model.dynamics import PlanarDynamics, PlanarTermsEvaluator, SpatialStatics
+from hctctrl.model.dynamics import PlanarDynamics, PlanarTermsEvaluator
 from hctctrl.model.kinematics import PlanarChain, SpatialChain
+from hctctrl.model.spatial_dynamics import SpatialDynamics
 from hctctrl.model.toml_io import read_description, write_description
 
 
@@ -51,11 +52,11 @@ class HCTSystem:
         self.n_e = self.chain.n_p
         self.n_v = self.chain.n_v
         self._dyn: PlanarDynamics | None = None
-        self._stat: SpatialStatics | None = None
+        self._sdyn: SpatialDynamics | None = None
         if self.planar:
             self._dyn = PlanarDynamics(description, self.chain)  # type: ignore[arg-type]
         else:
-            self._stat = SpatialStatics(description, self.chain)  # type: ignore[arg-type]
+            self._sdyn = SpatialDynamics(description, self.chain)  # type: ignore[arg-type]
         d = description
         lower = [t.f_min for t in d.thrusters] + [c.f_min for c in d.cables]
         upper = [t.f_max for t in d.thrusters] + [c.f_max for c in d.cables]
@@ -176,40 +177,39 @@ class HCTSystem:
         if self._dyn is None:
             raise ModelError(
                 f"{what} is implemented for planar systems only; this system is spatial "
-                "(use bias(q) for the static bias)"
+                "(mass_matrix, coriolis_matrix, damping, restoring and bias work for both)"
             )
         return self._dyn
 
+    @property
+    def dynamics(self) -> PlanarDynamics | SpatialDynamics:
+        """The dynamics model: :class:`PlanarDynamics` or :class:`SpatialDynamics`."""
+        dyn = self._dyn if self._dyn is not None else self._sdyn
+        if dyn is None:  # pragma: no cover - the constructor sets one of them
+            raise ModelError("internal: no dynamics model")
+        return dyn
+
     def mass_matrix(self, q: Any) -> FloatArray:
-        """M(q) (n_q, n_q): rigid-body inertia plus added mass (planar only)."""
-        return self._planar("mass_matrix").mass_matrix(self.check_q(q))
+        """M(q) (n_q, n_q): rigid-body inertia plus added mass [kg, kg m, kg m^2]."""
+        return self.dynamics.mass_matrix(self.check_q(q))
 
     def coriolis_matrix(self, q: Any, qd: Any) -> FloatArray:
-        """C(q, qd) (n_q, n_q), Christoffel symbols of M at the absolute qd (planar only).
+        """C(q, qd) (n_q, n_q), Christoffel symbols of M at the absolute qd.
 
-        Without current ``C(q, qd) qd`` is the Coriolis term of
-        :meth:`dynamics_terms`; in a current that term applies the added mass to
-        the velocity relative to the water (:mod:`hctctrl.model.dynamics`).
+        ``dM/dt - 2 C`` is skew-symmetric. Without current ``C(q, qd) qd`` is the
+        Coriolis term of :meth:`dynamics_terms`; in a current that term applies
+        the added mass to the velocity relative to the water
+        (:mod:`hctctrl.model.dynamics`, :mod:`hctctrl.model.spatial_dynamics`).
         """
-        dyn = self._planar("coriolis_matrix")
-        return dyn.coriolis(self.check_q(q), as_vector("qd", qd, self.n_q))
+        return self.dynamics.coriolis(self.check_q(q), as_vector("qd", qd, self.n_q))
 
     def damping(self, q: Any, qd: Any) -> FloatArray:
-        """D(q, qd, zeta) (n_q,) [N, N m]: drag relative to the current (planar only)."""
-        dyn = self._planar("damping")
-        return dyn.damping(self.check_q(q), as_vector("qd", qd, self.n_q))
+        """D(q, qd, zeta) (n_q,) [N, N m]: quadratic drag relative to the current."""
+        return self.dynamics.damping(self.check_q(q), as_vector("qd", qd, self.n_q))
 
     def restoring(self, q: Any) -> FloatArray:
         """Q(q) (n_q,) [N, N m]: gravity and buoyancy on the left side of eq. (2)."""
-        qq = self.check_q(q)
-        if self._dyn is not None:
-            return self._dyn.restoring(qq)
-        return self._spatial().restoring(qq)
-
-    def _spatial(self) -> SpatialStatics:
-        if self._stat is None:  # pragma: no cover - planar systems never get here
-            raise ModelError("internal: spatial statics requested on a planar system")
-        return self._stat
+        return self.dynamics.restoring(self.check_q(q))
 
     def dynamics_evaluator(self) -> PlanarTermsEvaluator:
         """A fast evaluator of ``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` (planar; no validation).
@@ -220,40 +220,28 @@ class HCTSystem:
         return PlanarTermsEvaluator(self._planar("dynamics_evaluator"))
 
     def potential_energy(self, q: Any) -> float:
-        """Gravity-buoyancy potential [J] with Q = dV/dq (planar only)."""
-        return self._planar("potential_energy").potential_energy(self.check_q(q))
+        """Gravity-buoyancy potential [J] with Q = dV/dq."""
+        return self.dynamics.potential_energy(self.check_q(q))
 
     def dynamics_terms(
         self, q: Any, qd: Any
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """``(M, C qd, D, Q)`` in one kinematics evaluation (planar only; for simulators)."""
-        dyn = self._planar("dynamics_terms")
-        return dyn.terms(self.check_q(q), as_vector("qd", qd, self.n_q))
+        """``(M, C qd, D, Q)`` in one call (for simulators)."""
+        return self.dynamics.terms(self.check_q(q), as_vector("qd", qd, self.n_q))
 
     def bias(self, q: Any, qd: Any = None, qdd: Any = None) -> FloatArray:
         """h(q, qd, qdd, zeta) = M qdd + C qd + D + Q (eq. 10) [N, N m].
 
         ``qd`` and ``qdd`` default to zero: static equilibrium, where h reduces to
-        gravity, buoyancy, sea-current drag and (planar) the current's Munk
-        moment on the added mass. Spatial systems support only that static
-        case, without the Munk moment.
+        gravity, buoyancy, sea-current drag and the current's Munk moment on the
+        added mass.
         """
         qq = self.check_q(q)
-        if self._dyn is None:
-            if qd is not None or qdd is not None:
-                vd = as_vector("qd", qd if qd is not None else np.zeros(self.n_q), self.n_q)
-                va = as_vector("qdd", qdd if qdd is not None else np.zeros(self.n_q), self.n_q)
-                if np.any(vd) or np.any(va):
-                    raise ModelError(
-                        "qd/qdd must be zero (or None) for a spatial system: only the static "
-                        "bias is implemented; pass qd=None, qdd=None"
-                    )
-            return self._spatial().static_bias(qq)
+        if qd is None and qdd is None:
+            return self.dynamics.static_bias(qq)
         vd = np.zeros(self.n_q) if qd is None else as_vector("qd", qd, self.n_q)
         va = np.zeros(self.n_q) if qdd is None else as_vector("qdd", qdd, self.n_q)
-        if qd is None and qdd is None:
-            return self._dyn.static_bias(qq)
-        return self._dyn.bias(qq, vd, va)
+        return self.dynamics.bias(qq, vd, va)
 
 
 def load_system(path: str | Path) -> HCTSystem:

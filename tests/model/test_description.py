@@ -138,12 +138,20 @@ def test_bad_q_at_public_edge(paper):
         paper.bias(paper.default_configuration(), qd=[1, 2])
 
 
-def test_spatial_dynamics_beyond_statics_refused(spatial):
-    q = spatial.default_configuration()
+def test_spatial_fast_evaluator_refused(spatial):
     with pytest.raises(ModelError, match="planar systems only"):
-        spatial.mass_matrix(q)
-    with pytest.raises(ModelError, match="only the static bias"):
-        spatial.bias(q, qd=np.ones(spatial.n_q))
+        spatial.dynamics_evaluator()
+
+
+def test_spatial_inertia_needs_three_numbers():
+    d = models.spatial_example_description()
+    with pytest.raises(ModelError, match=r"inertia = 2.0: a spatial body needs three numbers"):
+        dataclasses.replace(d, vehicle=dataclasses.replace(d.vehicle, inertia=2.0))
+    p = models.paper_planar_description()
+    with pytest.raises(ModelError, match=r"a planar body needs one number"):
+        dataclasses.replace(p, vehicle=dataclasses.replace(p.vehicle, inertia=(1.0, 2.0, 3.0)))
+    with pytest.raises(ModelError, match=r"must be positive"):
+        dataclasses.replace(d.vehicle, inertia=(1.0, -2.0, 3.0))
 
 
 def test_returned_bounds_are_read_only(paper):

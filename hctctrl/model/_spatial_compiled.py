@@ -1,0 +1,285 @@
+"""Compiled (numba) recursive dynamics of a spatial vehicle carrying a serial arm.
+
+The algorithms of :mod:`hctctrl.model.spatial_dynamics` (whose docstring states
+the model): a recursive Newton-Euler pass for the bias (:func:`rnea`) and the
+composite-rigid-body algorithm for the mass matrix (:func:`crba`), both in
+body coordinates with spatial vectors ordered ``(linear, angular)``.
+
+Imported lazily, on the first call that needs it, so that ``import hctctrl``
+does not import numba; each kernel is compiled once and cached on disk. The
+kernels do no validation: :class:`~hctctrl.model.spatial_dynamics.SpatialDynamics`
+checks its inputs.
+
+Notation: ``E_b`` rotates body-``b`` vectors into its parent's frame, ``r_b``
+is body ``b``'s origin in the parent frame; the motion transform parent ->
+body is ``v_b = E^T (v_p + w_p x r)``, ``w_b = E^T w_p``; forces go back as
+``f_p = E f``, ``n_p = E n + r x E f``. The spatial cross products are
+``nu x m = (w x m_l + v x m_a, w x m_a)`` (motion) and
+``nu x* f = (w x f_l, v x f_l + w x f_a)`` (force).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from hctctrl.model import rotations
+
+rpy_matrix = nb.njit(cache=True, nogil=True)(rotations.rpy_matrix)
+euler_rate_matrix = nb.njit(cache=True, nogil=True)(rotations.euler_rate_matrix)
+euler_rate_bias = nb.njit(cache=True, nogil=True)(rotations.euler_rate_bias)
+axis_angle = nb.njit(cache=True, nogil=True)(rotations.axis_angle)
+
+
+class ChainData(NamedTuple):
+    """Per-body constants of a spatial chain, body 0 the vehicle (arrays, SI units).
+
+    Attributes
+    ----------
+    parent_pos : numpy.ndarray
+        (n, 3) origin of body b in its parent's frame [m] (row 0 unused).
+    pre_rot : numpy.ndarray
+        (n, 3, 3) fixed rotation parent -> body before the joint turns (mount).
+    axes : numpy.ndarray
+        (n, 3) joint axis in the body frame (unit; zero for rigid links).
+    joint : numpy.ndarray
+        (n,) int index of the body's joint coordinate in q, -1 if none.
+    offsets : numpy.ndarray
+        (n,) joint angle offsets [rad].
+    rigid, added : numpy.ndarray
+        (n, 6, 6) rigid-body and added-mass inertia at the body origin, body
+        frame, ``(linear, angular)`` order [kg, kg m, kg m^2].
+    drag : numpy.ndarray
+        (n, 6) quadratic drag diagonal (<= 0), linear at the COB, angular.
+    com, cob : numpy.ndarray
+        (n, 3) centres of mass and buoyancy in the body frame [m].
+    weight, buoyancy : numpy.ndarray
+        (n,) ``m g`` and ``rho V g`` [N].
+    current : numpy.ndarray
+        (3,) uniform, irrotational water current in the world frame [m/s].
+    """
+
+    parent_pos: np.ndarray
+    pre_rot: np.ndarray
+    axes: np.ndarray
+    joint: np.ndarray
+    offsets: np.ndarray
+    rigid: np.ndarray
+    added: np.ndarray
+    drag: np.ndarray
+    com: np.ndarray
+    cob: np.ndarray
+    weight: np.ndarray
+    buoyancy: np.ndarray
+    current: np.ndarray
+
+
+@nb.njit(cache=True, nogil=True)
+def _cross(a, b, out):  # pragma: no cover - compiled
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@nb.njit(cache=True, nogil=True)
+def _cross_force(nu, f, out):  # pragma: no cover - compiled
+    """``out = nu x* f`` (spatial force cross product), ``(linear, angular)`` order."""
+    v, w = nu[0:3], nu[3:6]
+    fl, fa = f[0:3], f[3:6]
+    t = np.empty(3)
+    _cross(w, fl, out[0:3])
+    _cross(v, fl, out[3:6])
+    _cross(w, fa, t)
+    out[3:6] += t
+
+
+@nb.njit(cache=True, nogil=True)
+def _relative_rotation(c, b, q):  # pragma: no cover - compiled
+    """E_b: parent -> body rotation, mount times the joint turn."""
+    k = c.joint[b]
+    if k < 0:
+        return c.pre_rot[b].copy()
+    return c.pre_rot[b] @ axis_angle(c.axes[b], q[k] + c.offsets[b])
+
+
+@nb.njit(cache=True, nogil=True)
+def frames(c, q, rots, pos, rel):  # pragma: no cover - compiled
+    """World rotations (n, 3, 3), origins (n, 3) [m] and E_b (n, 3, 3) of every body."""
+    n = c.weight.shape[0]
+    rots[0] = rpy_matrix(q[3], q[4], q[5])
+    pos[0] = q[0:3]
+    rel[0] = np.eye(3)
+    for b in range(1, n):
+        rel[b] = _relative_rotation(c, b, q)
+        rots[b] = rots[b - 1] @ rel[b]
+        pos[b] = pos[b - 1] + rots[b - 1] @ c.parent_pos[b]
+
+
+@nb.njit(cache=True, nogil=True)
+def rnea(c, q, qd, qdd, w_inertial, w_drag, w_restoring, relative,
+         out):  # pragma: no cover - compiled
+    """Generalized force of eq. (2)'s left side, by recursive Newton-Euler, into ``out``.
+
+    ``out = w_inertial (M qdd + C qd) + w_drag D + w_restoring Q`` (n_q,)
+    [N, N m]; weights are 0.0 or 1.0. ``relative``: the added mass acts on the
+    velocity relative to the water (Fossen's ``M_A nudot_r + C_A(nu_r) nu_r``);
+    False: on the absolute velocity (the Christoffel part of M alone).
+    """
+    n = c.weight.shape[0]
+    nq = q.shape[0]
+    rots = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    rel = np.empty((n, 3, 3))
+    frames(c, q, rots, pos, rel)
+    vel = np.empty((n, 6))
+    acc = np.empty((n, 6))
+    force = np.empty((n, 6))
+    t3 = np.empty(3)
+    # vehicle: nu_0 = (R^T pdot, T eta_dot), a_0 = d/dt nu_0
+    r0 = rots[0]
+    tm = euler_rate_matrix(q[3], q[4])
+    vel[0, 0:3] = r0.T @ qd[0:3]
+    vel[0, 3:6] = tm @ qd[3:6]
+    acc[0, 0:3] = r0.T @ qdd[0:3]
+    _cross(vel[0, 3:6], vel[0, 0:3], t3)
+    acc[0, 0:3] -= t3
+    acc[0, 3:6] = tm @ qdd[3:6] + euler_rate_bias(q[3], q[4], qd[3:6])
+    for b in range(1, n):  # outward: velocities and accelerations
+        e = rel[b]
+        r = c.parent_pos[b]
+        wp, ap = vel[b - 1, 3:6], acc[b - 1, 3:6]
+        _cross(wp, r, t3)
+        vel[b, 0:3] = e.T @ (vel[b - 1, 0:3] + t3)
+        vel[b, 3:6] = e.T @ wp
+        _cross(ap, r, t3)
+        acc[b, 0:3] = e.T @ (acc[b - 1, 0:3] + t3)
+        acc[b, 3:6] = e.T @ ap
+        k = c.joint[b]
+        if k >= 0:
+            s = c.axes[b] * qd[k]
+            acc[b, 3:6] += c.axes[b] * qdd[k]
+            _cross(vel[b, 0:3], s, t3)  # nu_b x (0, s)
+            acc[b, 0:3] += t3
+            _cross(vel[b, 3:6], s, t3)
+            acc[b, 3:6] += t3
+            vel[b, 3:6] += s
+    cx = np.empty(6)
+    nu_r = np.empty(6)
+    a_c = np.zeros(6)
+    for b in range(n):  # each body's net force (body frame, at its origin)
+        f = force[b]
+        f[:] = 0.0
+        nu, a = vel[b], acc[b]
+        rt = rots[b].T
+        vc = rt @ c.current  # water velocity in the body frame
+        nu_r[0:3] = nu[0:3] - vc
+        nu_r[3:6] = nu[3:6]
+        if w_inertial != 0.0:
+            # rigid body on nu: I_RB a + nu x* (I_RB nu)
+            f += c.rigid[b] @ a
+            _cross_force(nu, c.rigid[b] @ nu, cx)
+            f += cx
+            if relative:
+                # added mass on nu_r: M_A nudot_r + nu_r x* (M_A nu_r),
+                # nudot_r = a - d/dt (R^T v_c) = a + (w x R^T v_c, 0)
+                _cross(nu[3:6], vc, t3)
+                a_c[0:3] = -t3
+                f += c.added[b] @ (a - a_c)
+                _cross_force(nu_r, c.added[b] @ nu_r, cx)
+            else:
+                f += c.added[b] @ a
+                _cross_force(nu, c.added[b] @ nu, cx)
+            f += cx
+        if w_drag != 0.0:
+            # quadratic drag at the COB on the relative velocity, angular drag
+            _cross(nu[3:6], c.cob[b], t3)
+            u = nu_r[0:3] + t3
+            fd = c.drag[b, 0:3] * np.abs(u) * u
+            f[0:3] -= fd
+            _cross(c.cob[b], fd, t3)
+            f[3:6] -= t3
+            w = nu[3:6]
+            f[3:6] -= c.drag[b, 3:6] * np.abs(w) * w
+        if w_restoring != 0.0:
+            down = rt[:, 2]  # world +z (down) in the body frame
+            fg = down * c.weight[b]
+            fb = -down * c.buoyancy[b]
+            f[0:3] -= fg + fb
+            _cross(c.com[b], fg, t3)
+            f[3:6] -= t3
+            _cross(c.cob[b], fb, t3)
+            f[3:6] -= t3
+    for i in range(nq):
+        out[i] = 0.0
+    for b in range(n - 1, 0, -1):  # inward: joint torques, forces to the parent
+        f = force[b]
+        k = c.joint[b]
+        if k >= 0:
+            out[k] = c.axes[b] @ f[3:6]
+        e = rel[b]
+        fl = e @ f[0:3]
+        force[b - 1, 0:3] += fl
+        _cross(c.parent_pos[b], fl, t3)
+        force[b - 1, 3:6] += e @ f[3:6] + t3
+    out[0:3] = r0 @ force[0, 0:3]
+    out[3:6] = tm.T @ force[0, 3:6]
+    return out
+
+
+@nb.njit(cache=True, nogil=True)
+def _motion_transform(e, r, x):  # pragma: no cover - compiled
+    """6x6 parent -> body motion transform ``[[E^T, -E^T S(r)], [0, E^T]]`` into ``x``."""
+    x[:, :] = 0.0
+    et = e.T
+    sr = np.zeros((3, 3))
+    sr[0, 1], sr[0, 2] = -r[2], r[1]
+    sr[1, 0], sr[1, 2] = r[2], -r[0]
+    sr[2, 0], sr[2, 1] = -r[1], r[0]
+    x[0:3, 0:3] = et
+    x[3:6, 3:6] = et
+    x[0:3, 3:6] = -et @ sr
+
+
+@nb.njit(cache=True, nogil=True)
+def crba(c, q, mm):  # pragma: no cover - compiled
+    """M(q) (n_q, n_q) by the composite-rigid-body algorithm, into ``mm``."""
+    n = c.weight.shape[0]
+    rots = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    rel = np.empty((n, 3, 3))
+    frames(c, q, rots, pos, rel)
+    xs = np.empty((n, 6, 6))
+    comp = np.empty((n, 6, 6))
+    for b in range(n):
+        comp[b] = c.rigid[b] + c.added[b]
+        if b > 0:
+            _motion_transform(rel[b], c.parent_pos[b], xs[b])
+    for b in range(n - 1, 0, -1):
+        comp[b - 1] += xs[b].T @ comp[b] @ xs[b]
+    mm[:, :] = 0.0
+    # vehicle "joint": S_0 = blockdiag(R^T, T)
+    s0 = np.zeros((6, 6))
+    s0[0:3, 0:3] = rots[0].T
+    s0[3:6, 3:6] = euler_rate_matrix(q[3], q[4])
+    for i in range(n - 1, 0, -1):
+        k = c.joint[i]
+        if k < 0:
+            continue
+        s6 = np.zeros(6)
+        s6[3:6] = c.axes[i]
+        f = comp[i] @ s6
+        mm[k, k] = c.axes[i] @ f[3:6]
+        j = i
+        while j > 0:
+            f = xs[j].T @ f
+            j -= 1
+            kj = c.joint[j] if j > 0 else -1
+            if kj >= 0:
+                mm[k, kj] = mm[kj, k] = c.axes[j] @ f[3:6]
+        col = s0.T @ f
+        for r in range(6):
+            mm[k, r] = mm[r, k] = col[r]
+    mm[0:6, 0:6] = s0.T @ comp[0] @ s0
+    return mm
