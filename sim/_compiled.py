@@ -1,15 +1,25 @@
 """Compiled (numba) kernel of the controller's per-tick law (see :mod:`sim.controller`).
 
+The law is the planar one of :class:`sim.frames.PlanarFrame`: a 2-D task, the
+tip's x under position control, its z (along s) under force control.
+
 Imported when the first controller is built; cached on disk by numba.
 """
 
 from __future__ import annotations
 
 import numba as nb
+import numpy as np
+
+#: Fields of the gains record the law reads (one element of this dtype; see
+#: :func:`sim.controller.law_gains`): task PD [1/s^2, 1/s], force loop
+#: [m/s^2/N, m/s^3/N], posture damping [1/s], integral limit [N s], task force [N].
+LAW_GAINS = np.dtype([("kp", "f8"), ("kd", "f8"), ("kf", "f8"), ("ki", "f8"),
+                      ("kd_posture", "f8"), ("integral_limit", "f8"), ("force", "f8")])
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def motion_force_law(q, qd, f_meas, ref, terms_mm, terms_n, x_e, j_e, jd_qd, gains, w_inv,
+def motion_force_law(q, qd, f_meas, ref, terms_mm, terms_n, x_e, j_e, jd_qd, gains, dt, w_inv,
                      posture, kp_vec, integral, qdd, f_q):  # pragma: no cover - compiled
     """One tick of :class:`sim.controller.MotionForceController`, in place.
 
@@ -26,7 +36,9 @@ def motion_force_law(q, qd, f_meas, ref, terms_mm, terms_n, x_e, j_e, jd_qd, gai
     x_e, j_e, jd_qd : numpy.ndarray
         Tip position (2,), Jacobian (2, n_q), Jdot_e qd (2,) at this tick.
     gains : numpy.ndarray
-        ``(kp, kd, kf, ki, kd_posture, integral_limit, F_d, dt)``.
+        One record of :data:`LAW_GAINS` (shape (1,)).
+    dt : float
+        Control period [s].
     w_inv, posture, kp_vec : numpy.ndarray
         (n_q,) inverse redundancy weights, null-space posture, its gains.
     integral : float
@@ -39,8 +51,9 @@ def motion_force_law(q, qd, f_meas, ref, terms_mm, terms_n, x_e, j_e, jd_qd, gai
     float
         The updated integral [N s].
     """
-    kp, kd, kf, ki, kd0, limit, force, dt = (gains[0], gains[1], gains[2], gains[3],
-                                              gains[4], gains[5], gains[6], gains[7])
+    g = gains[0]
+    kp, kd, kf, ki, kd0, limit, force = (g.kp, g.kd, g.kf, g.ki, g.kd_posture,
+                                         g.integral_limit, g.force)
     n = q.shape[0]
     vx, vz = 0.0, 0.0
     for c in range(n):
@@ -72,3 +85,30 @@ def motion_force_law(q, qd, f_meas, ref, terms_mm, terms_n, x_e, j_e, jd_qd, gai
             v += terms_mm[i, c] * qdd[c]
         f_q[i] = v
     return integral
+
+
+@nb.njit(cache=True, nogil=True)
+def first_order_lag(f, command, alpha, lower, upper):  # pragma: no cover - compiled
+    """One step of :class:`sim.actuators.lag.FirstOrderLag`, in place.
+
+    ``f <- clip(f + alpha (command - f), lower, upper)``, element by element
+    (the same arithmetic as the numpy expression).
+
+    Parameters
+    ----------
+    f : numpy.ndarray
+        Applied forces (n,) [N, N m], updated.
+    command : numpy.ndarray
+        Commanded forces (n,).
+    alpha : float
+        ``1 - exp(-dt / tau)``.
+    lower, upper : numpy.ndarray
+        Limits (n,).
+    """
+    for i in range(f.shape[0]):
+        v = f[i] + alpha * (command[i] - f[i])
+        if v < lower[i]:
+            v = lower[i]
+        elif v > upper[i]:
+            v = upper[i]
+        f[i] = v

@@ -26,6 +26,7 @@ import numpy as np
 
 from hctctrl.allocation import AllocationResult, Allocator
 from hctctrl.model.system import HCTSystem
+from sim.frames import PLANAR, PlanarFrame
 
 
 @dataclass(frozen=True)
@@ -43,11 +44,22 @@ class ControllerParams:
     model_every: int = 4  # refresh M and C qd + D + Q every N ticks (250 Hz at 1 kHz)
 
 
+def law_gains(params: ControllerParams, force: float) -> np.ndarray:
+    """The gains record of the compiled law (:data:`sim._compiled.LAW_GAINS`), shape (1,)."""
+    from sim._compiled import LAW_GAINS  # lazy: numba only when a loop runs
+
+    g = np.zeros(1, dtype=LAW_GAINS)
+    g["kp"], g["kd"], g["kf"], g["ki"] = params.kp, params.kd, params.kf, params.ki
+    g["kd_posture"], g["integral_limit"] = params.kd_posture, params.integral_limit
+    g["force"] = force
+    return g
+
+
 class MotionForceController:
     """Produces f_q each tick and allocates it."""
 
     def __init__(self, system: HCTSystem, allocator: Allocator, posture: np.ndarray,
-                 force: float, params: ControllerParams) -> None:
+                 force: float, params: ControllerParams, frame: PlanarFrame = PLANAR) -> None:
         self.system = system
         self.alloc = allocator
         self.ev = system.dynamics_evaluator()
@@ -57,7 +69,8 @@ class MotionForceController:
         w[: min(n, len(params.weights))] = params.weights[:n]
         self.w_inv = 1.0 / w
         self.posture = posture.copy()
-        self.posture_mask = np.r_[np.zeros(2), np.ones(n - 2)]  # translation is free
+        self.posture_mask = np.ones(n)
+        self.posture_mask[frame.position] = 0.0  # translation is free
         self.kp_vec = self.posture_mask * params.kp_posture
         self.force = force
         self.integral = 0.0
@@ -66,8 +79,7 @@ class MotionForceController:
         self.mm = np.eye(n)
         self.nonlin = np.zeros(n)
         self.n = n
-        self._gains = np.array([params.kp, params.kd, params.kf, params.ki, params.kd_posture,
-                                params.integral_limit, force, 0.0])
+        self.gains = law_gains(params, force)
         from sim import _compiled  # lazy: numba only when a loop runs
 
         self._law = _compiled.motion_force_law
@@ -80,7 +92,7 @@ class MotionForceController:
         mm, nonlin, x_e, j_e, jd = self.ev.evaluate(q, qd)
         ref = np.zeros((3, 2))
         ref[0] = x_e
-        self._law(q, qd, float(self.force), ref, mm, nonlin, x_e, j_e, jd, self._gains,
+        self._law(q, qd, float(self.force), ref, mm, nonlin, x_e, j_e, jd, self.gains, 1e-3,
                   self.w_inv, self.posture, self.kp_vec, 0.0, np.empty(self.n), np.empty(self.n))
 
     def step(self, q: np.ndarray, qd: np.ndarray, f_meas: float, ref: np.ndarray, dt: float
@@ -96,10 +108,9 @@ class MotionForceController:
         else:
             x_e, j_e, jdqd = self.ev.end_effector(q, qd)
         self.ticks += 1
-        self._gains[7] = dt
         qdd, f_q = np.empty(self.n), np.empty(self.n)
         self.integral = self._law(q, qd, f_meas, ref, self.mm, self.nonlin, x_e, j_e, jdqd,
-                                  self._gains, self.w_inv, self.posture, self.kp_vec,
+                                  self.gains, dt, self.w_inv, self.posture, self.kp_vec,
                                   self.integral, qdd, f_q)
         res = self.alloc.allocate(q, f_q)
         self.last_acc = qdd

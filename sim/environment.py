@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.frames import PLANAR, PlanarFrame
+
 
 @dataclass(frozen=True)
 class ContactParams:
@@ -36,17 +38,19 @@ class MovingContact:
     """Pad whose face follows ``z_ref(t)`` shifted by the design penetration."""
 
     def __init__(
-        self, params: ContactParams, z_ref: Callable[[float], tuple[float, float]]
+        self, params: ContactParams, z_ref: Callable[[float], tuple[float, float]],
+        frame: PlanarFrame = PLANAR,
     ) -> None:
         self.p = params
         self.z_ref = z_ref
+        self.axis = frame.normal_axis  # the world axis along s (z)
         self.offset = params.force / params.stiffness
 
     def force(self, t: float, x_e: np.ndarray, v_e: np.ndarray) -> float:
         """Force the end-effector applies to the pad along s [N] (>= 0)."""
         z, zd = self.z_ref(t)
-        pen = z + self.offset - float(x_e[1])
-        rate = zd - float(v_e[1])
+        pen = z + self.offset - float(x_e[self.axis])
+        rate = zd - float(v_e[self.axis])
         return max(0.0, self.p.stiffness * pen + self.p.damping * rate)
 
 

@@ -7,73 +7,137 @@ controller's predicted acceleration ``u`` as known input::
     q  <- q + dt qd + dt^2/2 u      qd <- qd + dt u      F <- F (random walk)
 
 with white acceleration noise ``sigma_acc`` and force random-walk noise
-``sigma_force``. Two measurement models: the vehicle pose (x, z, pitch) at the
-pose rate, and the joint encoders plus force sensor at the fast rate.
+``sigma_force``. Each sensor name has a linear measurement model ``z = H x +
+v``, ``v ~ N(0, R)``, with ``R`` from the estimator's own noise model
+(:class:`EstimatorParams`, not the sensors' truth); the samples that arrive in
+one tick are fused in one update. Built in: ``"pose"`` (x, z, theta),
+``"encoders"`` (joint angles), ``"force"`` (force along s);
+:meth:`StateEstimator.register` adds others.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from filterpy.kalman import KalmanFilter
 
-from sim.sensors import SensorParams
+from sim.frames import PLANAR, PlanarFrame
 
 
 @dataclass(frozen=True)
 class EstimatorParams:
-    """Process noise: acceleration [m/s^2, rad/s^2] and force rate [N/s^0.5]."""
+    """Process noise and the measurement noise the filter assumes.
+
+    Process: acceleration [m/s^2, rad/s^2] and force rate [N/s^0.5]. Assumed
+    measurement standard deviations: pose position [m] and pitch [rad],
+    encoders [rad], force [N] (by default equal to the true ones of
+    :class:`sim.sensors.planar.SensorParams`, a well-tuned filter).
+    """
 
     sigma_acc: float = 0.5
     sigma_force: float = 200.0
+    pose_position_std: float = 0.005
+    pose_pitch_std: float = 0.002
+    encoder_std: float = 1e-4
+    force_std: float = 1.0
 
 
 class StateEstimator:
-    """Wraps :class:`filterpy.kalman.KalmanFilter` (dim_x = 2 n_q + 1)."""
+    """Wraps :class:`filterpy.kalman.KalmanFilter` (dim_x = 2 n_q + 1).
+
+    Parameters
+    ----------
+    n_q : int
+        Number of generalized coordinates.
+    dt : float
+        Prediction step [s].
+    q0 : numpy.ndarray
+        Initial configuration estimate (n_q,) [m, rad].
+    f0 : float
+        Initial force estimate along s [N].
+    params : EstimatorParams
+        Process and assumed measurement noise.
+    frame : PlanarFrame
+        Which entries of ``q`` the pose and the encoders measure.
+    """
+
+    #: Sensors whose first sample sets the initial estimate of what they measure.
+    initial_names: tuple[str, ...] = ("pose",)
 
     def __init__(self, n_q: int, dt: float, q0: np.ndarray, f0: float,
-                 params: EstimatorParams, sensors: SensorParams) -> None:
+                 params: EstimatorParams, frame: PlanarFrame = PLANAR) -> None:
         n = n_q
         self.n = n
-        kf = KalmanFilter(dim_x=2 * n + 1, dim_z=3)
-        f = np.eye(2 * n + 1)
+        nx = 2 * n + 1
+        self.nx = nx
+        kf = KalmanFilter(dim_x=nx, dim_z=1)
+        f = np.eye(nx)
         f[:n, n : 2 * n] = dt * np.eye(n)
         kf.F = f
-        b = np.zeros((2 * n + 1, n))
+        b = np.zeros((nx, n))
         b[:n] = 0.5 * dt * dt * np.eye(n)
         b[n : 2 * n] = dt * np.eye(n)
         kf.B = b
         g = np.vstack([0.5 * dt * dt * np.eye(n), dt * np.eye(n)])
-        qn = np.zeros((2 * n + 1, 2 * n + 1))
+        qn = np.zeros((nx, nx))
         qn[: 2 * n, : 2 * n] = g @ g.T * params.sigma_acc**2  # Q = G G' sigma^2
         qn[-1, -1] = params.sigma_force**2 * dt
         kf.Q = qn
         kf.x = np.concatenate([q0, np.zeros(n), [f0]])
-        p0 = np.diag(np.r_[np.full(n, 1e-4), np.full(n, 1e-4), 25.0])
-        kf.P = p0
-        self.h_pose = np.zeros((3, 2 * n + 1))
-        self.h_pose[:, :3] = np.eye(3)
-        self.r_pose = np.diag([sensors.pose_position_std**2, sensors.pose_position_std**2,
-                               sensors.pose_pitch_std**2])
-        m = n - 3
-        self.h_fast = np.zeros((m + 1, 2 * n + 1))
-        self.h_fast[:m, 3:n] = np.eye(m)
-        self.h_fast[m, -1] = 1.0
-        self.r_fast = np.diag(np.r_[np.full(m, sensors.encoder_std**2), sensors.force_std**2])
+        kf.P = np.diag(np.r_[np.full(n, 1e-4), np.full(n, 1e-4), 25.0])
         self.kf = kf
+        self.models: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self._stacked: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
+        idx = np.arange(n)
+        pos, pitch = params.pose_position_std, params.pose_pitch_std
+        self.register("pose", idx[frame.pose], [pos, pos, pitch])
+        joints = idx[frame.joints]
+        self.register("encoders", joints, [params.encoder_std] * len(joints))
+        self.register("force", [nx - 1], [params.force_std])
+
+    def register(self, name: str, rows: Sequence[int] | np.ndarray,
+                 std: Sequence[float]) -> None:
+        """Measurement ``name`` reads the state entries ``rows`` with noise ``std``.
+
+        Parameters
+        ----------
+        name : str
+            The sensor's name.
+        rows : sequence of int
+            Indices into ``x = (q, qd, F)`` measured directly.
+        std : sequence of float
+            Assumed noise standard deviation of each (same units).
+        """
+        rows = np.asarray(rows, dtype=int)
+        h = np.zeros((len(rows), self.nx))
+        h[np.arange(len(rows)), rows] = 1.0
+        self.models[name] = (h, np.asarray(std, dtype=float) ** 2)
+        self._stacked.clear()
+
+    def knows(self, name: str) -> bool:
+        """Whether measurement ``name`` has a model (the loop fuses only those)."""
+        return name in self.models
+
+    def initialise(self, samples: dict[str, np.ndarray]) -> None:
+        """Set the estimated entries measured by ``samples`` (name -> z) to the samples."""
+        for name, z in samples.items():
+            h, _ = self.models[name]
+            self.kf.x[np.argmax(h, axis=1)] = z
 
     def predict(self, acc: np.ndarray) -> None:
         """Time update with the predicted acceleration ``acc`` (n_q,)."""
         self.kf.predict(u=acc)  # x = F x + B u;  P = F P F' + Q
 
-    def update_pose(self, z: np.ndarray) -> None:
-        """Measurement update with (x, z, pitch)."""
-        self.kf.update(z, R=self.r_pose, H=self.h_pose)
-
-    def update_fast(self, joints: np.ndarray, force: float) -> None:
-        """Measurement update with the joint encoders and the force sensor."""
-        self.kf.update(np.r_[joints, force], R=self.r_fast, H=self.h_fast)
+    def update(self, names: tuple[str, ...], z: np.ndarray) -> None:
+        """Measurement update with the samples of ``names``, concatenated in ``z``."""
+        hr = self._stacked.get(names)
+        if hr is None:
+            hs, rs = zip(*(self.models[n] for n in names))
+            hr = (np.vstack(hs), np.diag(np.concatenate(rs)))
+            self._stacked[names] = hr
+        self.kf.update(z, R=hr[1], H=hr[0])
 
     @property
     def q(self) -> np.ndarray:

@@ -26,6 +26,7 @@ import numpy as np
 from hctctrl.capability import end_effector_force_set
 from hctctrl.model.collision import check_collisions
 from hctctrl.model.system import HCTSystem
+from sim.frames import PLANAR, PlanarFrame
 
 
 @dataclass(frozen=True)
@@ -43,9 +44,11 @@ class TaskParams:
 class CircleTask:
     """Reference position, velocity and acceleration on the circle."""
 
-    def __init__(self, start: np.ndarray, params: TaskParams) -> None:
+    def __init__(self, start: np.ndarray, params: TaskParams, frame: PlanarFrame = PLANAR
+                 ) -> None:
         self.p = params
-        self.centre = np.asarray(start, dtype=float) - np.array([params.radius, 0.0])
+        self.centre = np.array(start, dtype=float)
+        self.centre[frame.tangent_axis] -= params.radius
         self.omega = 2.0 * math.pi / params.period
         self._t_cached = math.nan
         self._cached = self._reference(0.0)
@@ -134,7 +137,8 @@ class PostureSearch:
 
 
 def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
-                   params: TaskParams, steps: int = 9) -> PostureSearch:
+                   params: TaskParams, steps: int = 9, frame: PlanarFrame = PLANAR
+                   ) -> PostureSearch:
     """Posture (pitch, joints) with the largest alpha_M along s = (0, -1) containing ``force``.
 
     A grid search over pitch in ``[-pitch_limit, pitch_limit]`` and each joint in
@@ -148,15 +152,15 @@ def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
     """
     pitches = np.linspace(-params.pitch_limit, params.pitch_limit, steps)
     joints = [np.linspace(-params.joint_limit, params.joint_limit, steps)] * system.n_m
-    s = np.array([0.0, -1.0])
-    zero = np.zeros(2)
+    s = frame.s
+    zero = np.zeros(len(s))
     best: tuple[tuple[bool, bool, float], np.ndarray, float, float] | None = None
     n_coll = n_hover = n_all = 0
     for combo in itertools.product(pitches, *joints):
         n_all += 1
         q = q_start.copy()
-        q[2] = combo[0]
-        q[3:] = combo[1:]
+        q[frame.attitude] = combo[0]
+        q[frame.joints] = combo[1:]
         if not check_collisions(system, q).free:
             n_coll += 1
             continue
@@ -178,7 +182,8 @@ def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
 
 
 def capable_posture(system: HCTSystem, q_start: np.ndarray, force: float,
-                    params: TaskParams, steps: int = 9) -> tuple[np.ndarray, float]:
+                    params: TaskParams, steps: int = 9, frame: PlanarFrame = PLANAR
+                    ) -> tuple[np.ndarray, float]:
     """``(q, alpha_M)`` of :func:`search_posture` (collision-free, hovering, largest alpha_M)."""
-    found = search_posture(system, q_start, force, params, steps)
+    found = search_posture(system, q_start, force, params, steps, frame)
     return found.q, found.alpha_max

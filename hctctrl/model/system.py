@@ -138,6 +138,23 @@ class HCTSystem:
         """
         return self._act.actuation_matrix(self.check_q(q), out)
 
+    def actuation_matrix_into(self, q: FloatArray, out: FloatArray) -> None:
+        """Refresh the configuration-dependent entries of J_a^T(q) in ``out``, in place.
+
+        The control-loop path: one compiled call, no validation, no allocation.
+        ``out`` must be a float64 (n_q, n_a) array that :meth:`actuation_matrix`
+        has filled once (``actuation_matrix(q0, out)``): the entries that do not
+        depend on ``q`` are not rewritten.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Finite configuration (n_q,) [m, rad], float64.
+        out : numpy.ndarray
+            The (n_q, n_a) array to update.
+        """
+        self._act.fill(q, out)
+
     def vehicle_jacobian(self, q: Any) -> FloatArray:
         """J_v(q) (n_v, n_v), eq. (4): generalized vehicle velocity to body velocity."""
         return self.chain.vehicle_jacobian(self.check_q(q))

@@ -117,3 +117,14 @@ def test_thruster_matrix_and_body_frames(paper):
     assert np.allclose(ends[-1], [25.1735, 10.0 + 0.315 + 0.45 + 0.5])  # straight down (+z)
     assert np.allclose(ends[-1], paper.end_effector_position(q))
 
+
+
+@pytest.mark.parametrize("name", ["paper_planar", "spatial_example"])
+def test_actuation_matrix_into_refreshes_a_filled_matrix(name, rng):
+    """The loop path (constant entries once, then in place) equals a fresh J_a^T(q)."""
+    system = getattr(models, name)()
+    out = system.actuation_matrix(system.default_configuration()).copy()
+    for _ in range(5):
+        q = random_q(system, rng)
+        system.actuation_matrix_into(q, out)
+        np.testing.assert_array_equal(out, system.actuation_matrix(q))

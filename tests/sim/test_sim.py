@@ -10,13 +10,16 @@ import pytest
 from hctctrl import models
 from hctctrl.allocation import Allocator
 from hctctrl.cli import main
-from sim.actuators import ActuatorParams, Actuators
+from hctctrl.exceptions import SimulationError
+from sim.actuators.lag import ActuatorParams, lag_bank
 from sim.environment import ContactParams, CurrentParams, MovingContact
 from sim.estimator import EstimatorParams, StateEstimator
+from sim.frames import PLANAR
 from sim.integrator import rk4, semi_implicit_euler
-from sim.plant import Plant
+from sim.plants.base import PlantState
+from sim.plants.lightweight import LightweightPlant
 from sim.runner import SimConfig, run
-from sim.sensors import SensorParams, Sensors
+from sim.sensors.planar import SensorParams, planar_sensors
 from sim.task import CircleTask, TaskParams
 
 
@@ -41,14 +44,15 @@ def test_plant_at_rest_holding_the_static_bias_stays_at_rest():
     system = models.paper_planar()
     q0 = np.array([25.0, 10.0, -0.175, 0.25, 0.0])
     f_a = Allocator(system).allocate(q0, system.bias(q0)).f_a
-    act = Actuators(system, ActuatorParams(), f_a)
+    bank = lag_bank(system, ActuatorParams())
+    bank.reset(f_a)
     task = CircleTask(system.end_effector_position(q0) - np.array([0.0, 5.0]), TaskParams())
     contact = MovingContact(ContactParams(force=0.0, stiffness=1.0, damping=0.0), task.z_ref)
     assert Allocator(system).allocate(q0, system.bias(q0)).feasible
-    plant = Plant(system, q0, act, contact, CurrentParams())
+    plant = LightweightPlant(system, contact, CurrentParams())
+    plant.reset(q0)
     for _ in range(2000):
-        plant.observe()
-        plant.step(f_a, 1e-3)
+        plant.step(bank.step(f_a, 1e-3, plant.state()), 1e-3)
     assert np.max(np.abs(plant.q - q0)) < 1e-8
     assert np.max(np.abs(plant.qd)) < 1e-8
 
@@ -69,20 +73,21 @@ def test_contact_force_matches_its_formula():
 def test_kalman_filter_error_shrinks(rng):
     """A seeded noisy run of a moving system: the estimate converges from a 5 cm error."""
     n, dt = 5, 1e-3
-    sp = SensorParams()
     truth = np.array([25.0, 10.0, 0.1, 0.3, -0.2])
     est = StateEstimator(n, dt, truth + np.r_[0.05, -0.05, 0.02, 0.0, 0.0], 150.0,
-                         EstimatorParams(), sp)
-    sensors = Sensors(sp, 3000, 2, rng)
+                         EstimatorParams())
+    pose, enc, force = planar_sensors(SensorParams(), 2, PLANAR)
     vel = np.array([0.1, -0.05, 0.01, 0.02, 0.0])
+    contact = PLANAR.force_vector(150.0)
     first = None
     for k in range(3000):
         truth = truth + dt * vel
+        st = PlantState(k * dt, truth, vel, np.zeros(2), np.zeros(2), contact)
         est.predict(np.zeros(n))
         if k % 20 == 0:
-            est.update_pose(sensors.pose(k, truth))
+            est.update(("pose",), pose.measure(st, rng))
         if k % 4 == 0:
-            est.update_fast(sensors.encoders(k, truth), sensors.force(k, 150.0))
+            est.update(("encoders", "force"), np.r_[enc.measure(st, rng), force.measure(st, rng)])
         if k == 20:
             first = np.linalg.norm(est.q[:2] - truth[:2])
     final = np.linalg.norm(est.q[:2] - truth[:2])
@@ -93,9 +98,11 @@ def test_kalman_filter_error_shrinks(rng):
 
 def test_actuators_lag_and_cables_never_push():
     system = models.paper_planar()
-    act = Actuators(system, ActuatorParams(), np.zeros(8))
+    bank = lag_bank(system, ActuatorParams())
+    bank.reset(np.zeros(8))
     cmd = np.array([75.0, 0, 0, 0, -500.0, 500.0, 0, 0])
-    f = act.step(cmd, 0.05)
+    f = bank.step(cmd, 0.05, PlantState(0.0, np.zeros(5), np.zeros(5), np.zeros(2), np.zeros(2),
+                                        np.zeros(2)))
     assert f[0] == pytest.approx(75.0 * (1 - np.exp(-1.0)))
     assert f[4] == 0.0  # a cable commanded to push stays slack
     assert f[5] == pytest.approx(500.0 * (1 - np.exp(-0.5)))
@@ -117,6 +124,7 @@ def test_divergence_stops_cleanly_with_a_partial_log():
     cfg = SimConfig(duration=3.0, max_speed=1e-6)
     res = run(models.paper_planar(), cfg, "hct")
     assert res.summary["status"].startswith("diverged: runaway velocity")
+    assert isinstance(res.error, SimulationError)
     assert 0 < res.log["t"].size < 3000
 
 
@@ -152,14 +160,18 @@ kernels = {f"{m.__name__}.{n}": getattr(m, n) for m in (model_kernels, alloc_ker
            for n in dir(m) if hasattr(getattr(m, n), "signatures")}
 seen = {}
 
-class Probe(runner.MotionForceController):
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)  # the last object built before the loop
+class Probe:
+    def on_start(self, loop):  # every component is built; the first tick comes next
         seen.update({k: len(f.signatures) for k, f in kernels.items()})
 
-runner.MotionForceController = Probe
+    def on_tick(self, loop, k, t):
+        pass
+
+    def on_end(self, loop):
+        pass
+
 system = models.paper_planar() if sys.argv[1] == "hct" else models.paper_planar().without_cables()
-runner.run(system, runner.SimConfig(duration=1.0))
+runner.run(system, runner.SimConfig(duration=1.0), hooks=[Probe()])
 print(json.dumps({k: [seen[k], len(f.signatures)] for k, f in kernels.items()}))
 """
 

@@ -1,0 +1,1 @@
+"""Actuator models: commanded -> applied forces (protocol in :mod:`sim.actuators.base`)."""

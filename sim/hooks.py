@@ -1,0 +1,78 @@
+"""Tick hooks: code that runs at the start, at the end of every tick and at the end of a run.
+
+Faults, recorders and guards are hooks: each gets the :class:`sim.loop.Loop`
+(its components, log and state) and may add log channels in ``on_start``,
+change a component (``loop.allocator.set_available(...)``) in ``on_tick``, or
+stop the run by raising :class:`hctctrl.exceptions.SimulationError`, which the
+loop records as the run's status (the log is kept up to that tick).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Protocol
+
+from hctctrl.exceptions import SimulationError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from sim.loop import Loop
+
+
+class TickHook(Protocol):
+    """Called by :meth:`sim.loop.Loop.run`."""
+
+    def on_start(self, loop: Loop) -> None:
+        """Before the first tick (after every component is built and compiled)."""
+        ...
+
+    def on_tick(self, loop: Loop, k: int, t: float) -> None:
+        """At the end of tick ``k`` (time ``t`` [s] at its start), after the plant step."""
+        ...
+
+    def on_end(self, loop: Loop) -> None:
+        """After the last tick (also after a divergence)."""
+        ...
+
+
+class DivergenceGuard:
+    """Stops the run on a non-finite state, a runaway velocity or a runaway position.
+
+    Parameters
+    ----------
+    max_speed : float
+        Largest ``|qd|`` [m/s, rad/s] before the run is declared diverged.
+    max_excursion : float
+        Largest distance [m] of the vehicle from its start position.
+    """
+
+    def __init__(self, max_speed: float, max_excursion: float) -> None:
+        self.max_speed2 = max_speed**2
+        self.max_exc2 = max_excursion**2
+        self.origin = (0.0, 0.0)
+        self.position = slice(0, 2)
+
+    def on_start(self, loop: Loop) -> None:
+        """Remember the vehicle's start position."""
+        q = loop.plant.state().q
+        self.position = loop.frame.position
+        p = q[self.position]
+        self.origin = (float(p[0]), float(p[1]))
+
+    def on_tick(self, loop: Loop, k: int, t: float) -> None:
+        """Raise :class:`SimulationError` if the new state diverged."""
+        st = loop.plant.state()
+        q, qd = st.q, st.qd
+        speed2 = float(qd @ qd)
+        p = q[self.position]
+        dx, dz = float(p[0]) - self.origin[0], float(p[1]) - self.origin[1]
+        if not math.isfinite(speed2 + dx + float(q @ q)):
+            raise SimulationError(f"non-finite state at t = {st.t:.3f} s")
+        if speed2 > self.max_speed2:
+            raise SimulationError(
+                f"runaway velocity |qd| = {math.sqrt(speed2):.1f} at t = {st.t:.3f} s")
+        if dx * dx + dz * dz > self.max_exc2:
+            raise SimulationError(
+                f"runaway position (moved {math.hypot(dx, dz):.1f} m) at t = {st.t:.3f} s")
+
+    def on_end(self, loop: Loop) -> None:
+        """Nothing to do."""

@@ -1,0 +1,307 @@
+"""The closed loop: build the components of a run, then tick them.
+
+One tick (control period ``dt``, 1 ms by default)::
+
+    plant state -> sensors that are due (each at its own rate, own generator)
+    -> Kalman filter (predict every tick, one update with the samples that arrived)
+    -> controller f_q -> Allocator -> actuator bank -> plant step (``substeps`` times)
+    -> tick hooks (faults, recorders, the divergence guard)
+
+:func:`build` selects the components: the defaults of :class:`Components`
+(the lightweight plant, first-order lags, the planar sensors) or the
+factories a caller passes instead. A :class:`hctctrl.exceptions.SimulationError`
+raised by a hook or a component ends the run with a partial log and the
+error's message as status.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hctctrl.allocation import AllocationStatus, Allocator
+from hctctrl.exceptions import SimulationError
+from hctctrl.model.system import HCTSystem
+from sim.actuators.base import ActuatorBank
+from sim.actuators.lag import lag_bank
+from sim.config import SimConfig
+from sim.controller import MotionForceController
+from sim.environment import MovingContact
+from sim.estimator import StateEstimator
+from sim.frames import PLANAR, PlanarFrame
+from sim.hooks import DivergenceGuard, TickHook
+from sim.log import TickLog
+from sim.metrics import summarize
+from sim.plants.base import Plant
+from sim.plants.lightweight import LightweightPlant
+from sim.sensors.base import Sensor, ticks_between_samples
+from sim.sensors.planar import planar_sensors
+from sim.task import CircleTask, capable_posture
+
+#: Allocation status -> the small integer stored in the log's ``status`` channel.
+STATUS_CODES = {s: i for i, s in enumerate(AllocationStatus)}
+
+PlantFactory = Callable[[HCTSystem, SimConfig, MovingContact, PlanarFrame], Plant]
+ActuatorFactory = Callable[[HCTSystem, SimConfig], ActuatorBank]
+SensorFactory = Callable[[HCTSystem, SimConfig, PlanarFrame], Sequence[Sensor]]
+
+
+def lightweight_plant(system: HCTSystem, config: SimConfig, contact: MovingContact,
+                      frame: PlanarFrame) -> Plant:
+    """The default plant: :class:`sim.plants.lightweight.LightweightPlant`."""
+    return LightweightPlant(system, contact, config.current, config.integrator, frame)
+
+
+def lag_actuators(system: HCTSystem, config: SimConfig) -> ActuatorBank:
+    """The default actuators: first-order lags (:func:`sim.actuators.lag.lag_bank`)."""
+    return lag_bank(system, config.actuators)
+
+
+def default_sensors(system: HCTSystem, config: SimConfig, frame: PlanarFrame
+                    ) -> Sequence[Sensor]:
+    """The default sensors: pose, encoders, force (:func:`sim.sensors.planar.planar_sensors`)."""
+    return planar_sensors(config.sensors, system.n_m, frame)
+
+
+@dataclass(frozen=True)
+class Components:
+    """The place that selects a run's plant, actuators, sensors and frame.
+
+    Each field is a factory called by :func:`build`; pass another one to swap
+    the component, e.g. ``build(system, config, Components(plant=my_plant))``.
+    """
+
+    plant: PlantFactory = lightweight_plant
+    actuators: ActuatorFactory = lag_actuators
+    sensors: SensorFactory = default_sensors
+    frame: PlanarFrame = field(default_factory=lambda: PLANAR)
+
+
+@dataclass
+class RunResult:
+    """Log (arrays, one row per tick), summary metrics and the posture used.
+
+    ``error`` is the :class:`~hctctrl.exceptions.SimulationError` that ended
+    the run early (``None`` when it completed); ``constants`` are the log's
+    per-run arrays (see :meth:`sim.log.TickLog.add_constant`).
+    """
+
+    label: str
+    log: dict[str, np.ndarray]
+    summary: dict[str, Any]
+    record: dict[str, np.ndarray] | None = None
+    system: HCTSystem | None = None
+    error: SimulationError | None = None
+    constants: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+class Loop:
+    """The components of one run, wired; :meth:`run` ticks them.
+
+    Built by :func:`build`; hooks read (and may change) the attributes:
+    ``system, config, frame, plant, actuators, sensors, estimator, controller,
+    allocator, task, log``, ``sensor_rngs`` (one generator per sensor), ``rng`` (a
+    generator for hooks), the posture ``q0`` and, during a tick, ``f_q``
+    and ``allocation`` (the controller's last output).
+    """
+
+    def __init__(self, system: HCTSystem, config: SimConfig, frame: PlanarFrame, plant: Plant,
+                 actuators: ActuatorBank, sensors: Sequence[Sensor], estimator: StateEstimator,
+                 controller: MotionForceController, allocator: Allocator, task: CircleTask,
+                 sensor_rngs: Sequence[np.random.Generator], q0: np.ndarray, alpha0: float,
+                 label: str) -> None:
+        self.system, self.config, self.frame = system, config, frame
+        self.plant, self.actuators, self.sensors = plant, actuators, list(sensors)
+        self.sensor_rngs = list(sensor_rngs)
+        self.rng = np.random.default_rng(config.seed)  # for hooks (faults drawn at random)
+        self.estimator, self.controller, self.allocator = estimator, controller, allocator
+        self.task, self.q0, self.alpha0, self.label = task, q0, alpha0, label
+        self.n_ticks = config.n_ticks()
+        self.log = TickLog(self.n_ticks)
+        self.log.add_constant("status_names", [s.value for s in AllocationStatus])
+        self.guard = DivergenceGuard(config.max_speed, config.max_excursion)
+        self.f_q = np.zeros(system.n_q)
+        self.allocation: Any = None
+
+    def run(self, hooks: Iterable[TickHook] = (), progress: Callable[[int], Any] | None = None
+            ) -> RunResult:
+        """Tick until the configured duration or a :class:`SimulationError`.
+
+        Parameters
+        ----------
+        hooks : iterable of TickHook
+            Called in order at the start, at the end of every tick (before the
+            divergence guard) and at the end.
+        progress : callable, optional
+            ``progress(ticks_done)``, called every 1000 ticks (a progress bar).
+        """
+        hooks = [*hooks, self.guard]
+        cfg, sys_, log = self.config, self.system, self.log
+        nq, na = sys_.n_q, sys_.n_a
+        ne = len(self.frame.s)
+        ch = {name: log.add_channel(name, shape) for name, shape in (
+            ("t", ()), ("q", (nq,)), ("qd", (nq,)), ("q_est", (nq,)), ("qd_est", (nq,)),
+            ("x_e", (ne,)), ("x_ref", (ne,)), ("force", ()), ("force_est", ()),
+            ("f_q_desired", (nq,)), ("f_q_achieved", (nq,)), ("f_a_command", (na,)),
+            ("f_a_applied", (na,)), ("alloc_time", ()))}
+        status = log.add_channel("status", (), np.int8)
+        feasible = log.add_channel("feasible", (), bool)
+        for h in hooks:
+            h.on_start(self)
+        plant, bank, est, ctrl, task = (self.plant, self.actuators, self.estimator,
+                                        self.controller, self.task)
+        frame = self.frame
+        sched = []  # (sensor, its generator, ticks between samples, name, log channel or None)
+        for sensor, rng in zip(self.sensors, self.sensor_rngs):
+            every = ticks_between_samples(sensor.rate, cfg.dt)
+            fused = est.knows(sensor.name)
+            lane = None
+            if not fused:  # a sensor the estimator does not use: its samples go to the log
+                # its shape from one sample drawn with a throwaway generator
+                shape = np.shape(sensor.measure(plant.state(), np.random.default_rng(0)))
+                lane = log.add_channel(f"sensor_{sensor.name}", shape)
+                lane[:] = np.nan
+            sched.append((sensor, rng, every, sensor.name, lane))
+        dt, substeps = cfg.dt, cfg.substeps
+        sub_dt = dt / substeps
+        l_t, l_q, l_qd, l_qe, l_qde = ch["t"], ch["q"], ch["qd"], ch["q_est"], ch["qd_est"]
+        l_xe, l_xr, l_f, l_fe = ch["x_e"], ch["x_ref"], ch["force"], ch["force_est"]
+        l_fqd, l_fqa, l_cmd, l_app = (ch["f_q_desired"], ch["f_q_achieved"], ch["f_a_command"],
+                                      ch["f_a_applied"])
+        l_time = ch["alloc_time"]
+        n_done = 0
+        error: SimulationError | None = None
+        wall0 = time.perf_counter()
+        try:
+            for k in range(self.n_ticks):
+                t = k * dt
+                st = plant.state()
+                est.predict(ctrl.last_acc)
+                names, zs = [], []
+                for sensor, rng, every, name, lane in sched:
+                    if k % every == 0:
+                        if lane is None:
+                            names.append(name)
+                            zs.append(sensor.measure(st, rng))
+                        else:
+                            lane[k] = sensor.measure(st, rng)
+                if names:
+                    est.update(tuple(names), np.concatenate(zs))
+                ref = task.reference(t)
+                f_q, res = ctrl.step(est.q, est.qd, est.force, ref, dt)
+                self.f_q, self.allocation = f_q, res
+                l_t[k] = t
+                l_q[k] = st.q
+                l_qd[k] = st.qd
+                l_qe[k] = est.q
+                l_qde[k] = est.qd
+                l_xe[k] = st.x_e
+                l_xr[k] = ref[0]
+                l_f[k] = frame.along_s(st.contact)
+                l_fe[k] = est.force
+                l_fqd[k] = f_q
+                l_fqa[k] = res.achieved
+                l_cmd[k] = res.f_a
+                l_app[k] = bank.applied
+                status[k] = STATUS_CODES[res.status]
+                feasible[k] = res.feasible
+                l_time[k] = res.solve_time
+                n_done = k + 1
+                for i in range(substeps):
+                    if i:
+                        st = plant.state()
+                    plant.step(bank.step(res.f_a, sub_dt, st), sub_dt)
+                if progress is not None and k % 1000 == 999:
+                    progress(1000)
+                for h in hooks:
+                    h.on_tick(self, k, t)
+        except SimulationError as exc:
+            error = exc
+        wall = time.perf_counter() - wall0
+        for h in hooks:
+            h.on_end(self)
+        data = log.trim(n_done)
+        reason = str(error) if error is not None else ""
+        summary = summarize(sys_, data, cfg, wall, n_done, reason, self.alpha0, self.frame)
+        summary["posture"] = self.q0.tolist()
+        record = next((h.record for h in hooks if isinstance(h, ProblemRecorder)), None)
+        return RunResult(self.label, data, summary, record, sys_, error, dict(log.constants))
+
+
+class ProblemRecorder:
+    """Tick hook that keeps every allocation problem: estimated q, f_q and J_a^T(q).
+
+    After the run, :attr:`record` holds ``q`` (n, n_q), ``f_q`` (n, n_q),
+    ``J_aT`` (n, n_q, n_a), ``lower`` and ``upper`` (n_a,) (the ``--record``
+    file of ``hctctrl simulate``, read by ``benchmarks/solvers.py``).
+    """
+
+    def __init__(self) -> None:
+        self.record: dict[str, np.ndarray] = {}
+        self._n = 0
+
+    def on_start(self, loop: Loop) -> None:
+        """Allocate the arrays."""
+        n, nq, na = loop.n_ticks, loop.system.n_q, loop.system.n_a
+        self.record = {"q": np.zeros((n, nq)), "f_q": np.zeros((n, nq)),
+                       "J_aT": np.zeros((n, nq, na))}
+        self._n = 0
+
+    def on_tick(self, loop: Loop, k: int, t: float) -> None:
+        """Store tick ``k``'s problem (the estimate is unchanged by the plant step)."""
+        q = loop.estimator.q
+        self.record["q"][k] = q
+        self.record["f_q"][k] = loop.f_q
+        self.record["J_aT"][k] = loop.allocator.actuation_matrix(q)
+        self._n = k + 1
+
+    def on_end(self, loop: Loop) -> None:
+        """Trim to the ticks done; add the bounds."""
+        self.record = {key: val[: self._n] for key, val in self.record.items()}
+        lo, hi = loop.system.actuator_bounds()
+        self.record["lower"], self.record["upper"] = np.array(lo), np.array(hi)
+
+
+def build(system: HCTSystem, config: SimConfig, components: Components | None = None,
+          label: str = "run") -> Loop:
+    """Choose the posture and build every component of a run (nothing is ticked yet).
+
+    Parameters
+    ----------
+    system : HCTSystem
+        The controller's (nominal) model; also the default plant's.
+    config : SimConfig
+        The run's configuration.
+    components : Components, optional
+        Factories of the plant, actuators, sensors and the frame (default:
+        :class:`Components`).
+    label : str
+        Name of the run (``hct``, ``cable_free``, ...).
+    """
+    comp = components if components is not None else Components()
+    cfg, frame = config, comp.frame
+    force = cfg.contact.force
+    q0, alpha0 = capable_posture(system, system.default_configuration().copy(), force,
+                                 cfg.task, frame=frame)
+    task = CircleTask(system.end_effector_position(q0), cfg.task, frame)
+    contact = MovingContact(cfg.contact, task.z_ref, frame)
+    alloc = Allocator(system, cfg.solver)
+    f_static = system.bias(q0) + system.end_effector_jacobian(q0).T @ frame.force_vector(force)
+    bank = comp.actuators(system, cfg)
+    bank.reset(alloc.allocate(q0, f_static).f_a)  # start holding the task force
+    plant = comp.plant(system, cfg, contact, frame)
+    plant.reset(q0)
+    sensors = list(comp.sensors(system, cfg, frame))
+    # one generator per sensor: adding a sensor leaves the others' noise unchanged
+    rngs = [np.random.default_rng(c) for c in np.random.SeedSequence(cfg.seed).spawn(len(sensors))]
+    st = plant.state()
+    est = StateEstimator(system.n_q, cfg.dt, q0, force, cfg.estimator, frame)
+    est.initialise({s.name: s.measure(st, r) for s, r in zip(sensors, rngs)
+                    if s.name in est.initial_names})
+    ctrl = MotionForceController(system, alloc, q0, force, cfg.controller, frame)
+    return Loop(system, cfg, frame, plant, bank, sensors, est, ctrl, alloc, task, rngs, q0,
+                alpha0, label)

@@ -1,0 +1,1 @@
+"""Plants: what the loop integrates (protocol in :mod:`sim.plants.base`)."""

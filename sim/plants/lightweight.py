@@ -1,0 +1,100 @@
+"""The lightweight plant: planar HCT-UVMS dynamics (eq. 2) with contact and current.
+
+``M(q) qdd + C qd + D(q, qd, zeta) + Q(q) + J_e^T f_e = J_a^T(q) f_applied``, where
+``f_applied`` comes from :mod:`sim.actuators` (through the loop) and ``f_e`` is
+the force the tip applies to the pad of :mod:`sim.environment`, along ``s``.
+The model is the controller's own (:meth:`hctctrl.HCTSystem.dynamics_evaluator`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hctctrl.model.system import HCTSystem
+from sim.environment import CurrentParams, MovingContact, current_at
+from sim.frames import PLANAR, PlanarFrame
+from sim.integrator import INTEGRATORS
+from sim.plants.base import PlantState
+
+
+class LightweightPlant:
+    """State ``(q, qd)`` integrated with a fixed step (implements :class:`sim.plants.base.Plant`).
+
+    Parameters
+    ----------
+    system : HCTSystem
+        A planar system (its dynamics are the plant's).
+    contact : MovingContact
+        The pad the tip presses.
+    current : CurrentParams
+        Optional slow variation of the description's sea current.
+    integrator : str
+        A key of :data:`sim.integrator.INTEGRATORS`.
+    frame : PlanarFrame
+        Task direction of the contact force.
+    """
+
+    def __init__(self, system: HCTSystem, contact: MovingContact, current: CurrentParams,
+                 integrator: str = "semi_implicit_euler", frame: PlanarFrame = PLANAR) -> None:
+        if integrator not in INTEGRATORS:
+            raise ValueError(f"integrator = {integrator!r} is unknown; use {sorted(INTEGRATORS)}")
+        self.system = system
+        self.frame = frame
+        self.ev = system.dynamics_evaluator()
+        self.contact = contact
+        self.current_params = current
+        self.base_current = np.array(system.description.environment.current, dtype=float)
+        self.step_fn = INTEGRATORS[integrator]
+        # J_a^T: the constant entries once; also compiles the kernel before the loop
+        self._jat = system.actuation_matrix(system.default_configuration())
+        self.f_applied = np.zeros(system.n_a)
+        self.reset(system.default_configuration())
+
+    def reset(self, q: np.ndarray, qd: np.ndarray | None = None, t: float = 0.0) -> None:
+        """Start from ``q`` [m, rad] and ``qd`` (default zero) at time ``t`` [s]."""
+        self.q = np.array(q, dtype=float)
+        self.qd = np.zeros(self.system.n_q) if qd is None else np.array(qd, dtype=float)
+        self._t0 = float(t)
+        self._steps = 0
+        self.t = self._t0
+        self._cache: tuple | None = None
+        self._state: PlantState | None = None
+
+    def state(self) -> PlantState:
+        """Tip position, velocity and contact force at the current state and time.
+
+        The model evaluation is kept for the next :meth:`step` (semi-implicit
+        Euler then costs one evaluation per step).
+        """
+        if self._state is None:
+            q, qd = self.q, self.qd
+            out = self.ev.evaluate(q, qd)
+            x_e, j_e = out[2], out[3]
+            v_e = j_e @ qd
+            f_e = self.frame.force_vector(self.contact.force(self.t, x_e, v_e))
+            self._cache = (q, qd, out, f_e)
+            self._state = PlantState(self.t, q, qd, x_e, v_e, f_e)
+        return self._state
+
+    def _acc(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        c = self._cache
+        if c is not None and c[0] is q and c[1] is qd:
+            terms, f_e = c[2], c[3]
+        else:
+            terms = self.ev.evaluate(q, qd)
+            f_e = self.frame.force_vector(self.contact.force(self.t, terms[2], terms[3] @ qd))
+        self.system.actuation_matrix_into(q, self._jat)
+        return self.ev.acceleration(terms, self._jat, self.f_applied, f_e)
+
+    def step(self, applied: np.ndarray, dt: float) -> None:
+        """Advance by ``dt`` [s] under the applied actuator forces (n_a,) [N, N m]."""
+        if self.current_params.amplitude:
+            cur = current_at(self.base_current, self.current_params, self.t)
+            self.ev.current = (cur[0], cur[1])
+            self._cache = None
+        self.f_applied = applied
+        self.q, self.qd = self.step_fn(self._acc, self.q, self.qd, dt)
+        self._cache = None
+        self._state = None
+        self._steps += 1
+        self.t = self._t0 + self._steps * dt  # exact multiples: the task reference is cached

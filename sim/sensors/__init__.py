@@ -1,0 +1,1 @@
+"""Sensors: truth -> measurements at their own rates (protocol in :mod:`sim.sensors.base`)."""

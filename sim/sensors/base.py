@@ -1,0 +1,53 @@
+"""The sensor seam: a named measurement of the true state, at its own rate.
+
+The loop calls :meth:`Sensor.measure` when the sensor is due (every
+``round(1 / (rate dt))`` control ticks, from tick 0) and hands the sample to
+the estimator under the sensor's ``name``; the samples of a sensor the
+estimator has no model for are written to the log channel
+``sensor_<name>`` (NaN between samples). Noise is drawn per sample from the
+sensor's own generator (spawned from the run's seed, one per sensor in order,
+so adding a sensor leaves the others' noise unchanged); a run is reproducible
+from its seed. The estimator never reads a sensor's true noise: it has its own
+noise model (:class:`sim.estimator.EstimatorParams`).
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from sim.plants.base import PlantState
+
+
+class Sensor(Protocol):
+    """A measurement with its own rate and noise model."""
+
+    name: str
+    rate: float  # [Hz]
+
+    def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
+        """One noisy sample of the true ``state`` (a new array)."""
+        ...
+
+
+class GaussianNoise:
+    """White Gaussian noise with per-component standard deviations.
+
+    Parameters
+    ----------
+    std : array_like
+        Standard deviation of each component (in the measurement's units).
+    """
+
+    def __init__(self, std: np.ndarray | list[float]) -> None:
+        self.std = np.array(std, dtype=float)
+
+    def sample(self, rng: np.random.Generator) -> np.ndarray:
+        """One draw, shape of ``std``."""
+        return rng.standard_normal(self.std.shape) * self.std
+
+
+def ticks_between_samples(rate: float, dt: float) -> int:
+    """Control ticks between two samples of a sensor at ``rate`` [Hz] (at least 1)."""
+    return max(1, int(round(1.0 / (rate * dt))))
