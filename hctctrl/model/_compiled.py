@@ -281,20 +281,12 @@ def planar_terms(chain, q, qd, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def forward_dynamics(mm, nonlin, jat, f_a, j_e, f_e, qdd):  # pragma: no cover - compiled
-    """Eq. (2) solved for ``qdd``: ``M qdd = J_a^T f_a - (C qd + D + Q) - J_e^T f_e``, in place.
+def solve_spd(mm, rhs, out):  # pragma: no cover - compiled
+    """``M out = rhs`` for a symmetric positive definite ``M`` (Cholesky in a scratch copy).
 
-    ``M`` is symmetric positive definite: a Cholesky factorisation (in a
-    scratch copy; ``mm`` is not modified). Returns False if M is not positive
-    definite (``qdd`` then undefined).
+    Returns False if M is not positive definite (``out`` then undefined).
     """
     n = mm.shape[0]
-    rhs = np.empty(n)
-    for i in range(n):
-        v = -nonlin[i] - j_e[0, i] * f_e[0] - j_e[1, i] * f_e[1]
-        for k in range(jat.shape[1]):
-            v += jat[i, k] * f_a[k]
-        rhs[i] = v
     low = np.zeros((n, n))
     for j in range(n):
         d = mm[j, j]
@@ -312,11 +304,77 @@ def forward_dynamics(mm, nonlin, jat, f_a, j_e, f_e, qdd):  # pragma: no cover -
     for i in range(n):  # L y = rhs
         v = rhs[i]
         for k in range(i):
-            v -= low[i, k] * qdd[k]
-        qdd[i] = v / low[i, i]
-    for i in range(n - 1, -1, -1):  # L^T qdd = y
-        v = qdd[i]
+            v -= low[i, k] * out[k]
+        out[i] = v / low[i, i]
+    for i in range(n - 1, -1, -1):  # L^T out = y
+        v = out[i]
         for k in range(i + 1, n):
-            v -= low[k, i] * qdd[k]
-        qdd[i] = v / low[i, i]
+            v -= low[k, i] * out[k]
+        out[i] = v / low[i, i]
+    return True
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def forward_dynamics(mm, nonlin, jat, f_a, j_e, f_e, qdd):  # pragma: no cover - compiled
+    """Eq. (2) solved for ``qdd``: ``M qdd = J_a^T f_a - (C qd + D + Q) - J_e^T f_e``, in place.
+
+    ``M`` is symmetric positive definite: a Cholesky factorisation (in a
+    scratch copy; ``mm`` is not modified). Returns False if M is not positive
+    definite (``qdd`` then undefined).
+    """
+    n = mm.shape[0]
+    rhs = np.empty(n)
+    for i in range(n):
+        v = -nonlin[i] - j_e[0, i] * f_e[0] - j_e[1, i] * f_e[1]
+        for k in range(jat.shape[1]):
+            v += jat[i, k] * f_a[k]
+        rhs[i] = v
+    return solve_spd(mm, rhs, qdd)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _stage(chain, q, qd, tau, mm, nonlin, x_e, j_e, jd, qdd):  # pragma: no cover - compiled
+    planar_terms(chain, q, qd, True, mm, nonlin, x_e, j_e, jd)
+    rhs = np.empty(q.shape[0])
+    for i in range(q.shape[0]):
+        rhs[i] = tau[i] - nonlin[i]
+    return solve_spd(mm, rhs, qdd)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def rk4_step(chain, q, qd, tau, dt, q_out, qd_out):  # pragma: no cover - compiled
+    """One classical RK4 step of ``M qdd + C qd + D + Q = tau`` with ``tau`` held over the step.
+
+    ``tau`` (n_q,) is the generalized input ``J_a^T f_a - J_e^T f_e`` [N, N m]
+    at the start of the step (a zero-order hold, like the actuator forces).
+    Returns False if M is not positive definite at a stage.
+    """
+    n = q.shape[0]
+    mm, nonlin = np.empty((n, n)), np.empty(n)
+    x_e, j_e, jd = np.empty(2), np.empty((2, n)), np.empty(2)
+    k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    qs, vs = np.empty(n), np.empty(n)
+    v2, v3 = np.empty(n), np.empty(n)
+    if not _stage(chain, q, qd, tau, mm, nonlin, x_e, j_e, jd, k1):
+        return False
+    for i in range(n):
+        qs[i] = q[i] + 0.5 * dt * qd[i]
+        vs[i] = qd[i] + 0.5 * dt * k1[i]
+        v2[i] = vs[i]
+    if not _stage(chain, qs, vs, tau, mm, nonlin, x_e, j_e, jd, k2):
+        return False
+    for i in range(n):
+        qs[i] = q[i] + 0.5 * dt * v2[i]
+        vs[i] = qd[i] + 0.5 * dt * k2[i]
+        v3[i] = vs[i]
+    if not _stage(chain, qs, vs, tau, mm, nonlin, x_e, j_e, jd, k3):
+        return False
+    for i in range(n):
+        qs[i] = q[i] + dt * v3[i]
+        vs[i] = qd[i] + dt * k3[i]
+    if not _stage(chain, qs, vs, tau, mm, nonlin, x_e, j_e, jd, k4):
+        return False
+    for i in range(n):
+        q_out[i] = q[i] + dt / 6.0 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + vs[i])
+        qd_out[i] = qd[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return True

@@ -310,11 +310,14 @@ class PlanarTermsEvaluator:
         self._dummy_v = np.zeros(0)
         self._kernel = _compiled.planar_terms
         self._forward = _compiled.forward_dynamics
+        self._rk4 = _compiled.rk4_step
         # compile (or load from numba's cache) now, not in the caller's loop
-        terms = self.evaluate(np.zeros(nq), np.zeros(nq))
-        self.end_effector(np.zeros(nq), np.zeros(nq))
+        zero = np.zeros(nq)
+        terms = self.evaluate(zero, zero)
+        self.end_effector(zero, zero)
         self._forward(terms[0], terms[1], np.zeros((nq, 1)), np.zeros(1), terms[3],
                       np.zeros(2), np.empty(nq))
+        self._rk4(self.chain_data, zero, zero, zero, 1e-3, np.empty(nq), np.empty(nq))
 
     @property
     def current(self) -> tuple[float, float]:
@@ -340,6 +343,31 @@ class PlanarTermsEvaluator:
         x_e, j_e, jd = np.empty(2), np.empty((2, nq)), np.empty(2)
         self._kernel(self.chain_data, q, qd, True, mm, nonlin, x_e, j_e, jd)
         return mm, nonlin, x_e, j_e, jd
+
+    def rk4_step(self, q: FloatArray, qd: FloatArray, tau: FloatArray,
+                 dt: float) -> tuple[FloatArray, FloatArray]:
+        """One RK4 step of eq. (2) in one compiled call; ``tau`` held over the step.
+
+        Parameters
+        ----------
+        q, qd : numpy.ndarray
+            State at the start of the step (n_q,).
+        tau : numpy.ndarray
+            Generalized input ``J_a^T f_a - J_e^T f_e`` (n_q,) [N, N m], a
+            zero-order hold over the step like the actuator commands.
+        dt : float
+            Step [s].
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(q, qd)`` at the end of the step (new arrays).
+        """
+        q_out, qd_out = np.empty(self.nq), np.empty(self.nq)
+        if not self._rk4(self.chain_data, q, qd, tau, dt, q_out, qd_out):
+            raise ModelError("the mass matrix is not positive definite at this state; "
+                             "check the body masses and added masses of the description")
+        return q_out, qd_out
 
     def acceleration(self, terms: tuple, jat: FloatArray, f_a: FloatArray,
                      f_e: FloatArray) -> FloatArray:

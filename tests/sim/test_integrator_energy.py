@@ -46,8 +46,21 @@ def _relative_drift(name: str, duration: float = 100.0, dt: float = 1e-3) -> flo
 
 
 def test_default_integrator_keeps_energy_within_a_tenth_of_a_percent():
-    """Default integrator, default step (1 ms), 100 s: |dE / E| <= 0.1 %."""
+    """Default integrator, default step (1 ms), 100 s: |dE / E| <= 0.1 %.
+
+    Both the Python step of :data:`INTEGRATORS` and the compiled
+    ``rk4_step`` the plant uses for RK4.
+    """
+    assert DEFAULT_INTEGRATOR == "rk4"
     assert abs(_relative_drift(DEFAULT_INTEGRATOR)) <= 1e-3
+    system = _conservative()
+    ev = system.dynamics_evaluator()
+    q, qd = system.default_configuration().copy(), np.array([0.3, -0.2, 0.5, 1.0, -1.5])
+    e0 = 0.5 * qd @ system.mass_matrix(q) @ qd
+    tau = np.zeros(system.n_q)
+    for _ in range(100_000):
+        q, qd = ev.rk4_step(q, qd, tau, 1e-3)
+    assert abs(0.5 * qd @ system.mass_matrix(q) @ qd - e0) <= 1e-3 * e0
 
 
 @pytest.mark.parametrize("name", sorted(INTEGRATORS))
@@ -63,3 +76,25 @@ def test_energy_drift_of_each_integrator(name):
         assert abs(drift) <= 1e-9
     else:
         assert 1e-3 < abs(drift) < 0.2
+
+
+def test_compiled_rk4_step_equals_the_python_rk4(rng):
+    """``PlanarTermsEvaluator.rk4_step`` (one compiled call) against sim.integrator.rk4."""
+    from hctctrl import models
+    from sim.integrator import rk4
+
+    system = models.paper_planar()
+    ev = system.dynamics_evaluator()
+    for _ in range(5):
+        q = system.default_configuration() + 0.2 * rng.standard_normal(system.n_q)
+        qd = rng.standard_normal(system.n_q)
+        tau = 50.0 * rng.standard_normal(system.n_q)
+
+        def acc(q, qd, tau=tau):
+            mm, nonlin, *_ = ev.evaluate(q, qd)
+            return np.linalg.solve(mm, tau - nonlin)
+
+        expect = rk4(acc, q, qd, 1e-3)
+        got = ev.rk4_step(q, qd, tau, 1e-3)
+        assert np.allclose(got[0], expect[0], rtol=0, atol=1e-13)
+        assert np.allclose(got[1], expect[1], rtol=0, atol=1e-11)
