@@ -108,6 +108,39 @@ def test_spatial_ray_range_equals_lp(spatial, rng):
         assert _close(ours[0], ref[0]) and _close(ours[1], ref[1])
 
 
+@pytest.mark.parametrize("which", ["spatial_example", "random"])
+def test_spatial_ray_range_in_motion_equals_lp(which, spatial, rng):
+    """F_e of a moving spatial system (qd, qdd != 0) along random directions equals the LP.
+
+    The LP's right side is assembled from the separate terms ``M qdd + C qd + D + Q``
+    (``C qd`` with the added mass on the relative velocity); the force sets
+    really move with the velocity (a set at rest would fail the LP).
+    """
+    from random_systems import random_spatial_system
+
+    system = spatial if which == "spatial_example" else random_spatial_system(4)
+    lo, hi = system.actuator_bounds()
+    moved = nonempty = 0
+    for _ in range(12):
+        q = system.default_configuration() + 0.05 * rng.standard_normal(system.n_q)
+        qd = 0.1 * rng.standard_normal(system.n_q)
+        qdd = 0.01 * rng.standard_normal(system.n_q)
+        mm, cqd, dd, qq = system.dynamics_terms(q, qd)
+        h = mm @ qdd + cqd + dd + qq
+        jat, je = system.actuation_matrix(q), system.end_effector_jacobian(q)
+        s = rng.standard_normal(3) + np.array([0.0, 0.0, -1.0])  # mostly up: lines hit F_e
+        s /= np.linalg.norm(s)
+        ours = end_effector_force_set(system, q, qd, qdd).ray_range(s)
+        ref = lp_ray_range(jat, lo, hi, je, h, s)
+        assert _close(ours[0], ref[0]) and _close(ours[1], ref[1]), (ours, ref)
+        rest = end_effector_force_set(system, q).ray_range(s)
+        moved += not (_close(rest[0], ref[0]) and _close(rest[1], ref[1]))
+        if not np.isnan(ref[0]):
+            nonempty += 1
+            assert check_force(system, q, 0.5 * (ref[0] + ref[1]) * s, qd, qdd).feasible
+    assert moved >= 4 and nonempty >= 4, (moved, nonempty)
+
+
 def test_contains_agrees_with_lp_feasibility(paper, rng):
     lo, hi = paper.actuator_bounds()
     inside = 0
