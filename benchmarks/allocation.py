@@ -20,6 +20,7 @@ import numpy as np
 from benchmarks._timing import machine, us
 from hctctrl import models
 from hctctrl.allocation import Allocator, available_backends
+from hctctrl.allocation.precheck import FqPrecheck
 from hctctrl.capability import circle_path
 from hctctrl.model.system import HCTSystem
 
@@ -103,16 +104,17 @@ def main(argv: list[str] | None = None) -> int:
     for name in backends:
         alloc = Allocator(paper, name)
         times = _time_allocate(alloc, qs, fqs)
-        # the pre-check alone, on the same sequence (a fresh allocator: same refreshes)
+        # the pre-check alone, on the same sequence (a fresh one: the same refreshes)
         pre = np.empty(len(qs))
-        probe = Allocator(paper, name)
+        probe = FqPrecheck(*paper.actuator_bounds())
+        jat = np.zeros((paper.n_q, paper.n_a))
         for i, (q, fq) in enumerate(zip(qs, fqs)):
-            jat = probe.actuation_matrix(q)
+            paper.actuation_matrix(q, out=jat)
             t0 = clock()
-            probe._pre.check(jat, fq)
+            probe.check(jat, fq)
             pre[i] = clock() - t0
         rows.append((name, *_stats(times), float(np.median(pre)), float(np.mean(pre)),
-                     float(np.mean(times)), alloc._pre.refreshes))
+                     float(np.mean(times)), alloc.diagnostics().precheck_refreshes))
     # baselines on the same QPs
     import daqp
 

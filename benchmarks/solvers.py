@@ -42,6 +42,7 @@ from benchmarks._timing import machine
 from hctctrl import models
 from hctctrl.allocation import AllocationProblem, Allocator
 from hctctrl.allocation.backends import PERSISTENT, available_backends, make_backend
+from hctctrl.allocation.backends.qpsolvers_ import solve_with_qpsolvers
 from hctctrl.capability import generalized_force_set
 from hctctrl.model.system import HCTSystem
 
@@ -134,15 +135,9 @@ def _cold(name: str, n: int, n_eq: int) -> Solve:
 
 
 def _qpsolvers(solver: str) -> Solve:
-    import qpsolvers
-
-    kwargs = {"eps_abs": 1e-9} if solver in ("proxqp", "osqp", "scs") else {}
-
     def solve(p: AllocationProblem) -> tuple[np.ndarray | None, str]:
-        prob = qpsolvers.Problem(p.H, p.g, None, None, p.A, p.b, p.lower, p.upper)
-        sol = qpsolvers.solve_problem(prob, solver, None, False, **kwargs)
-        return (sol.x if sol.found and sol.x is not None else None), (
-            "solved" if sol.found else "not found")
+        out = solve_with_qpsolvers(solver, p.H, p.g, p.A, p.b, p.lower, p.upper)
+        return (out.x if out.status == "solved" else None), str(out.status)
 
     return solve
 

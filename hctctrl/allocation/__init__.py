@@ -1,15 +1,21 @@
 """Real-time force allocation: the QP, its backends, the F_q pre-check, the result."""
 
-from hctctrl.allocation.allocator import Allocator, default_backend
-from hctctrl.allocation.backends import available_backends
+from hctctrl.allocation.allocator import Allocator
+from hctctrl.allocation.backends import available_backends, register_backend
+from hctctrl.allocation.chain import default_backend
+from hctctrl.allocation.precheck import PrecheckVerdict
 from hctctrl.allocation.problem import AllocationProblem
 from hctctrl.allocation.result import AllocationResult, AllocationStatus
+from hctctrl.allocation.state import AllocatorDiagnostics
 
 __all__ = [
     "AllocationProblem",
     "AllocationResult",
     "AllocationStatus",
     "Allocator",
+    "AllocatorDiagnostics",
+    "PrecheckVerdict",
     "available_backends",
     "default_backend",
+    "register_backend",
 ]

@@ -9,7 +9,8 @@ new ``J = J_a^T(q)`` the true set is ``Z(J) = {J f : f in box}``; for any
     delta = sum_j ||J_j - J_ref,j||_1 b_j,   b_j = max(|lower_j|, |upper_j|)
 
 (column by column, so the strong but slowly turning cables do not inflate
-the thrusters' share; the 1-norm bounds the 2-norm and is one numpy call),
+the thrusters' share; the 1-norm bounds the 2-norm and is cheap: one
+compiled loop, :func:`hctctrl.allocation._compiled.hausdorff_bound`),
 so the Hausdorff distance between ``Z(J)`` and ``Z(J_ref)`` is at most delta.
 With unit facet normals the slack ``d - C f_q`` is a distance, hence:
 
@@ -28,9 +29,17 @@ shifting, about 80 us) happens only near the boundary of F_q as the
 configuration drifts. The violated facets reported for an "outside" request
 are those of F_q at its last refresh.
 If F_q is flat (a fault left too few actuators) the check is ``off``.
+
+The verdicts are :class:`PrecheckVerdict` members. The allocator's compiled
+front computes ``delta`` and the slacks itself from the arrays this object
+publishes (:attr:`FqPrecheck.j_ref`, ``bmax``, ``normals``, ``offsets``,
+``slack``; rebound whenever :attr:`FqPrecheck.version` changes) and hands them
+to :meth:`FqPrecheck.classify`.
 """
 
 from __future__ import annotations
+
+from enum import Enum
 
 import numpy as np
 
@@ -43,6 +52,22 @@ EMPTY_I = np.zeros(0, dtype=np.intp)
 EMPTY_F = np.zeros(0)
 EMPTY_I.setflags(write=False)
 EMPTY_F.setflags(write=False)
+
+
+class PrecheckVerdict(str, Enum):
+    """The pre-check's verdict on a request (compares equal to its string value)."""
+
+    #: Certainly feasible: the QP will reproduce f_q.
+    INSIDE = "inside"
+    #: Certainly infeasible: the exact QP is skipped.
+    OUTSIDE = "outside"
+    #: Undecided: the QP decides.
+    BAND = "band"
+    #: Not run (disabled, F_q flat, or too large to build).
+    OFF = "off"
+
+    def __str__(self) -> str:
+        return self.value
 
 
 class FqPrecheck:
@@ -63,7 +88,10 @@ class FqPrecheck:
         self._bound = _compiled.hausdorff_bound
         self._min_slack = _compiled.min_slack
         self.user_tol = refresh_tol
+        #: Number of F_q recomputations so far (public: benchmarks and tests read it).
         self.refreshes = 0
+        #: Incremented whenever the published arrays are replaced (refresh, new bounds).
+        self.version = 0
         self.set_bounds(lower, upper)
 
     def set_bounds(self, lower: FloatArray, upper: FloatArray) -> None:
@@ -74,14 +102,18 @@ class FqPrecheck:
         self.j_ref: FloatArray | None = None
         self.normals = np.zeros((0, 0))
         self.offsets = np.zeros(0)
-        self._slack = np.zeros(0)
+        #: ``d - C f_q`` of the last classified request (a buffer, overwritten).
+        self.slack = np.zeros(0)
         self.flat = False
         self.refresh_tol = 0.0
+        #: Bound on the Hausdorff distance between F_q at J_ref and at the last J [N, N m].
         self.delta = 0.0
+        self.version += 1
 
     def refresh(self, j: FloatArray) -> None:
         """Recompute F_q at ``j`` by hyperplane shifting."""
         self.refreshes += 1
+        self.version += 1
         self.j_ref = j.copy()
         self.delta = 0.0
         try:
@@ -92,7 +124,7 @@ class FqPrecheck:
         self.flat = False
         self.normals = np.ascontiguousarray(poly.normals, dtype=float)
         self.offsets = np.ascontiguousarray(poly.offsets, dtype=float)
-        self._slack = np.empty(self.offsets.shape[0])
+        self.slack = np.empty(self.offsets.shape[0])
         half = self.normals.shape[0] // 2  # rows are [e; -e]
         width = 0.5 * (self.offsets[:half] + self.offsets[half:])
         auto = 0.05 * float(np.min(width)) if half else 0.0
@@ -103,35 +135,39 @@ class FqPrecheck:
         """F_q is known and full-dimensional: :meth:`classify` may be called directly."""
         return self.j_ref is not None and not self.flat
 
-    def check(self, j: FloatArray, f_q: FloatArray) -> tuple[str, np.ndarray, FloatArray]:
+    def check(self, j: FloatArray, f_q: FloatArray
+              ) -> tuple[PrecheckVerdict, np.ndarray, FloatArray]:
         """Classify ``f_q`` at ``J = j``: ``(verdict, violated facets, violations)``."""
         if self.j_ref is None:
             self.refresh(j)
+            delta = 0.0
         else:
-            self.delta = self._bound(j, self.j_ref, self.bmax)
+            delta = self._bound(j, self.j_ref, self.bmax)
         if self.flat:
-            return "off", EMPTY_I, EMPTY_F
-        return self.classify(j, f_q, self._min_slack(self.normals, self.offsets, f_q, self._slack))
+            return PrecheckVerdict.OFF, EMPTY_I, EMPTY_F
+        low = self._min_slack(self.normals, self.offsets, f_q, self.slack)
+        return self.classify(j, f_q, delta, low)
 
-    def classify(self, j: FloatArray, f_q: FloatArray, low: float
-                 ) -> tuple[str, np.ndarray, FloatArray]:
-        """The verdict once :attr:`delta` and the slack buffer are current; ``low`` its minimum.
+    def classify(self, j: FloatArray, f_q: FloatArray, delta: float, low: float
+                 ) -> tuple[PrecheckVerdict, np.ndarray, FloatArray]:
+        """The verdict once :attr:`slack` holds ``d - C f_q``; ``low`` its minimum, ``delta`` at j.
 
-        The allocator's compiled front computes both for planar systems;
-        :meth:`check` does it otherwise.
+        The allocator's compiled front computes ``delta`` and the slacks from
+        the published arrays; :meth:`check` does it otherwise.
         """
-        if low >= self.delta:  # conclusive however old F_q is: no refresh needed
-            return "inside", EMPTY_I, EMPTY_F
-        if -low <= self.delta and self.delta > self.refresh_tol:
+        self.delta = delta
+        if low >= delta:  # conclusive however old F_q is: no refresh needed
+            return PrecheckVerdict.INSIDE, EMPTY_I, EMPTY_F
+        if -low <= delta and delta > self.refresh_tol:
             self.refresh(j)  # in the band with a stale F_q: make it exact, then decide
             if self.flat:
-                return "off", EMPTY_I, EMPTY_F
-            low = self._min_slack(self.normals, self.offsets, f_q, self._slack)
+                return PrecheckVerdict.OFF, EMPTY_I, EMPTY_F
+            low = self._min_slack(self.normals, self.offsets, f_q, self.slack)
             if low >= 0.0:
-                return "inside", EMPTY_I, EMPTY_F
-        slack = self._slack
+                return PrecheckVerdict.INSIDE, EMPTY_I, EMPTY_F
+        slack = self.slack
         bad = np.nonzero(slack < 0.0)[0]
-        verdict = "outside" if -low > self.delta else "band"
+        verdict = PrecheckVerdict.OUTSIDE if -low > self.delta else PrecheckVerdict.BAND
         return verdict, bad, -slack[bad]
 
     def largest_scale(self, f_q: FloatArray) -> float:

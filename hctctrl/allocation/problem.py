@@ -59,7 +59,7 @@ FREE = 1e20
 
 
 def least_squares_terms(
-    h: FloatArray, priority: FloatArray, rho: float, n_q: int
+    hessian: FloatArray, priority: FloatArray, rho: float, n_q: int
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
     """Buffers of the slack least-squares QP over ``z = (f, s)``.
 
@@ -67,9 +67,9 @@ def least_squares_terms(
     ``A_z = [J, -I]`` (the J block to be filled), free slacks, and ``g_z``
     (its f block to be filled).
     """
-    n = h.shape[0]
+    n = hessian.shape[0]
     hz = np.zeros((n + n_q, n + n_q))
-    hz[:n, :n] = h
+    hz[:n, :n] = hessian
     hz[n:, n:] = np.diag(rho * priority)
     az = np.zeros((n_q, n + n_q))
     az[:, n:] = -np.eye(n_q)

@@ -8,6 +8,7 @@ from enum import Enum
 import numpy as np
 
 from hctctrl._validation import FloatArray
+from hctctrl.allocation.precheck import PrecheckVerdict
 
 
 class AllocationStatus(Enum):
@@ -55,9 +56,9 @@ class AllocationResult:
         Solver iterations (-1 where the backend does not say).
     solve_time : float
         Wall time of the whole ``allocate`` call [s].
-    precheck : str
-        F_q pre-check verdict: ``"inside"``, ``"outside"``, ``"band"`` (the QP
-        decided) or ``"off"``.
+    precheck : PrecheckVerdict
+        F_q pre-check verdict (a ``str`` enum): ``"inside"``, ``"outside"``,
+        ``"band"`` (the QP decided) or ``"off"``.
     violated : numpy.ndarray
         Indices of the F_q facets the request violates (when known).
     violation : numpy.ndarray
@@ -75,17 +76,18 @@ class AllocationResult:
     solver: str
     iterations: int
     solve_time: float
-    precheck: str
+    precheck: PrecheckVerdict
     violated: np.ndarray
     violation: FloatArray
     note: str
     _slices: tuple[slice, slice, slice]
 
     @classmethod
-    def _fast(cls, *values: object) -> AllocationResult:
+    def build(cls, *values: object) -> AllocationResult:
         """Build without the frozen ``__init__``'s per-field ``object.__setattr__`` (hot path).
 
-        ``values`` in field order; the instance is as frozen as any other.
+        ``values`` in field order, unchecked (the allocator's tick uses it); the
+        instance is as frozen as any other.
         """
         obj = object.__new__(cls)
         obj.__dict__.update(zip(_FIELDS, values, strict=True))

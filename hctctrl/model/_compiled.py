@@ -3,7 +3,7 @@
 Imported lazily, on the first call that needs it, so that ``import hctctrl``
 does not import numba; each kernel is compiled once and cached on disk
 (``cache=True``), so later processes load it in milliseconds. The kernels do
-no validation: their callers (:class:`~hctctrl.model.actuation.Actuation`)
+no validation: their callers (:class:`~hctctrl.model.actuation.ActuationModel`)
 check inputs and turn the integer codes they return into errors.
 """
 
@@ -20,6 +20,74 @@ from hctctrl.model import rotations
 # The rotation formulas of the numpy kinematics, compiled from the same source.
 rpy_matrix = nb.njit(cache=True, nogil=True)(rotations.rpy_matrix)
 euler_rate_matrix = nb.njit(cache=True, nogil=True)(rotations.euler_rate_matrix)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def vehicle_rotation(q, spatial):  # pragma: no cover - compiled
+    """Body-to-world rotation of the vehicle at ``q``.
+
+    Planar ``[[c, s], [-s, c]]`` with ``theta = q[2]`` (z down, pitch positive
+    nose up); spatial ``Rz(yaw) Ry(pitch) Rx(roll)`` from ``q[3:6]``
+    (:func:`hctctrl.model.rotations.rpy_matrix`).
+    """
+    if not spatial:
+        c, s = math.cos(q[2]), math.sin(q[2])
+        rot = np.empty((2, 2))
+        rot[0, 0], rot[0, 1], rot[1, 0], rot[1, 1] = c, s, -s, c
+        return rot
+    return rpy_matrix(q[3], q[4], q[5])
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def cable_unit(q, rot, anchors, attach, c, u):  # pragma: no cover - compiled
+    """Unit vector from attachment point B_c to anchor A_c in the vehicle frame, into ``u``.
+
+    ``u = (R^T (A_c - p) - r_c) / length``; returns the cable length [m]
+    (``u`` is left unnormalised when the length is below 1e-9 m). The one
+    place the cable geometry of eq. (6) is written: the fill kernels and
+    :meth:`hctctrl.model.actuation.ActuationModel.cable_directions` call it.
+    """
+    dim = u.shape[0]
+    length = 0.0
+    for i in range(dim):
+        v = -attach[i, c]
+        for j in range(dim):
+            v += rot[j, i] * (anchors[j, c] - q[j])
+        u[i] = v
+        length += v * v
+    length = math.sqrt(length)
+    if length >= 1e-9:
+        for i in range(dim):
+            u[i] /= length
+    return length
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def pose_is_finite(q, spatial):  # pragma: no cover - compiled
+    """Whether the vehicle pose ``q[:3]`` (planar) or ``q[:6]`` (spatial) is finite."""
+    for i in range(6 if spatial else 3):
+        if not math.isfinite(q[i]):
+            return False
+    return True
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def cable_directions(q, anchors, attach, spatial, u, length):  # pragma: no cover - compiled
+    """All cables' unit vectors (dim, n_c) into ``u`` and lengths (n_c,) [m] into ``length``.
+
+    Returns -1 when done, ``j >= 0`` when cable ``j`` has zero length, -2 when
+    the vehicle pose is not finite.
+    """
+    if not pose_is_finite(q, spatial):
+        return -2
+    rot = vehicle_rotation(q, spatial)
+    col = np.empty(u.shape[0])
+    for c in range(anchors.shape[1]):
+        length[c] = cable_unit(q, rot, anchors, attach, c, col)
+        if length[c] < 1e-9:
+            return c
+        u[:, c] = col
+    return -1
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -43,25 +111,21 @@ def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover -
         -1 when done; ``j >= 0`` when cable ``j`` has zero length; -2 when
         ``q[:3]`` is not finite (nothing written).
     """
-    x, z, th = q[0], q[1], q[2]
-    if not (math.isfinite(x) and math.isfinite(z) and math.isfinite(th)):
+    if not pose_is_finite(q, False):
         return -2
-    c, s = math.cos(th), math.sin(th)
+    rot = vehicle_rotation(q, False)
+    c, s = rot[0, 0], rot[0, 1]
     nt = thruster_wrench.shape[1]
     for k in range(nt):
         a, b = thruster_wrench[0, k], thruster_wrench[1, k]
         out[0, k] = c * a + s * b  # R(theta) with R = [[c, s], [-s, c]]
         out[1, k] = c * b - s * a
+    u = np.empty(2)
     for j in range(anchors.shape[1]):
-        dx, dz = anchors[0, j] - x, anchors[1, j] - z
-        bx, bz = attach[0, j], attach[1, j]
-        ux = c * dx - s * dz - bx  # R^T (A - p) - r_b
-        uz = s * dx + c * dz - bz
-        length = math.sqrt(ux * ux + uz * uz)
-        if length < 1e-9:
+        if cable_unit(q, rot, anchors, attach, j, u) < 1e-9:
             return j
-        ux /= length
-        uz /= length
+        ux, uz = u[0], u[1]
+        bx, bz = attach[0, j], attach[1, j]
         k = nt + j
         out[0, k] = c * ux + s * uz
         out[1, k] = c * uz - s * ux
@@ -93,9 +157,8 @@ def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover 
     int
         As :func:`planar_fill`.
     """
-    for i in range(6):
-        if not math.isfinite(q[i]):
-            return -2
+    if not pose_is_finite(q, True):
+        return -2
     rot = rpy_matrix(q[3], q[4], q[5])
     t = euler_rate_matrix(q[3], q[4])
     nt = thruster_wrench.shape[1]
@@ -110,18 +173,8 @@ def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover 
     u = np.empty(3)
     mom = np.empty(3)
     for c in range(anchors.shape[1]):
-        length = 0.0
-        for i in range(3):  # R^T (A - p) - r_b
-            v = -attach[i, c]
-            for j in range(3):
-                v += rot[j, i] * (anchors[j, c] - q[j])
-            u[i] = v
-            length += v * v
-        length = math.sqrt(length)
-        if length < 1e-9:
+        if cable_unit(q, rot, anchors, attach, c, u) < 1e-9:
             return c
-        for i in range(3):
-            u[i] /= length
         bx, by, bz = attach[0, c], attach[1, c], attach[2, c]
         mom[0] = by * u[2] - bz * u[1]  # r_b x u
         mom[1] = bz * u[0] - bx * u[2]

@@ -10,7 +10,6 @@ The actuator order inside ``f_a`` is always thrusters, cables, joints (eq. 7).
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -18,7 +17,6 @@ import numpy as np
 from hctctrl._validation import FloatArray
 from hctctrl.exceptions import ModelError
 from hctctrl.model.description import SystemDescription
-from hctctrl.model.kinematics import rpy_matrix
 
 
 def planar_wrench(points: FloatArray, directions: FloatArray) -> FloatArray:
@@ -32,12 +30,36 @@ def spatial_wrench(points: FloatArray, directions: FloatArray) -> FloatArray:
     return np.vstack([directions, np.cross(points.T, directions.T).T])
 
 
-class Actuation:
-    """Evaluates J_t^T, J_c^T(q) and J_a^T(q) for one system description.
+def _frozen(a: FloatArray) -> FloatArray:
+    """A read-only view of ``a`` (``a`` itself stays writable for the kernels)."""
+    v = a.view()
+    v.setflags(write=False)
+    return v
 
-    Everything that does not depend on ``q`` (thruster wrenches, cable geometry)
-    is computed once here, so :meth:`actuation_matrix` is cheap enough for a
-    control loop.
+
+class ActuationModel:
+    """J_t^T, J_c^T(q) and J_a^T(q) of one system description: the public actuation interface.
+
+    Everything that does not depend on ``q`` (thruster wrenches, cable anchors
+    and attachment points) is computed once here. Get it from
+    :attr:`hctctrl.HCTSystem.actuation`. Two ways to evaluate J_a^T(q):
+
+    * :meth:`actuation_matrix` (or :meth:`hctctrl.HCTSystem.actuation_matrix`,
+      which also validates ``q``): a complete matrix;
+    * the control-loop path, no allocation and one compiled call per tick::
+
+          jat = np.zeros((act.n_q, act.n_a))
+          act.fill_constant(jat)        # once: the configuration-independent entries
+          act.fill(q, jat)              # every tick: the rest (q must be a float64 array)
+
+    Compiled consumers (the allocator's tick) read :attr:`thruster_wrench`,
+    :attr:`anchors`, :attr:`attachments` and :attr:`spatial` and call the
+    kernels of :mod:`hctctrl.model._compiled` themselves.
+
+    Parameters
+    ----------
+    desc : SystemDescription
+        The validated description.
     """
 
     def __init__(self, desc: SystemDescription) -> None:
@@ -52,42 +74,57 @@ class Actuation:
         pos = np.array([t.position for t in desc.thrusters]).T
         dirs = np.array([t.direction for t in desc.thrusters]).T
         wrench = planar_wrench if self.planar else spatial_wrench
-        self.thruster_wrench = wrench(pos, dirs)  # J_t^T, constant
-        self.thruster_wrench.setflags(write=False)
         dim = 2 if self.planar else 3
-        self.anchors = np.array([c.anchor for c in desc.cables]).reshape(-1, dim).T
-        self.attach = np.array([c.attachment for c in desc.cables]).reshape(-1, dim).T
-        # contiguous copies for the compiled kernels
-        self._tw = np.ascontiguousarray(self.thruster_wrench, dtype=float)
-        self._anchors_c = np.ascontiguousarray(self.anchors, dtype=float)
-        self._attach_c = np.ascontiguousarray(self.attach, dtype=float)
-        self._kernel: Any = None
+        # writable contiguous arrays for the kernels; the properties hand out read-only views
+        self._tw = np.ascontiguousarray(wrench(pos, dirs), dtype=float)
+        self._anchors = np.ascontiguousarray(
+            np.array([c.anchor for c in desc.cables], dtype=float).reshape(-1, dim).T)
+        self._attach = np.ascontiguousarray(
+            np.array([c.attachment for c in desc.cables], dtype=float).reshape(-1, dim).T)
+        self._views = tuple(_frozen(a) for a in (self._tw, self._anchors, self._attach))
+        self._kernels: Any = None
+        self._fill_kernel: Any = None
 
-    def _rotation(self, q: FloatArray) -> FloatArray:
-        if self.planar:
-            c, s = math.cos(q[2]), math.sin(q[2])
-            return np.array([[c, s], [-s, c]])
-        return rpy_matrix(q[3], q[4], q[5])
+    @property
+    def spatial(self) -> bool:
+        """True for a spatial system (6 vehicle coordinates), False for a planar one."""
+        return not self.planar
+
+    @property
+    def thruster_wrench(self) -> FloatArray:
+        """J_t^T (n_w, n_t), eq. (5): unit thruster wrenches in the vehicle frame; read-only."""
+        return self._views[0]
+
+    @property
+    def anchors(self) -> FloatArray:
+        """Cable anchor points A_j in the world frame (dim, n_c) [m]; read-only."""
+        return self._views[1]
+
+    @property
+    def attachments(self) -> FloatArray:
+        """Cable attachment points B_j in the vehicle frame (dim, n_c) [m]; read-only."""
+        return self._views[2]
 
     def cable_directions(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Unit vectors from B_j to A_j in the vehicle frame (dim, n_c) and lengths (n_c,) [m]."""
-        dim = 2 if self.planar else 3
-        rot = self._rotation(q)
-        d = rot.T @ (self.anchors - q[:dim, None]) - self.attach
-        length = np.sqrt(np.einsum("ij,ij->j", d, d))
-        if self.n_c and np.min(length) < 1e-9:
-            j = int(np.argmin(length))
-            raise ModelError(
-                f"cable '{self.cable_names[j]}' has zero length at q = {q.tolist()}: its anchor "
-                "coincides with its attachment point; move the vehicle or the anchor"
-            )
-        return d / length, length
+        """Unit vectors from B_j to A_j in the vehicle frame (dim, n_c) and lengths (n_c,) [m].
+
+        Computed by the same compiled kernel as the cable columns of
+        :meth:`fill` (:func:`hctctrl.model._compiled.cable_unit`).
+        """
+        qq = np.array(q, dtype=float)  # a writable copy: one compiled signature
+        u = np.zeros(self._anchors.shape)
+        length = np.zeros(self.n_c)
+        code = self._kernel("cable_directions")(qq, self._anchors, self._attach, self.spatial,
+                                                u, length)
+        if code != -1:
+            self._fill_failed(qq, code)
+        return u, length
 
     def cable_matrix(self, q: FloatArray) -> FloatArray:
         """J_c^T(q) (n_w, n_c): cable wrenches in the vehicle frame per unit tension."""
         u, _ = self.cable_directions(q)
         wrench = planar_wrench if self.planar else spatial_wrench
-        return wrench(self.attach, u)
+        return wrench(self._attach, u)
 
     def actuation_matrix(self, q: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """J_a^T(q) (n_q, n_a), eq. (8); eq. (9) when the system has no cables.
@@ -97,7 +134,7 @@ class Actuation:
         if out is None:
             out = np.empty((self.n_q, self.n_a))
         self.fill_constant(out)
-        self.fill(q, out)
+        self.fill(np.ascontiguousarray(q, dtype=float), out)
         return out
 
     def fill_constant(self, out: FloatArray) -> None:
@@ -108,29 +145,37 @@ class Actuation:
         """
         out[:] = 0.0
         if self.planar:
-            out[2, : self.n_t] = self.thruster_wrench[2]
+            out[2, : self.n_t] = self._tw[2]
         if self.n_m:
             out[self.n_v :, self.n_t + self.n_c :] = np.eye(self.n_m)
 
     def fill(self, q: FloatArray, out: FloatArray) -> None:
-        """Update the configuration-dependent entries of J_a^T in ``out``.
+        """Update the configuration-dependent entries of J_a^T in ``out`` (the control-loop path).
 
-        ``out`` must have been prepared by :meth:`fill_constant`; this is the
-        control-loop path: one compiled call, no allocation
+        ``out`` must have been prepared by :meth:`fill_constant`; ``q`` must be a
+        float64 array of length n_q (not checked: validate once with
+        :meth:`hctctrl.HCTSystem.check_q`). One compiled call, no allocation
         (:func:`hctctrl.model._compiled.planar_fill` or ``spatial_fill``).
+
+        Raises
+        ------
+        ModelError
+            When the vehicle pose is not finite or a cable has zero length.
         """
-        kernel = self._kernel
+        kernel = self._fill_kernel
         if kernel is None:
-            kernel = self._load_kernel()
-        code = kernel(q, self._tw, self._anchors_c, self._attach_c, out)
+            kernel = self._fill_kernel = self._kernel("spatial_fill" if self.spatial
+                                                      else "planar_fill")
+        code = kernel(q, self._tw, self._anchors, self._attach, out)
         if code != -1:
             self._fill_failed(q, code)
 
-    def _load_kernel(self) -> Any:
-        from hctctrl.model import _compiled  # lazy: numba only when a loop needs it
+    def _kernel(self, name: str) -> Any:
+        if self._kernels is None:
+            from hctctrl.model import _compiled  # lazy: numba only when a kernel is needed
 
-        self._kernel = _compiled.planar_fill if self.planar else _compiled.spatial_fill
-        return self._kernel
+            self._kernels = _compiled
+        return getattr(self._kernels, name)
 
     def _fill_failed(self, q: FloatArray, code: int) -> None:
         if code == -2:

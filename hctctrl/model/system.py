@@ -9,7 +9,7 @@ import numpy as np
 
 from hctctrl._validation import FloatArray, as_vector
 from hctctrl.exceptions import ModelError
-from hctctrl.model.actuation import Actuation
+from hctctrl.model.actuation import ActuationModel
 from hctctrl.model.description import SystemDescription
 from hctctrl.model.dynamics import PlanarDynamics, PlanarTermsEvaluator
 from hctctrl.model.kinematics import PlanarChain, SpatialChain
@@ -45,7 +45,7 @@ class HCTSystem:
             self.chain = PlanarChain(description)
         else:
             self.chain = SpatialChain(description)
-        self._act = Actuation(description)
+        self._act = ActuationModel(description)
         self.n_t, self.n_c, self.n_m = self._act.n_t, self._act.n_c, self._act.n_m
         self.n_q = self.chain.n_q
         self.n_a = self._act.n_a
@@ -114,6 +114,17 @@ class HCTSystem:
         return write_description(self.description, path)
 
     # ------------------------------------------------------------- actuation
+    @property
+    def actuation(self) -> ActuationModel:
+        """The actuation model: J_a^T(q) for control loops, J_t^T, cable anchors and attachments.
+
+        The public interface for code that evaluates J_a^T every tick (the
+        allocator, a plant): ``fill_constant(out)`` once, then ``fill(q, out)``
+        per tick, with no validation and no allocation; see
+        :class:`~hctctrl.model.actuation.ActuationModel`.
+        """
+        return self._act
+
     def thruster_matrix(self) -> FloatArray:
         """J_t^T (n_w, n_t), eq. (5): thruster wrenches in the vehicle frame; read-only."""
         return self._act.thruster_wrench

@@ -10,8 +10,8 @@ from random_systems import random_q, random_system
 from scipy.optimize import linprog
 
 from hctctrl import AllocationError, ModelError, SolverNotAvailable, models
-from hctctrl.allocation import AllocationStatus, Allocator, available_backends
-from hctctrl.allocation.backends.base import Backend, BackendResult
+from hctctrl.allocation import AllocationStatus, Allocator, available_backends, register_backend
+from hctctrl.allocation.backends.base import Backend, BackendResult, BackendStatus
 
 PAPER = models.paper_planar()
 BACKENDS = ["daqp", "proxsuite", "osqp", "qpsolvers:quadprog"]
@@ -137,7 +137,7 @@ def test_precheck_never_changes_the_answer(rng):
         verdicts.add(res.precheck)
         assert res.feasible == lp_feasible(PAPER, q, fq), (k, res.precheck, res.note)
     assert {"inside", "outside"} <= verdicts
-    assert alloc._pre.refreshes < 400  # F_q was reused between refreshes
+    assert alloc.diagnostics().precheck_refreshes < 400  # F_q was reused between refreshes
 
 
 def test_precheck_reports_violated_facets(rng):
@@ -216,33 +216,29 @@ class _Broken(Backend):
 class _NaN(Backend):
     name = "nan"
 
-    def solve(self, h, g, a, b, lo, hi, changed):
-        return BackendResult(np.full(self.n, np.nan), "solved", 1)
+    def solve(self, hessian, g, a, b, lo, hi, changed):
+        return BackendResult(np.full(self.n, np.nan), BackendStatus.SOLVED, 1)
+
+
+register_backend("test-broken", _Broken)
+register_backend("test-nan", _NaN)
+BROKEN = {_Broken: "test-broken", _NaN: "test-nan"}
 
 
 @pytest.mark.parametrize("broken", [_Broken, _NaN])
 def test_solver_failure_falls_back_and_says_so(broken, rng):
-    alloc = Allocator(PAPER)
-    alloc._backends[("daqp", 5)] = alloc._primary_be = broken(8, 5)
+    """A registered backend that raises or returns NaN: the next one in the chain solves."""
+    alloc = Allocator(PAPER, BROKEN[broken], fallback=["daqp", "proxsuite"])
     q = PAPER.default_configuration()
     fq = feasible_request(PAPER, rng, q)
     res = alloc.allocate(q, fq)
-    assert res.status is AllocationStatus.FALLBACK and res.solver == "proxsuite"
-    assert "daqp failed" in res.note
+    assert res.status is AllocationStatus.FALLBACK and res.solver == "daqp"
+    assert f"{BROKEN[broken]} failed" in res.note
     assert res.feasible and np.all(np.isfinite(res.f_a))
 
 
-def _break_all(alloc, monkeypatch, cls):
-    import hctctrl.allocation.allocator as module
-
-    monkeypatch.setattr(module, "make_backend", lambda name, n, n_eq: cls(n, n_eq))
-    alloc._backends.clear()
-    alloc._primary_be = alloc._backend(alloc.solver, alloc.n_q)
-
-
-def test_everything_failing_holds_a_safe_command(rng, monkeypatch):
-    alloc = Allocator(PAPER)
-    _break_all(alloc, monkeypatch, _Broken)
+def test_everything_failing_holds_a_safe_command(rng):
+    alloc = Allocator(PAPER, "test-broken", fallback=False)
     q = PAPER.default_configuration()
     res = alloc.allocate(q, feasible_request(PAPER, rng, q))
     assert res.status is AllocationStatus.HOLD and "every solver failed" in res.note
@@ -273,7 +269,7 @@ def test_bad_input_on_the_compiled_front_names_the_argument(rng):
     alloc = Allocator(PAPER)
     q = PAPER.default_configuration()
     alloc.allocate(q, feasible_request(PAPER, rng, q))
-    assert alloc._pre.ready  # the next calls take the compiled front
+    assert alloc.diagnostics().precheck_refreshes == 1  # F_q known: the next calls are compiled
     with pytest.raises(AllocationError, match=r"f_q = .* contains NaN or inf"):
         alloc.allocate(q, [0, np.nan, 0, 0, 0])
     with pytest.raises(AllocationError, match=r"q = .* contains NaN or inf"):
@@ -323,9 +319,8 @@ def test_spatial_system_allocates(spatial, rng):
         assert res.feasible and res.residual <= 1e-6 * max(1.0, np.max(np.abs(fq)))
 
 
-def test_nan_from_every_solver_never_reaches_the_command(rng, monkeypatch):
-    alloc = Allocator(PAPER)
-    _break_all(alloc, monkeypatch, _NaN)
+def test_nan_from_every_solver_never_reaches_the_command(rng):
+    alloc = Allocator(PAPER, "test-nan", fallback=False)
     q = PAPER.default_configuration()
     for fq in (feasible_request(PAPER, rng, q), np.array([0.0, -5000.0, 0.0, 0.0, 0.0])):
         res = alloc.allocate(q, fq)

@@ -1,28 +1,64 @@
-"""Registry of QP backends: ``daqp``, ``proxsuite``, ``osqp`` and ``qpsolvers:<name>``.
+"""Registry of QP backends: ``daqp``, ``proxsuite``, ``osqp``, ``qpsolvers:<name>`` and more.
 
 A backend is available when its Python package imports; nothing is imported
-until a backend is asked for.
+until a backend is asked for. New backends join with :func:`register_backend`
+(an entry in :data:`_REGISTRY` for a built-in one).
 """
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
+from collections.abc import Callable
 
-from hctctrl.allocation.backends.base import Backend, BackendResult
-from hctctrl.exceptions import SolverNotAvailable
+from hctctrl.allocation.backends.base import (
+    DEFAULT_LIMITS,
+    Backend,
+    BackendResult,
+    BackendStatus,
+    SolveLimits,
+)
+from hctctrl.exceptions import AllocationError, SolverNotAvailable
 
 #: Persistent backends in order of preference (the first available is the default).
 PERSISTENT = ("daqp", "proxsuite", "osqp")
-_MODULES = {"daqp": "daqp", "proxsuite": "proxsuite", "osqp": "osqp"}
+
+#: A factory builds a backend for ``n`` variables and ``n_eq`` equality rows.
+Factory = Callable[[int, int, SolveLimits], Backend]
+
+#: name -> (the Python package it needs, "module:class" of the backend, or a factory)
+_REGISTRY: dict[str, tuple[str | None, str | Factory]] = {
+    "daqp": ("daqp", "hctctrl.allocation.backends.daqp_:DaqpBackend"),
+    "proxsuite": ("proxsuite", "hctctrl.allocation.backends.proxsuite_:ProxsuiteBackend"),
+    "osqp": ("osqp", "hctctrl.allocation.backends.osqp_:OsqpBackend"),
+}
 
 
-def _installed(module: str) -> bool:
-    return importlib.util.find_spec(module) is not None
+def register_backend(name: str, factory: Factory, requires: str | None = None) -> None:
+    """Make ``Allocator(system, solver=name)`` build backends with ``factory(n, n_eq, limits)``.
+
+    Parameters
+    ----------
+    name : str
+        The solver name (must not start with ``"qpsolvers:"``).
+    factory : callable
+        ``factory(n, n_eq, limits) -> Backend``; a :class:`Backend` subclass works.
+    requires : str, optional
+        A Python package that must be importable for the backend to be available.
+    """
+    if not isinstance(name, str) or not name or name.startswith("qpsolvers:"):
+        raise AllocationError(f"backend name = {name!r} must be a non-empty string not "
+                              "starting with 'qpsolvers:'")
+    _REGISTRY[name] = (requires, factory)
+
+
+def _installed(module: str | None) -> bool:
+    return module is None or importlib.util.find_spec(module) is not None
 
 
 def available_backends() -> list[str]:
     """Names of the backends that can be created here."""
-    names = [n for n in PERSISTENT if _installed(_MODULES[n])]
+    names = [n for n, (mod, _) in _REGISTRY.items() if _installed(mod)]
     if _installed("qpsolvers"):
         import qpsolvers
 
@@ -30,22 +66,16 @@ def available_backends() -> list[str]:
     return names
 
 
-def make_backend(name: str, n: int, n_eq: int) -> Backend:
+def make_backend(name: str, n: int, n_eq: int, limits: SolveLimits = DEFAULT_LIMITS) -> Backend:
     """Create backend ``name`` for ``n`` variables and ``n_eq`` equality rows."""
-    if name in _MODULES:
-        if not _installed(_MODULES[name]):
+    if name in _REGISTRY:
+        module, target = _REGISTRY[name]
+        if not _installed(module):
             raise _missing(name)
-        if name == "daqp":
-            from hctctrl.allocation.backends.daqp_ import DaqpBackend
-
-            return DaqpBackend(n, n_eq)
-        if name == "proxsuite":
-            from hctctrl.allocation.backends.proxsuite_ import ProxsuiteBackend
-
-            return ProxsuiteBackend(n, n_eq)
-        from hctctrl.allocation.backends.osqp_ import OsqpBackend
-
-        return OsqpBackend(n, n_eq)
+        if isinstance(target, str):
+            mod_name, cls_name = target.split(":")
+            target = getattr(importlib.import_module(mod_name), cls_name)
+        return target(n, n_eq, limits)
     if name.startswith("qpsolvers:"):
         solver = name.split(":", 1)[1]
         if not _installed("qpsolvers"):
@@ -56,7 +86,7 @@ def make_backend(name: str, n: int, n_eq: int) -> Backend:
             raise _missing(name)
         from hctctrl.allocation.backends.qpsolvers_ import QpsolversBackend
 
-        return QpsolversBackend(n, n_eq, solver)
+        return QpsolversBackend(n, n_eq, limits, solver=solver)
     raise _missing(name)
 
 
@@ -68,4 +98,14 @@ def _missing(name: str) -> SolverNotAvailable:
     )
 
 
-__all__ = ["PERSISTENT", "Backend", "BackendResult", "available_backends", "make_backend"]
+__all__ = [
+    "DEFAULT_LIMITS",
+    "PERSISTENT",
+    "Backend",
+    "BackendResult",
+    "BackendStatus",
+    "SolveLimits",
+    "available_backends",
+    "make_backend",
+    "register_backend",
+]

@@ -1,7 +1,9 @@
 """DAQP backend: a dual active-set solver for small dense real-time QPs.
 
 One ``daqp.Model`` per allocator keeps its workspace and working set between
-ticks; each tick only ``update`` is called with the new data.
+ticks; each tick only ``update`` is called with the new data. The bounds are
+copied by value at every call (one compiled call for box and equality rows),
+so a caller that updates its bound arrays in place is always seen.
 """
 
 from __future__ import annotations
@@ -9,10 +11,18 @@ from __future__ import annotations
 import numpy as np
 
 from hctctrl._validation import FloatArray
-from hctctrl.allocation.backends.base import Backend, BackendResult
+from hctctrl.allocation.backends.base import (
+    DEFAULT_LIMITS,
+    Backend,
+    BackendResult,
+    BackendStatus,
+    SolveLimits,
+)
 
-_STATUS = {1: "solved", 2: "solved", -1: "infeasible", -2: "cycling", -3: "unbounded",
-           -4: "iteration limit", -5: "nonconvex", -6: "overdetermined initial active set"}
+#: Active-set iteration cap when :class:`SolveLimits` leaves it to the backend.
+MAX_ITER = 1000
+_FAILURES = {-2: "cycling", -3: "unbounded", -4: "iteration limit", -5: "nonconvex",
+             -6: "overdetermined initial active set", -7: "time limit"}
 
 
 class DaqpBackend(Backend):
@@ -20,43 +30,44 @@ class DaqpBackend(Backend):
 
     name = "daqp"
 
-    def __init__(self, n: int, n_eq: int) -> None:
-        super().__init__(n, n_eq)
+    def __init__(self, n: int, n_eq: int, limits: SolveLimits = DEFAULT_LIMITS) -> None:
+        super().__init__(n, n_eq, limits)
         import daqp
 
+        from hctctrl.allocation import _compiled
+
         self._daqp = daqp
+        self._stack = _compiled.stack_bounds
         self._model: daqp.Model | None = None
         self._bu = np.empty(n + n_eq)
         self._bl = np.empty(n + n_eq)
         self._sense = np.zeros(n + n_eq, dtype=np.int32)
         self._sense[n:] = 5
-        self._lo_ref: FloatArray | None = None
-        self._hi_ref: FloatArray | None = None
+        self._no_b = np.zeros(0)
 
     def solve(
-        self, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
-        lower: FloatArray, upper: FloatArray, h_changed: bool,
+        self, hessian: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
+        lower: FloatArray, upper: FloatArray, hessian_changed: bool,
     ) -> BackendResult:
         """Update the model and solve."""
-        n = self.n
-        if lower is not self._lo_ref or upper is not self._hi_ref:  # bounds seldom change
-            self._bu[:n] = upper
-            self._bl[:n] = lower
-            self._lo_ref, self._hi_ref = lower, upper
-        if self.n_eq:
-            self._bu[n:] = b
-            self._bl[n:] = b
+        self._stack(lower, upper, b if self.n_eq else self._no_b, self._bl, self._bu)
         if self._model is None:
             self._model = self._daqp.Model()
-            flag, _ = self._model.setup(h, g, a, self._bu, self._bl, self._sense)
+            flag, _ = self._model.setup(hessian, g, a, self._bu, self._bl, self._sense)
             if flag < 0:
                 self._model = None
-                return BackendResult(np.full(n, np.nan), f"setup failed ({flag})", 0)
-        elif h_changed:
-            self._model.update(H=h, f=g, A=a, bupper=self._bu, blower=self._bl)
+                return BackendResult(np.full(self.n, np.nan), BackendStatus.FAILED, 0,
+                                     f"setup failed ({flag})")
+            self._model.settings = {"iter_limit": self.limits.max_iter or MAX_ITER,
+                                    "time_limit": self.limits.time_limit or 0.0}
+        elif hessian_changed:
+            self._model.update(H=hessian, f=g, A=a, bupper=self._bu, blower=self._bl)
         else:
             self._model.update(f=g, A=a, bupper=self._bu, blower=self._bl)
         x, _, flag, info = self._model.solve()
-        status = _STATUS.get(flag)
-        return BackendResult(x, status if status is not None else f"exitflag {flag}",
-                             info["iterations"])
+        if flag > 0:
+            return BackendResult(x, BackendStatus.SOLVED, info["iterations"])
+        if flag == -1:
+            return BackendResult(x, BackendStatus.INFEASIBLE, info["iterations"], "infeasible")
+        return BackendResult(x, BackendStatus.FAILED, info["iterations"],
+                             _FAILURES.get(flag, f"exitflag {flag}"))

@@ -3,7 +3,8 @@
 ``A`` is stored with a *full* pattern (explicit zeros kept) so that any new
 J_a^T fits it; the box rows are an identity block below it. ``P`` keeps its
 full upper triangle. Polishing is on, so the answer is an active-set solution
-as accurate as the other backends'.
+as accurate as the other backends'. Verbose output is off from the set-up
+on, so the C library prints nothing from inside ``allocate()``.
 """
 
 from __future__ import annotations
@@ -11,10 +12,18 @@ from __future__ import annotations
 import numpy as np
 
 from hctctrl._validation import FloatArray
-from hctctrl.allocation.backends.base import Backend, BackendResult
+from hctctrl.allocation.backends.base import (
+    DEFAULT_LIMITS,
+    Backend,
+    BackendResult,
+    BackendStatus,
+    SolveLimits,
+)
 
 #: Tolerances handed to OSQP (absolute and relative).
 EPS = 1e-9
+#: ADMM iteration cap when :class:`SolveLimits` leaves it to the backend.
+MAX_ITER = 4000
 
 
 class OsqpBackend(Backend):
@@ -22,8 +31,8 @@ class OsqpBackend(Backend):
 
     name = "osqp"
 
-    def __init__(self, n: int, n_eq: int) -> None:
-        super().__init__(n, n_eq)
+    def __init__(self, n: int, n_eq: int, limits: SolveLimits = DEFAULT_LIMITS) -> None:
+        super().__init__(n, n_eq, limits)
         import osqp
         from scipy import sparse
 
@@ -43,8 +52,8 @@ class OsqpBackend(Backend):
         self._prob: osqp.OSQP | None = None
 
     def solve(
-        self, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
-        lower: FloatArray, upper: FloatArray, h_changed: bool,
+        self, hessian: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
+        lower: FloatArray, upper: FloatArray, hessian_changed: bool,
     ) -> BackendResult:
         """Update values (or set up once) and solve."""
         n, ne = self.n, self.n_eq
@@ -54,25 +63,26 @@ class OsqpBackend(Backend):
         self._u[ne:] = upper
         self._ax[:, :ne] = a.T
         ax = self._ax.ravel()
-        px = h[self._p_rows, self._p_cols]
+        px = hessian[self._p_rows, self._p_cols]
         if self._prob is None:
             sp = self._sparse
             amat = sp.csc_matrix((ax.copy(), self._a_rows, self._a_indptr), shape=(ne + n, n))
             pmat = sp.csc_matrix((px, self._p_rows, self._p_indptr), shape=(n, n))
             self._prob = self._osqp.OSQP()
+            lim = self.limits
+            extra = {} if lim.time_limit is None else {"time_limit": lim.time_limit}
             self._prob.setup(pmat, g, amat, self._l, self._u, verbose=False, eps_abs=EPS,
-                             eps_rel=EPS, polishing=True, max_iter=20000, warm_starting=True)
-        elif h_changed:
+                             eps_rel=EPS, polishing=True, warm_starting=True,
+                             max_iter=lim.max_iter or MAX_ITER, **extra)
+        elif hessian_changed:
             self._prob.update(Px=px, q=g, l=self._l, u=self._u, Ax=ax)
         else:
             self._prob.update(q=g, l=self._l, u=self._u, Ax=ax)
         res = self._prob.solve(raise_error=False)  # failures come back as a status
         text = str(res.info.status).lower()
-        if text == "solved":
-            status = "solved"
-        elif "primal infeasible" in text and "inaccurate" not in text:
-            status = "infeasible"
-        else:
-            status = text
         x = np.array(res.x, dtype=float) if res.x is not None else np.full(n, np.nan)
-        return BackendResult(x, status, int(res.info.iter))
+        if text == "solved":
+            return BackendResult(x, BackendStatus.SOLVED, int(res.info.iter))
+        if "primal infeasible" in text and "inaccurate" not in text:
+            return BackendResult(x, BackendStatus.INFEASIBLE, int(res.info.iter), text)
+        return BackendResult(x, BackendStatus.FAILED, int(res.info.iter), text)

@@ -13,10 +13,20 @@ from __future__ import annotations
 import numpy as np
 
 from hctctrl._validation import FloatArray
-from hctctrl.allocation.backends.base import Backend, BackendResult
+from hctctrl.allocation.backends.base import (
+    DEFAULT_LIMITS,
+    Backend,
+    BackendResult,
+    BackendStatus,
+    SolveLimits,
+)
 
 #: Absolute tolerance handed to ProxQP (primal and dual).
 EPS_ABS = 1e-9
+#: Outer iteration cap when :class:`SolveLimits` leaves it to the backend.
+MAX_ITER = 1000
+#: Inner iteration cap per outer iteration (ProxQP's own default).
+MAX_ITER_IN = 1500
 
 
 class ProxsuiteBackend(Backend):
@@ -24,20 +34,21 @@ class ProxsuiteBackend(Backend):
 
     name = "proxsuite"
 
-    def __init__(self, n: int, n_eq: int) -> None:
-        super().__init__(n, n_eq)
+    def __init__(self, n: int, n_eq: int, limits: SolveLimits = DEFAULT_LIMITS) -> None:
+        super().__init__(n, n_eq, limits)
         import proxsuite
 
         self._px = proxsuite.proxqp
         self._qp = proxsuite.proxqp.dense.QP(n, n_eq, 0, True)
         self._qp.settings.eps_abs = EPS_ABS
         self._qp.settings.eps_rel = 0.0
-        self._qp.settings.max_iter = 1000
+        self._qp.settings.max_iter = limits.max_iter or MAX_ITER
+        self._qp.settings.max_iter_in = MAX_ITER_IN
         self._init = False
 
     def solve(
-        self, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
-        lower: FloatArray, upper: FloatArray, h_changed: bool,
+        self, hessian: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
+        lower: FloatArray, upper: FloatArray, hessian_changed: bool,
     ) -> BackendResult:
         """Update (or initialise) and solve."""
         qp = self._qp
@@ -45,17 +56,18 @@ class ProxsuiteBackend(Backend):
         bb = b if self.n_eq else None
         if not self._init:
             qp.settings.initial_guess = self._px.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
-            qp.init(h, g, aa, bb, None, None, None, lower, upper)
+            qp.init(hessian, g, aa, bb, None, None, None, lower, upper)
             qp.solve()
             self._init = True
         else:
-            qp.update(H=h if h_changed else None, g=g, A=aa, b=bb, l_box=lower, u_box=upper)
+            qp.update(H=hessian if hessian_changed else None, g=g, A=aa, b=bb, l_box=lower,
+                      u_box=upper)
             qp.solve()
         st = qp.results.info.status
+        x = np.array(qp.results.x)
+        iters = int(qp.results.info.iter)
         if st == self._px.QPSolverOutput.PROXQP_SOLVED:
-            status = "solved"
-        elif st == self._px.QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE:
-            status = "infeasible"
-        else:
-            status = str(st)
-        return BackendResult(np.array(qp.results.x), status, int(qp.results.info.iter))
+            return BackendResult(x, BackendStatus.SOLVED, iters)
+        if st == self._px.QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE:
+            return BackendResult(x, BackendStatus.INFEASIBLE, iters, str(st))
+        return BackendResult(x, BackendStatus.FAILED, iters, str(st))

@@ -1,40 +1,61 @@
 """Generic backend: any solver ``qpsolvers`` knows, through ``qpsolvers.solve_problem``.
 
 Not persistent (qpsolvers builds the problem every call): the path for trying a
-solver, not for a 1 kHz loop.
+solver, not for a 1 kHz loop. :func:`solve_with_qpsolvers` is the one wrapper
+of ``qpsolvers.solve_problem`` in the project (the solver benchmark uses it).
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from hctctrl._validation import FloatArray
-from hctctrl.allocation.backends.base import Backend, BackendResult
+from hctctrl.allocation.backends.base import (
+    DEFAULT_LIMITS,
+    Backend,
+    BackendResult,
+    BackendStatus,
+    SolveLimits,
+)
+
+#: Solvers that take an absolute tolerance, and the one handed to them.
+_EPS_ABS = {"proxqp": 1e-9, "osqp": 1e-9, "scs": 1e-9}
+
+
+def solve_with_qpsolvers(solver: str, hessian: FloatArray, g: FloatArray, a: FloatArray | None,
+                         b: FloatArray | None, lower: FloatArray, upper: FloatArray
+                         ) -> BackendResult:
+    """One ``qpsolvers.solve_problem`` call; the solution is a fresh writable float64 array."""
+    import qpsolvers
+
+    prob = qpsolvers.Problem(hessian, g, None, None, a, b, lower, upper)
+    kwargs: dict[str, Any] = {}
+    if solver in _EPS_ABS:
+        kwargs["eps_abs"] = _EPS_ABS[solver]
+    sol = qpsolvers.solve_problem(prob, solver, None, False, **kwargs)
+    if sol.x is None or not sol.found:
+        n = hessian.shape[0]
+        return BackendResult(np.full(n, np.nan), BackendStatus.FAILED, -1, "not found")
+    # np.array copies: some solvers (piqp) hand back read-only views of their workspace
+    return BackendResult(np.array(sol.x, dtype=float), BackendStatus.SOLVED, -1)
 
 
 class QpsolversBackend(Backend):
     """Calls ``qpsolvers.solve_problem(Problem(...), solver=name)`` each tick."""
 
-    def __init__(self, n: int, n_eq: int, solver: str) -> None:
-        super().__init__(n, n_eq)
-        import qpsolvers
-
-        self._qps = qpsolvers
+    def __init__(self, n: int, n_eq: int, limits: SolveLimits = DEFAULT_LIMITS, *,
+                 solver: str = "quadprog") -> None:
+        super().__init__(n, n_eq, limits)
         self.solver = solver
         self.name = f"qpsolvers:{solver}"
 
     def solve(
-        self, h: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
-        lower: FloatArray, upper: FloatArray, h_changed: bool,
+        self, hessian: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
+        lower: FloatArray, upper: FloatArray, hessian_changed: bool,
     ) -> BackendResult:
         """Build a :class:`qpsolvers.Problem` and solve it."""
-        prob = self._qps.Problem(
-            h, g, None, None, a if self.n_eq else None, b if self.n_eq else None, lower, upper
-        )
-        kwargs: dict[str, float] = {}
-        if self.solver in ("proxqp", "osqp", "scs"):
-            kwargs = {"eps_abs": 1e-9}
-        sol = self._qps.solve_problem(prob, self.solver, None, False, **kwargs)
-        if sol.x is None or not sol.found:
-            return BackendResult(np.full(self.n, np.nan), "not found", -1)
-        return BackendResult(np.asarray(sol.x, dtype=float), "solved", -1)
+        eq = self.n_eq > 0
+        return solve_with_qpsolvers(self.solver, hessian, g, a if eq else None,
+                                    b if eq else None, lower, upper)

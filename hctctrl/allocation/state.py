@@ -1,0 +1,169 @@
+"""The allocator's state: options, bounds and faults, backends, buffers, the F_q pre-check.
+
+:class:`AllocatorState` is the base of :class:`~hctctrl.allocation.Allocator`,
+whose one method of its own is the tick (:meth:`~hctctrl.allocation.Allocator.allocate`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hctctrl.allocation import options as opt
+from hctctrl.allocation.chain import BackendChain, default_backend, fallback_names
+from hctctrl.allocation.least_squares import LeastSquares
+from hctctrl.allocation.precheck import FqPrecheck
+from hctctrl.allocation.result import AllocationResult
+from hctctrl.exceptions import AllocationError
+from hctctrl.model.system import HCTSystem
+
+
+@dataclass(frozen=True)
+class AllocatorDiagnostics:
+    """What an allocator has done so far (see :meth:`Allocator.diagnostics`).
+
+    Attributes
+    ----------
+    ticks : int
+        ``allocate`` calls since construction (the warm-up not counted).
+    precheck : str
+        ``"on"``, or why the F_q pre-check is off.
+    precheck_refreshes : int
+        F_q recomputations so far.
+    backends : tuple of str
+        The backend chain, chosen one first.
+    """
+
+    ticks: int
+    precheck: str
+    precheck_refreshes: int
+    backends: tuple[str, ...]
+
+
+class AllocatorState:
+    """Everything an allocator keeps between ticks: options, bounds, backends, buffers, F_q.
+
+    The tick is :meth:`hctctrl.allocation.Allocator.allocate`; build an
+    :class:`~hctctrl.allocation.Allocator` (its docstring lists the parameters).
+    """
+
+    def __init__(self, system: HCTSystem, solver: str | None = None, *, weights: Any = None,
+                 f_ref: Any = None, continuity: Any = 1e-4, rate_limit: Any = None,
+                 infeasible: str = "least_squares", priority: Any = None, ls_weight: Any = 1e6,
+                 precheck: bool = True, refresh_tol: float | None = None,
+                 feasibility_tol: Any = 1e-6, fallback: bool | Sequence[str] = True) -> None:
+        if not isinstance(system, HCTSystem):
+            raise AllocationError(
+                f"system must be an HCTSystem, got {type(system).__name__}; build one with "
+                "hctctrl.models.paper_planar() or hctctrl.load_system(path)")
+        self.system = system
+        self.n_a, self.n_q = n, nq = system.n_a, system.n_q
+        self._shape_q = (nq,)
+        self.options = o = opt.AllocatorOptions.build(
+            system, weights, f_ref, continuity, rate_limit, infeasible, priority, ls_weight,
+            feasibility_tol)
+        self.solver = solver or default_backend()
+        self._tol2 = o.feasibility_tol**2
+        self._lower0, self._upper0 = system.actuator_bounds()
+        self._available = np.ones(n, dtype=bool)
+        self._lower, self._upper = self._lower0.copy(), self._upper0.copy()
+        self._slices = (system.thrusters, system.cables, system.joints)
+        self._act = system.actuation
+        self._hessian = np.diag(o.weights + o.continuity)
+        self._chain = BackendChain(fallback_names(self.solver, fallback), n, nq)
+        self._ls = LeastSquares(self._chain, self._hessian, o.priority, o.ls_weight)
+        self._pre: FqPrecheck | None = None
+        self._precheck_note = "off (precheck=False)"
+        if precheck:
+            self._pre = FqPrecheck(self._lower, self._upper, refresh_tol)
+            self._precheck_note = "on"
+        from hctctrl.allocation import _compiled  # lazy: numba only once an allocator exists
+
+        self._kernels: Any = _compiled  # the compiled tick (numba dispatchers)
+        self._jat = np.zeros((nq, n))
+        self._act.fill_constant(self._jat)
+        self._neg_wf = -(o.weights * o.f_ref)
+        act = self._act
+        self._ws = self._kernels.new_workspace(
+            *(np.array(a, dtype=float) for a in (act.thruster_wrench, act.anchors,
+                                                  act.attachments)),
+            act.spatial, self._neg_wf, np.array(o.continuity), self._jat)
+        self._pre_version = -1
+        self.f_prev = np.clip(o.f_ref, self._lower, self._upper)
+        self.ticks = 0
+        self.warm_up()
+
+    # option views (read-only arrays)
+    weights = property(lambda self: self.options.weights, doc="Diagonal of W (n_a,).")
+    f_ref = property(lambda self: self.options.f_ref, doc="Preferred command (n_a,) [N, N m].")
+    continuity = property(lambda self: self.options.continuity, doc="Diagonal of R (n_a,).")
+    rate_limit = property(lambda self: self.options.rate_limit, doc="Per-tick limit or None.")
+    infeasible = property(lambda self: self.options.infeasible, doc="The infeasible mode.")
+    priority = property(lambda self: self.options.priority, doc="Least-squares P (n_q,).")
+    ls_weight = property(lambda self: self.options.ls_weight, doc="Least-squares rho.")
+    feasibility_tol = property(lambda self: self.options.feasibility_tol,
+                               doc="Relative residual accepted as exact.")
+    use_precheck = property(lambda self: self._pre is not None, doc="Pre-check in use.")
+
+    def warm_up(self) -> None:
+        """Compile (or load from numba's disk cache) the tick's kernels now, not in the loop.
+
+        Called by the constructor: two allocations of a feasible request at the
+        default configuration (the first takes the numpy path, the second the
+        compiled front), then the allocator forgets them (F_q, ``f_prev``,
+        ``ticks``).
+        """
+        q = np.array(self.system.default_configuration(), dtype=float)
+        f_q = self.actuation_matrix(q) @ np.clip(self.f_ref, self._lower, self._upper)
+        for _ in range(2):
+            self.allocate(q, f_q)
+        if self._pre is not None:
+            self._pre.set_bounds(self._lower, self._upper)
+            self._pre.refreshes = 0
+        self.reset()
+        self.ticks = 0
+
+    def diagnostics(self) -> AllocatorDiagnostics:
+        """Ticks, pre-check state and refreshes, backend chain."""
+        refreshes = 0 if self._pre is None else self._pre.refreshes
+        return AllocatorDiagnostics(self.ticks, self._precheck_note, refreshes,
+                                    tuple(self._chain.names))
+
+    # ------------------------------------------------------------- faults
+    @property
+    def available(self) -> np.ndarray:
+        """Which actuators may be used (n_a,) bool; read-only copy."""
+        out = self._available.copy()
+        out.setflags(write=False)
+        return out
+
+    def set_available(self, mask: Any) -> None:
+        """Mark actuators available (True) or failed (False) from now on.
+
+        A failed thruster or joint is held at 0; a slack or cut cable is removed
+        (its tension is 0, its minimum tension no longer applies). F_q and the
+        QP follow at the next call. ``mask`` must be booleans (or 0/1).
+        """
+        m = opt.mask(mask, self.system.actuator_names)
+        self._available = m
+        self._lower = np.where(m, self._lower0, 0.0)
+        self._upper = np.where(m, self._upper0, 0.0)
+        if self._pre is not None:
+            self._pre.set_bounds(self._lower, self._upper)
+        self.f_prev = np.clip(self.f_prev, self._lower, self._upper)
+
+    def reset(self) -> None:
+        """Forget the previous command (continuity and rate limits restart from f_ref)."""
+        self.f_prev = np.clip(self.f_ref, self._lower, self._upper)
+
+    def actuation_matrix(self, q: Any) -> np.ndarray:
+        """J_a^T(q) in the allocator's buffer (overwritten by the next call)."""
+        self._act.fill(np.ascontiguousarray(q, dtype=float), self._jat)
+        return self._jat
+
+    def allocate(self, q: Any, f_q: Any, **overrides: Any) -> AllocationResult:
+        """The tick: see :meth:`hctctrl.allocation.Allocator.allocate`."""
+        raise NotImplementedError
