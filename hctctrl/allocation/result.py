@@ -8,7 +8,6 @@ from enum import Enum
 import numpy as np
 
 from hctctrl._validation import FloatArray
-from hctctrl.allocation.precheck import PrecheckVerdict
 
 
 class AllocationStatus(Enum):
@@ -56,8 +55,9 @@ class AllocationResult:
         Solver iterations (-1 where the backend does not say).
     solve_time : float
         Wall time of the whole ``allocate`` call [s].
-    precheck : PrecheckVerdict
-        F_q pre-check verdict (a ``str`` enum): ``"inside"``, ``"outside"``,
+    precheck : str
+        F_q pre-check verdict, a :class:`~hctctrl.allocation.PrecheckVerdict`
+        (a ``str`` enum) from the allocator: ``"inside"``, ``"outside"``,
         ``"band"`` (the QP decided) or ``"off"``.
     violated : numpy.ndarray
         Indices of the F_q facets the request violates (when known).
@@ -76,7 +76,7 @@ class AllocationResult:
     solver: str
     iterations: int
     solve_time: float
-    precheck: PrecheckVerdict
+    precheck: str  # a PrecheckVerdict (a str enum) from the allocator
     violated: np.ndarray
     violation: FloatArray
     note: str
