@@ -20,6 +20,7 @@ from hctctrl.model import rotations
 # The rotation formulas of the numpy kinematics, compiled from the same source.
 rpy_matrix = nb.njit(cache=True, nogil=True)(rotations.rpy_matrix)
 euler_rate_matrix = nb.njit(cache=True, nogil=True)(rotations.euler_rate_matrix)
+rot2 = nb.njit(cache=True, nogil=True)(rotations.rot2)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -28,13 +29,10 @@ def vehicle_rotation(q, spatial):  # pragma: no cover - compiled
 
     Planar ``[[c, s], [-s, c]]`` with ``theta = q[2]`` (z down, pitch positive
     nose up); spatial ``Rz(yaw) Ry(pitch) Rx(roll)`` from ``q[3:6]``
-    (:func:`hctctrl.model.rotations.rpy_matrix`).
+    (:mod:`hctctrl.model.rotations`).
     """
     if not spatial:
-        c, s = math.cos(q[2]), math.sin(q[2])
-        rot = np.empty((2, 2))
-        rot[0, 0], rot[0, 1], rot[1, 0], rot[1, 1] = c, s, -s, c
-        return rot
+        return rot2(q[2])
     return rpy_matrix(q[3], q[4], q[5])
 
 
