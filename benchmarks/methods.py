@@ -33,10 +33,12 @@ clip, and the time per ``allocate`` call (median, p99; the baselines are
 numpy, ours has compiled kernels around a C solver: this column compares
 implementations as a user gets them).
 
-Closed loop (``--forces``, default 150 and 600 N): the demo's task on the HCT
-system with each method; force and path RMS error, infeasible ticks (the
-request outside F_q) and saturated ticks (a command at a limit), after the
-settling time.
+Closed loop (``--forces``, default 150, 600 and 800 N: the paper's task, and
+two near the HCT capability, alpha_M = 826 N at the posture the simulator
+chooses): the demo's task on the HCT system with each method
+(``hctctrl simulate --allocator METHOD``); force and path RMS error after the
+settling time, infeasible ticks (the request outside F_q) and ticks with a
+command at a limit, over the whole run.
 """
 
 from __future__ import annotations
@@ -259,6 +261,40 @@ def open_loop(sets: list[RequestSet]) -> list[dict[str, Any]]:
     return [evaluate(m, rs) for rs in sets for m in OPEN_METHODS]
 
 
+CLOSED_KEYS = ["force_N", "method", "status", "force_rms_error_N", "position_rms_error_m",
+               "max_force_error_N", "infeasible_ticks", "saturated_ticks", "ticks",
+               "real_time_factor", "allocation_median_us"]
+
+
+def closed_loop(forces: list[float], duration: float | None) -> list[dict[str, Any]]:
+    """The demo's task on the HCT system with each method, at each task force [N]."""
+    from sim.environment import ContactParams
+    from sim.runner import SimConfig, run
+
+    rows = []
+    for force in forces:
+        for m in METHODS:
+            cfg = SimConfig(duration=duration, contact=ContactParams(force=force), allocator=m)
+            summary = run(models.paper_planar(), cfg, m).summary
+            rows.append({"force_N": force, "method": m, **{k: summary[k] for k in CLOSED_KEYS[2:]}})
+    return rows
+
+
+def render_closed(rows: list[dict[str, Any]]) -> str:
+    """Markdown table of the closed-loop results."""
+    lines = ["| task force [N] | method | force RMS error [N] | path RMS error [m] | "
+             "max force error [N] | infeasible ticks | ticks with a command at a limit | "
+             "allocation median [us] | run |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(
+            f"| {r['force_N']:g} | {r['method']} | {r['force_rms_error_N']:.2f} | "
+            f"{r['position_rms_error_m']:.4f} | {r['max_force_error_N']:.1f} | "
+            f"{r['infeasible_ticks']} of {r['ticks']} | {r['saturated_ticks']} | "
+            f"{r['allocation_median_us']:.1f} | {r['status']} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the open-loop sets and the closed loop; write table.md, CSVs and methods.png."""
     parser = argparse.ArgumentParser(description=__doc__,
@@ -270,7 +306,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, default=None,
                         help="simulated time [s] of each closed-loop run (default: the demo's, "
                         "one lap; --quick: 9 s)")
+    parser.add_argument("--forces", type=float, nargs="*", default=[150.0, 600.0, 800.0],
+                        help="closed-loop task forces [N] (default 150 600 800; none: skip)")
     args = parser.parse_args(argv)
+    bad = [f for f in args.forces if not (math.isfinite(f) and f > 0)]
+    if bad:
+        parser.error(f"--forces {bad[0]}: give positive, finite forces [N]")
     if args.size is not None and args.size < 2:
         parser.error(f"--size {args.size}: give at least 2 requests per set")
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
@@ -288,30 +329,38 @@ def main(argv: list[str] | None = None) -> int:
     sets += [boundary_set("boundary_planar", models.paper_planar(), n, rng),
              boundary_set("boundary_spatial", models.spatial_example(), n, rng)]
     rows = open_loop(sets)
+    t_open = time.perf_counter() - t0
+    closed = closed_loop(args.forces, duration)
     head = (f"Allocation methods, {machine()}; exact: relative wrench error <= {TOL:g}; "
-            f"{time.perf_counter() - t0:.0f} s\n\n")
+            f"open loop {t_open:.0f} s, closed loop {time.perf_counter() - t0 - t_open:.0f} s\n\n")
     table = render_open(rows)
+    if closed:
+        table += "\nClosed loop, HCT system (metrics after the settling time)\n\n"
+        table += render_closed(closed)
     (out / "table.md").write_text(head + table, encoding="utf-8")
-    with (out / "results.csv").open("w", newline="", encoding="utf-8") as fh:
-        w = csv.DictWriter(fh, fieldnames=OPEN_KEYS, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
+    for name, keys, data in (("results.csv", OPEN_KEYS, rows),
+                             ("closed_loop.csv", CLOSED_KEYS, closed)):
+        with (out / name).open("w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
+            w.writeheader()
+            w.writerows(data)
     try:
-        figure(out / "methods.png", rows)
+        figure(out / "methods.png", rows, closed)
     except ImportError:
         print("matplotlib is missing (pip install '.[benchmark]'): no figure")
     print(head + table)
     return 0
 
 
-def figure(path: Path, rows: list[dict[str, Any]]) -> None:
-    """Exact share per set, error distribution on feasible requests, direction error."""
+def figure(path: Path, rows: list[dict[str, Any]], closed: list[dict[str, Any]]) -> None:
+    """Exact share per set, error CDF on feasible requests, direction error, closed loop."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    fig, grid = plt.subplots(2, 2, figsize=(12, 9))
+    axes = grid.ravel()
     sets = list(dict.fromkeys(r["set"] for r in rows))
     colors = {m: plt.get_cmap("tab10")(i) for i, m in enumerate(OPEN_METHODS)}
     width = 0.8 / len(METHODS)

@@ -25,7 +25,8 @@ class SimConfig:
     substeps: int = 1  # plant steps per control tick
     integrator: str = "semi_implicit_euler"
     seed: int = 0
-    solver: str | None = None
+    solver: str | None = None  # QP backend of the "qp" allocator
+    allocator: str = "qp"  # allocation method: hctctrl.allocation.baselines.METHODS
     settle: float | None = None  # [s]; default hold + ramp + 1
     task: TaskParams = field(default_factory=TaskParams)
     contact: ContactParams = field(default_factory=ContactParams)

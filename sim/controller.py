@@ -15,7 +15,8 @@ Every tick, at the estimated state ``(q, qd)`` and force ``F``:
    ``C qd + D + Q`` are refreshed every ``model_every`` ticks (250 Hz by
    default: they change on the time scale of the motion, seconds); the
    kinematics ``x_e``, ``J_e``, ``Jdot_e qd`` and the feedback run every tick;
-4. allocation with :class:`hctctrl.Allocator`.
+4. allocation with :class:`hctctrl.Allocator` (or a baseline method,
+   ``SimConfig.allocator``).
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hctctrl.allocation import AllocationResult, Allocator
+from hctctrl.allocation import AllocationResult
+from hctctrl.allocation.baselines import AnyAllocator
 from hctctrl.model.system import HCTSystem
 from sim.frames import PLANAR, PlanarFrame
 
@@ -58,7 +60,7 @@ def law_gains(params: ControllerParams, force: float) -> np.ndarray:
 class MotionForceController:
     """Produces f_q each tick and allocates it."""
 
-    def __init__(self, system: HCTSystem, allocator: Allocator, posture: np.ndarray,
+    def __init__(self, system: HCTSystem, allocator: AnyAllocator, posture: np.ndarray,
                  force: float, params: ControllerParams, frame: PlanarFrame = PLANAR) -> None:
         self.system = system
         self.alloc = allocator

@@ -4,7 +4,7 @@ One tick (control period ``dt``, 1 ms by default)::
 
     plant state -> sensors that are due (each at its own rate, own generator)
     -> Kalman filter (predict every tick, one update with the samples that arrived)
-    -> controller f_q -> Allocator -> actuator bank -> plant step (``substeps`` times)
+    -> controller f_q -> allocator -> actuator bank -> plant step (``substeps`` times)
     -> tick hooks (faults, recorders, the divergence guard)
 
 :func:`build` selects the components: the defaults of :class:`Components`
@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from hctctrl.allocation import AllocationStatus, Allocator
+from hctctrl.allocation import AllocationStatus
+from hctctrl.allocation.baselines import AnyAllocator, make_allocator
 from hctctrl.exceptions import SimulationError
 from hctctrl.model.system import HCTSystem
 from sim.actuators.base import ActuatorBank
@@ -111,7 +112,7 @@ class Loop:
 
     def __init__(self, system: HCTSystem, config: SimConfig, frame: PlanarFrame, plant: Plant,
                  actuators: ActuatorBank, sensors: Sequence[Sensor], estimator: StateEstimator,
-                 controller: MotionForceController, allocator: Allocator, task: CircleTask,
+                 controller: MotionForceController, allocator: AnyAllocator, task: CircleTask,
                  sensor_rngs: Sequence[np.random.Generator], q0: np.ndarray, alpha0: float,
                  label: str) -> None:
         self.system, self.config, self.frame = system, config, frame
@@ -289,7 +290,7 @@ def build(system: HCTSystem, config: SimConfig, components: Components | None = 
                                  cfg.task, frame=frame)
     task = CircleTask(system.end_effector_position(q0), cfg.task, frame)
     contact = MovingContact(cfg.contact, task.z_ref, frame)
-    alloc = Allocator(system, cfg.solver)
+    alloc = make_allocator(cfg.allocator, system, cfg.solver)
     f_static = system.bias(q0) + system.end_effector_jacobian(q0).T @ frame.force_vector(force)
     bank = comp.actuators(system, cfg)
     bank.reset(alloc.allocate(q0, f_static).f_a)  # start holding the task force

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from hctctrl.allocation.baselines import METHODS
 from hctctrl.cli._common import add_model_args, progress_bar, system_from_args
 from hctctrl.exceptions import HCTError
 
@@ -25,8 +26,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             f"--control-rate {args.control_rate} / --plant-substeps {args.plant_substeps}: "
             "give a positive rate [Hz] and at least one substep"
         )
+    if args.solver is not None and args.allocator != "qp":
+        raise HCTError(f"--solver {args.solver} applies to --allocator qp only; "
+                       f"--allocator {args.allocator} solves no QP: drop --solver")
     overrides: dict[str, Any] = {
-        "seed": args.seed, "solver": args.solver, "dt": 1.0 / args.control_rate,
+        "seed": args.seed, "solver": args.solver, "allocator": args.allocator,
+        "dt": 1.0 / args.control_rate,
         "substeps": args.plant_substeps, "integrator": args.integrator,
         "current": CurrentParams(amplitude=args.current_variation),
     }
@@ -52,7 +57,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     written = write_outputs(Path(args.out), results, config, not args.no_figures, args.record)
     print(f"task: {config.contact.force:g} N along s = (0, -1) on a {config.task.radius:g} m "
           f"circle ({config.task.period:g} s per lap), {config.total_time():.1f} s simulated, "
-          f"metrics after {config.settle_time():.1f} s")
+          f"metrics after {config.settle_time():.1f} s; allocator {config.allocator}")
     keys = ["status", "force_rms_error_N", "position_rms_error_m", "max_force_error_N",
             "infeasible_ticks", "saturated_ticks", "real_time_factor", "allocation_median_us",
             "alpha_max_min_along_path_N"]
@@ -85,7 +90,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="only the HCT system")
     g.add_argument("--no-cables", dest="which", action="store_const", const="cable_free",
                    help="only the cable-free system")
-    p.add_argument("--solver", default=None, help="allocator backend (default: the allocator's)")
+    p.add_argument("--allocator", choices=METHODS, default="qp",
+                   help="allocation method: qp (ours, default), pinv-clip (weighted pseudo-inverse "
+                   "+ clipping), redistributed (redistributed pseudo-inverse), wls (weighted "
+                   "least squares, active set); see hctctrl.allocation.baselines")
+    p.add_argument("--solver", default=None,
+                   help="QP backend of --allocator qp (default: the allocator's)")
     p.add_argument("--force", type=float, default=None, help="task force along s [N] (150)")
     p.add_argument("--control-rate", type=float, default=1000.0,
                    help="control rate [Hz] (default 1000)")

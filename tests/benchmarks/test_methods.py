@@ -13,7 +13,8 @@ def test_methods_benchmark_on_tiny_sets(tmp_path):
     """--quick on 4 requests per set writes the table, the CSV and the figure."""
     from benchmarks import methods
 
-    args = ["--quick", "--size", "4", "--duration", "0.3", "--out", str(tmp_path)]
+    args = ["--quick", "--size", "4", "--duration", "0.3", "--forces", "150", "--out",
+            str(tmp_path)]
     assert methods.main(args) == 0
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
     assert {r["method"] for r in rows} == set(methods.OPEN_METHODS)
@@ -22,13 +23,18 @@ def test_methods_benchmark_on_tiny_sets(tmp_path):
     assert qp and all(float(r["exact_share"]) == 1.0 for r in qp)
     assert "| pinv-clip |" in (tmp_path / "table.md").read_text()
     assert (tmp_path / "methods.png").stat().st_size > 0
+    closed = list(csv.DictReader((tmp_path / "closed_loop.csv").open()))
+    assert [r["method"] for r in closed] == list(methods.METHODS)
+    assert all(r["status"] == "completed" and r["force_N"] == "150.0" for r in closed)
 
 
 def test_methods_benchmark_rejects_bad_sizes(tmp_path, capsys):
-    """--size 0 ends in a one-line usage error, not a traceback."""
+    """Bad sizes, forces and durations end in a usage error, not a traceback."""
     from benchmarks import methods
 
-    with pytest.raises(SystemExit) as exc:
-        methods.main(["--size", "0", "--out", str(tmp_path)])
-    assert exc.value.code == 2
-    assert "--size 0" in capsys.readouterr().err
+    for bad, word in ((["--size", "0"], "--size 0"), (["--forces", "nan"], "--forces nan"),
+                      (["--duration", "-1"], "--duration -1")):
+        with pytest.raises(SystemExit) as exc:
+            methods.main([*bad, "--out", str(tmp_path)])
+        assert exc.value.code == 2
+        assert word in capsys.readouterr().err

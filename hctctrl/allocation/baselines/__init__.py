@@ -33,10 +33,12 @@ BASELINES: dict[str, type[BaselineAllocator]] = {
 }
 #: Every method by name: ours (``"qp"``) first.
 METHODS = ("qp", *BASELINES)
+#: Anything a control loop can allocate with (the same ``allocate`` call and result).
+AnyAllocator = Allocator | BaselineAllocator
 
 
 def make_allocator(method: str, system: HCTSystem, solver: str | None = None,
-                   **options: Any) -> Allocator | BaselineAllocator:
+                   **options: Any) -> AnyAllocator:
     """The allocator of ``method`` (one of :data:`METHODS`) for ``system``.
 
     ``solver`` is the QP backend (``"qp"`` only); ``options`` go to the constructor.
@@ -53,6 +55,7 @@ def make_allocator(method: str, system: HCTSystem, solver: str | None = None,
 
 
 __all__ = [
+    "AnyAllocator",
     "BASELINES",
     "METHODS",
     "BaselineAllocator",

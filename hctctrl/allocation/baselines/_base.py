@@ -121,8 +121,7 @@ class BaselineAllocator:
         self._slices = (system.thrusters, system.cables, system.joints)
         self.use_precheck = bool(precheck)
         self._pre = FqPrecheck(self._lower0, self._upper0) if self.use_precheck else None
-        self._jat = np.zeros((self.n_q, self.n_a))
-        system._act.fill_constant(self._jat)
+        self._jat = system.actuation_matrix(system.default_configuration()).copy()
         self.unclipped = np.zeros(self.n_a)
         self.ticks = 0
         self.set_available(np.ones(self.n_a, dtype=bool))
@@ -153,7 +152,7 @@ class BaselineAllocator:
     # -------------------------------------------------------------- the call
     def actuation_matrix(self, q: FloatArray) -> FloatArray:
         """J_a^T(q) in the allocator's buffer (overwritten by the next call)."""
-        self.system._act.fill(q, self._jat)
+        self.system.actuation_matrix_into(q, self._jat)
         return self._jat
 
     def allocate(self, q: Any, f_q: Any) -> AllocationResult:

@@ -1,0 +1,30 @@
+"""``SimConfig.allocator``: the loop allocates with the chosen method."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hctctrl import AllocationError, Allocator
+from hctctrl.allocation.baselines import BASELINES
+from sim.config import SimConfig
+from sim.loop import build
+
+
+@pytest.mark.parametrize("method", sorted(BASELINES))
+def test_loop_runs_with_each_baseline(method, paper):
+    """The loop's allocator is the method's class; every command logged is within the bounds."""
+    loop = build(paper, SimConfig(duration=0.05, allocator=method))
+    assert isinstance(loop.allocator, BASELINES[method])
+    assert loop.controller.alloc is loop.allocator
+    res = loop.run()
+    lo, hi = paper.actuator_bounds()
+    cmd = res.log["f_a_command"]
+    assert cmd.shape[0] == 50 and np.all(cmd >= lo) and np.all(cmd <= hi)
+    assert res.summary["status"] == "completed"
+
+
+def test_default_allocator_is_the_qp(paper):
+    assert isinstance(build(paper, SimConfig(duration=0.01)).allocator, Allocator)
+    with pytest.raises(AllocationError, match="'nope' is unknown"):
+        build(paper, SimConfig(duration=0.01, allocator="nope"))
