@@ -9,7 +9,8 @@ import numpy as np
 
 from hctctrl._validation import FloatArray, as_vector
 from hctctrl.capability.hyperplane_shifting import zonotope_hrep
-from hctctrl.capability.polytope import HPolytope, ray_range_arrays
+from hctctrl.capability.polytope import HPolytope
+from hctctrl.capability.ray_batch import ray_range_batch
 from hctctrl.exceptions import CapabilityError
 from hctctrl.model.system import HCTSystem
 
@@ -144,9 +145,11 @@ def capability_along_path(
 ) -> PathCapability:
     """alpha_min and alpha_max (eq. 18) along ``path`` (k, n_q) for direction ``s``.
 
-    At each configuration: F_q by hyperplane shifting, F_e by eq. (17) at static
-    equilibrium, then the ray range of ``s`` through the origin. ``s`` is
-    normalised. With ``explain``, also names the actuator limits that bind.
+    At each configuration the range of ``alpha`` with ``alpha s`` in F_e (eq. 17
+    at static equilibrium, eq. 18), computed for all points in one batch by
+    :func:`hctctrl.capability.ray_batch.ray_range_batch`. ``s`` is normalised.
+    With ``explain``, also builds F_q by hyperplane shifting at each point and
+    names the actuator limits that bind (empty strings without ``explain``).
     """
     qs = np.asarray(path, dtype=float)
     if qs.ndim != 2 or qs.shape[1] != system.n_q:
@@ -160,21 +163,22 @@ def capability_along_path(
     sv = sv / norm
     lo, hi = _bounds(system, available)
     k = qs.shape[0]
-    amin, amax = np.empty(k), np.empty(k)
+    qs = np.stack([system.check_q(qs[i], f"path[{i}]") for i in range(k)]) if k else qs
+    jat = np.stack([system.actuation_matrix(q) for q in qs]) if k else np.zeros(
+        (0, system.n_q, system.n_a))
+    v = np.stack([system.end_effector_jacobian(q).T @ sv for q in qs]) if k else np.zeros(
+        (0, system.n_q))
+    h = np.stack([system.bias(q) for q in qs]) if k else np.zeros((0, system.n_q))
+    amin, amax = ray_range_batch(jat, lo, hi, v, h)
     bmin: list[str] = []
     bmax: list[str] = []
-    for i in range(k):
-        q = system.check_q(qs[i], f"path[{i}]")
-        jat = system.actuation_matrix(q)
-        fq = zonotope_hrep(jat, lo, hi)
-        je = system.end_effector_jacobian(q)
-        h = system.bias(q)
-        cs = fq.normals @ (je.T @ sv)  # (C_e^T s)_i, unnormalised rows are fine for eq. (18)
-        slack = fq.offsets - fq.normals @ h
-        amin[i], amax[i] = ray_range_arrays(fq.normals @ je.T, slack, sv)
-        if explain:
-            bmin.append(_limit_of(system, jat, fq, slack, cs, amin[i], lower=True))
-            bmax.append(_limit_of(system, jat, fq, slack, cs, amax[i], lower=False))
+    if explain:
+        for i in range(k):
+            fq = zonotope_hrep(jat[i], lo, hi)
+            cs = fq.normals @ v[i]  # (C_e^T s)_i, unnormalised rows are fine for eq. (18)
+            slack = fq.offsets - fq.normals @ h[i]
+            bmin.append(_limit_of(system, jat[i], fq, slack, cs, amin[i], lower=True))
+            bmax.append(_limit_of(system, jat[i], fq, slack, cs, amax[i], lower=False))
     return PathCapability(amin, amax, tuple(bmin), tuple(bmax), sv)
 
 
@@ -185,6 +189,8 @@ def _limit_of(
     if not np.isfinite(alpha):
         return "" if np.isinf(alpha) else "infeasible"
     rows = np.nonzero(cs < 0)[0] if lower else np.nonzero(cs > 0)[0]
+    if rows.size == 0:  # pragma: no cover - the batch and this F_q disagree on boundedness
+        return ""
     ratio = slack[rows] / cs[rows]
     i = int(rows[np.argmax(ratio)] if lower else rows[np.argmin(ratio)])
     return _binding(system, jat, fq.normals[i])

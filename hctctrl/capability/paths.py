@@ -1,4 +1,16 @@
-"""Configuration paths: the case study's end-effector circle by minimum-norm kinematics."""
+"""Configuration paths along the case study's end-effector circle.
+
+Two ways to turn the paper's 1 m circle into configurations (Section V):
+
+* :func:`circle_path`: minimum-norm differential kinematics ``dq = J_e^+ dx_e``
+  (what the paper says it used; every coordinate moves);
+* :func:`vehicle_circle_path`: the arm and the vehicle's attitude held fixed,
+  the vehicle alone translating around the circle (the tip then traces it
+  exactly, since the end-effector moves with the vehicle's position one to one).
+
+:func:`posture` builds the start configuration from a depth, a pitch and an arm
+posture.
+"""
 
 from __future__ import annotations
 
@@ -59,6 +71,21 @@ def _correct(system: HCTSystem, q: FloatArray, target: FloatArray, tol: float) -
     )
 
 
+def _circle_args(
+    system: HCTSystem, q0: Any, radius: Any, n_points: Any
+) -> tuple[FloatArray, float, FloatArray]:
+    """Validated start configuration, radius [m] and circle parameters [rad] of a circle path."""
+    r = as_float("radius", radius, CapabilityError)
+    if r <= 0:
+        raise CapabilityError(f"radius = {r} m must be positive")
+    if int(n_points) < 2:
+        raise CapabilityError(f"n_points = {n_points} must be >= 2")
+    q = system.default_configuration().copy() if q0 is None else as_vector(
+        "q0", q0, system.n_q, CapabilityError
+    ).copy()
+    return q, r, np.linspace(0.0, 2.0 * np.pi, int(n_points), endpoint=False)
+
+
 def circle_path(
     system: HCTSystem,
     q0: Any = None,
@@ -79,17 +106,9 @@ def circle_path(
     """
     if system.n_e != 2:
         raise CapabilityError("circle_path is defined for planar systems (n_e = 2)")
-    r = as_float("radius", radius, CapabilityError)
-    if r <= 0:
-        raise CapabilityError(f"radius = {r} m must be positive")
-    if int(n_points) < 2:
-        raise CapabilityError(f"n_points = {n_points} must be >= 2")
-    q = system.default_configuration().copy() if q0 is None else as_vector(
-        "q0", q0, system.n_q, CapabilityError
-    ).copy()
+    q, r, angles = _circle_args(system, q0, radius, n_points)
     start = system.end_effector_position(q)
     centre = start - np.array([r, 0.0])
-    angles = np.linspace(0.0, 2.0 * np.pi, int(n_points), endpoint=False)
     qs = np.empty((angles.size, system.n_q))
     targets = circle_point(centre, r, angles)
     qs[0] = q
@@ -102,4 +121,67 @@ def circle_path(
         q = _correct(system, q, targets[i], tol)
         qs[i] = q
         worst = max(worst, float(np.linalg.norm(system.end_effector_position(q) - targets[i])))
+    return CirclePath(qs, targets, angles, centre, r, worst)
+
+
+def _vehicle_indices(system: HCTSystem) -> tuple[int, int]:
+    """Indices of the vehicle's depth (z) and pitch in q (planar: 1, 2; spatial: 2, 4)."""
+    return (1, 2) if system.planar else (2, 4)
+
+
+def posture(
+    system: HCTSystem, depth: Any = None, pitch: Any = None, arm: Any = None, base: Any = None
+) -> FloatArray:
+    """A configuration with the given vehicle depth, pitch and joint angles.
+
+    Parameters
+    ----------
+    system : HCTSystem
+    depth : float, optional
+        Vehicle origin's z (positive down) [m]; default: that of ``base``.
+    pitch : float, optional
+        Vehicle pitch, positive nose up [rad]; default: that of ``base``.
+    arm : array_like, optional
+        The n_m joint angles [rad]; default: those of ``base``.
+    base : array_like, optional
+        The configuration to start from (default: the system's default).
+
+    Returns
+    -------
+    numpy.ndarray
+        (n_q,) configuration [m, rad].
+    """
+    q = (system.default_configuration() if base is None else system.check_q(base, "base")).copy()
+    iz, ip = _vehicle_indices(system)
+    if depth is not None:
+        q[iz] = as_float("depth", depth, CapabilityError)
+    if pitch is not None:
+        q[ip] = as_float("pitch", pitch, CapabilityError)
+    if arm is not None:
+        q[system.n_q - system.n_m :] = as_vector("arm", arm, system.n_m, CapabilityError)
+    return q
+
+
+def vehicle_circle_path(
+    system: HCTSystem, q0: Any = None, radius: float = 1.0, n_points: int = 360
+) -> CirclePath:
+    """The circle traced by translating the vehicle, arm and attitude fixed at ``q0``.
+
+    Same circle as :func:`circle_path` (starts at the end-effector position of
+    ``q0``, centre ``radius`` behind it along -x, counter-clockwise in x-z),
+    but only the vehicle's position coordinates change: ``q(a) = q0 +
+    (x_e(a) - x_e(0))`` on the position coordinates (x, z planar; x, y, z
+    spatial, y unchanged). Since the end-effector position is the vehicle
+    position plus a term in attitude and joints only, the tip is on the
+    circle up to rounding (``max_error`` reports it).
+    """
+    q, r, angles = _circle_args(system, q0, radius, n_points)
+    start = system.end_effector_position(q)
+    plane = [0, system.n_e - 1]  # x and z
+    centre = start[plane] - np.array([r, 0.0])
+    targets = circle_point(centre, r, angles)
+    qs = np.repeat(q[None, :], angles.size, axis=0)
+    qs[:, plane] += targets - start[plane]
+    tips = np.stack([system.end_effector_position(qi)[plane] for qi in qs])
+    worst = float(np.max(np.linalg.norm(tips - targets, axis=1)))
     return CirclePath(qs, targets, angles, centre, r, worst)

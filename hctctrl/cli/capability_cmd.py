@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -10,57 +12,169 @@ from pathlib import Path
 import numpy as np
 
 from hctctrl.cli._common import add_model_args, progress_bar, system_from_args
+from hctctrl.exceptions import HCTError
+
+#: Why each value of the ``--paper`` preset (kept next to the help text).
+PAPER_REASONS = (
+    "--paper: the reading of the case study that reproduces the paper's three statements "
+    "about Fig. 9, FITTED by the search in hctctrl.capability.paper_reading "
+    "(python -m benchmarks.fig9), not given by the paper: --path vehicle (the vehicle alone "
+    "moves around the circle, so the arm keeps the posture where the tip force passes "
+    "through its joints), --arm 0,0 (arm straight down, along s: joint torques no longer "
+    "bound alpha_M), --pitch {pitch:g} (pitch fixes the cable-free alpha_M, which does not "
+    "depend on depth: 57 N), --depth {depth:g} (depth fixes the cable angle and so the "
+    "cables' share of alpha_M: 980 N). Options given explicitly override the preset."
+)
+
+
+def _finite(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r} must be finite")
+    return v
+
+
+def _positive(text: str) -> float:
+    v = _finite(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    return v
+
+
+def _pitch(text: str) -> float:
+    v = _finite(text)
+    if abs(v) >= 0.5 * math.pi:
+        raise argparse.ArgumentTypeError(f"{text!r} rad is not a pitch in (-pi/2, pi/2)")
+    return v
+
+
+def _points(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 2 <= v <= 100_000:
+        raise argparse.ArgumentTypeError(f"{text!r} must be between 2 and 100000")
+    return v
+
+
+def _angles(text: str) -> tuple[float, ...]:
+    parts = [t for t in text.replace(" ", "").split(",") if t]
+    if not parts:
+        raise argparse.ArgumentTypeError(f"{text!r}: give the joint angles as q1,q2 [rad]")
+    return tuple(_finite(t) for t in parts)
+
+
+def _check_out(out: Path) -> None:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise HCTError(f"--out {str(out)!r} cannot be created ({exc.strerror}); "
+                       "give a writable directory") from None
+    if not os.access(out, os.W_OK):
+        raise HCTError(f"--out {str(out)!r} is not writable; give a writable directory")
 
 
 def cmd_capability(args: argparse.Namespace) -> int:
     """Reproduce the case study: alpha_min/alpha_max along the circle, HCT vs cable-free."""
-    from hctctrl.capability import capability_along_path, circle_path
+    from hctctrl.capability import capability_along_path
+    from hctctrl.capability.paper_reading import PAPER_READING, PAPER_STATEMENTS
+    from hctctrl.capability.paths import circle_path, posture, vehicle_circle_path
     from hctctrl.capability.report import capability_figure, write_capability_csv
 
     hct = system_from_args(args)
-    free = hct.without_cables()
+    if not hct.planar:
+        raise HCTError(f"model {hct.name!r} is spatial: capability follows the paper's planar "
+                       "circle (x-z plane, s in 2-D); use a planar model such as paper_planar, "
+                       "or hctctrl.capability.capability_along_path from Python")
+    if hct.n_c == 0:
+        raise HCTError(f"model {hct.name!r} has no cables: nothing to compare with its "
+                       "cable-free version; give a model with cables")
+    if args.paper:
+        if hct.name != "paper_planar":
+            raise HCTError(f"--paper is fitted to paper_planar, not {hct.name!r}; drop --paper "
+                           "or use --model paper_planar")
+        args.path = args.path or "vehicle"
+        args.depth = PAPER_READING["depth"] if args.depth is None else args.depth
+        args.pitch = PAPER_READING["pitch"] if args.pitch is None else args.pitch
+        args.arm = PAPER_READING["arm"] if args.arm is None else args.arm
+    path_kind = args.path or "min-norm"
+    if args.arm is not None and len(args.arm) != hct.n_m:
+        raise HCTError(f"--arm {','.join(f'{a:g}' for a in args.arm)} gives {len(args.arm)} "
+                       f"angles; {hct.name} has n_m = {hct.n_m} joints")
     s = np.array(args.direction, dtype=float)
+    if s.size != hct.n_e or not np.all(np.isfinite(s)) or not np.any(s):
+        raise HCTError(f"--direction {args.direction} must be {hct.n_e} finite numbers, not all "
+                       "zero (e.g. 0 -1: up, z points down)")
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    _check_out(out)
+    free = hct.without_cables()
     t0 = time.perf_counter()
-    path = circle_path(hct, radius=args.radius, n_points=args.points)
+    q0 = posture(hct, args.depth, args.pitch, args.arm)
+    if path_kind == "vehicle":
+        path = vehicle_circle_path(hct, q0, radius=args.radius, n_points=args.points)
+    else:
+        path = circle_path(hct, q0, radius=args.radius, n_points=args.points)
     results = {}
+    k = path.q.shape[0]
     for label, sysm in (("hct", hct), ("cable_free", free)):
-        lows: list[float] = []
-        highs: list[float] = []
-        bmin: list[str] = []
-        bmax: list[str] = []
-        k = path.q.shape[0]
-        with progress_bar(k, f"F_e along path ({label})", not args.no_progress) as bar:
-            for i in range(k):
-                r = capability_along_path(sysm, path.q[i : i + 1], s)
-                lows.append(float(r.alpha_min[0]))
-                highs.append(float(r.alpha_max[0]))
-                bmin.append(r.binding_min[0])
-                bmax.append(r.binding_max[0])
-                bar(1)
-        results[label] = (np.array(lows), np.array(highs), bmin, bmax)
+        with progress_bar(1, f"F_e along path ({label}, {k} points)",
+                          not args.no_progress) as bar:
+            results[label] = capability_along_path(sysm, path.q, s)
+            bar(1)
     elapsed = time.perf_counter() - t0
     csv_path = write_capability_csv(out / "capability.csv", path, results)
+    reading = (f"{path_kind} path from q0 = ({', '.join(f'{v:g}' for v in q0)})"
+               + (" [--paper: depth, pitch, arm fitted to the paper's statements]"
+                  if args.paper else ""))
     fig_path = None
     try:
-        fig_path = capability_figure(out / "capability.png", path, results, args.task)
+        fig_path = capability_figure(out / "capability.png", path, results, args.task,
+                                     subtitle=f"{hct.name}: {reading}", paper_lines=args.paper)
     except ImportError as exc:
         print(f"note: no figure ({exc})", file=sys.stderr)
-    print(f"system {hct.name}, direction s = {s.tolist()}, task level {args.task} N, "
-          f"{path.q.shape[0]} points, radius {args.radius} m (max EE error {path.max_error:.1e} m)")
-    for label, (amin, amax, _, bmax) in results.items():
+    print(f"system {hct.name}, direction s = {s.tolist()}, task level {args.task:g} N, "
+          f"{k} points, radius {args.radius:g} m (max EE error {path.max_error:.1e} m)")
+    print(f"  {reading}")
+    for label, r in results.items():
+        amin, amax = r.alpha_min, r.alpha_max
+        empty = np.isnan(amax)
         bad = ~(amax >= args.task) | ~(amin <= args.task)
-        print(f"  {label:10s} alpha_min in [{np.nanmin(amin):8.1f}, {np.nanmax(amin):8.1f}] N   "
-              f"alpha_max in [{np.nanmin(amax):8.1f}, {np.nanmax(amax):8.1f}] N   "
+        print(f"  {label:10s} alpha_min in [{_nan(np.nanmin, amin)}, {_nan(np.nanmax, amin)}] N   "
+              f"alpha_max in [{_nan(np.nanmin, amax)}, {_nan(np.nanmax, amax)}] N   "
               f"task infeasible at {int(bad.sum())}/{bad.size} points"
               + (f" (path angle {_ranges(np.degrees(path.angle[bad]))} deg)" if bad.any() else ""))
-        worst = int(np.nanargmin(amax)) if np.any(np.isfinite(amax)) else 0
-        print(f"  {'':10s} lowest alpha_max at {np.degrees(path.angle[worst]):.0f} deg, "
-              f"bound by: {bmax[worst] or '-'}")
+        if empty.any():
+            print(f"  {'':10s} F_e empty (cannot hold itself) at {int(empty.sum())} points "
+                  f"({_ranges(np.degrees(path.angle[empty]))} deg)")
+        if np.any(np.isfinite(amax)):
+            worst = int(np.nanargmin(amax))
+            print(f"  {'':10s} lowest alpha_max at {np.degrees(path.angle[worst]):.0f} deg, "
+                  f"bound by: {r.binding_max[worst] or '-'}")
+    h, f = results["hct"], results["cable_free"]
+    gap = np.abs(h.alpha_min - f.alpha_min)
+    n_empty = int(np.sum(np.isnan(h.alpha_max) | np.isnan(f.alpha_max)))
+    print("  the paper's three statements about Fig. 9, and ours along this path"
+          + (f" (over the {k - n_empty} points where both sets exist)" if n_empty else "") + ":")
+    print(f"    with cables, min alpha_max  = {_nan(np.nanmin, h.alpha_max)} N   "
+          f"(paper: at least {PAPER_STATEMENTS[0]:g} N)")
+    print(f"    cable-free,  max alpha_max  = {_nan(np.nanmax, f.alpha_max)} N   "
+          f"(paper: only {PAPER_STATEMENTS[1]:g} N)")
+    print(f"    max |alpha_min(hct) - alpha_min(cable_free)| = {_nan(np.nanmax, gap)} N   "
+          "(paper: almost the same)")
     print(f"wrote {csv_path}" + (f" and {fig_path}" if fig_path else "") +
           f" in {elapsed:.2f} s")
     return 0
+
+
+def _nan(fn: object, x: np.ndarray) -> str:
+    """``fn(x)`` formatted, or ``nan`` (F_e empty somewhere) without a warning."""
+    if x.size == 0 or np.all(np.isnan(x)):
+        return "     nan"
+    return f"{float(fn(x)):8.1f}"  # type: ignore[operator]
 
 
 def _ranges(deg: np.ndarray, gap: float = 5.0) -> str:
@@ -78,15 +192,39 @@ def _ranges(deg: np.ndarray, gap: float = 5.0) -> str:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``capability`` subcommand."""
-    p = sub.add_parser("capability", help="force capability along the case-study circle",
-                       description="alpha_min/alpha_max (eq. 18) along the paper's circle for the "
-                       "system and its cable-free version: CSV, figure, summary.")
+    from hctctrl.capability.paper_reading import PAPER_READING
+
+    p = sub.add_parser(
+        "capability", help="force capability along the case-study circle (planar models)",
+        description="alpha_min/alpha_max (eq. 18) along the paper's 1 m circle for a planar "
+        "system with cables and its cable-free version: CSV, figure (Fig. 9), summary with the "
+        "paper's three statements. Spatial models are refused (the circle and s are planar). "
+        + PAPER_REASONS.format(**PAPER_READING),
+    )
     add_model_args(p)
-    p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--direction", type=float, nargs="+", default=[0.0, -1.0],
+    p.add_argument("--out", required=True, help="output directory (created)")
+    p.add_argument("--path", choices=("min-norm", "vehicle"), default=None,
+                   help="min-norm: dq = J_e^+ dx_e, every coordinate moves (what the paper says "
+                   "it used); vehicle: arm and attitude fixed, the vehicle alone translates "
+                   "around the circle. Default min-norm (vehicle with --paper)")
+    p.add_argument("--depth", type=_positive, default=None,
+                   help="vehicle depth z at the path start [m] (default: the model's, 10 m for "
+                   "paper_planar; --paper: fitted)")
+    p.add_argument("--pitch", type=_pitch, default=None,
+                   help="vehicle pitch at the path start, nose up positive [rad] (default: the "
+                   "model's, 0; --paper: fitted)")
+    p.add_argument("--arm", type=_angles, default=None, metavar="Q1,Q2",
+                   help="joint angles at the path start [rad] (default: the model's, "
+                   "0.785,-0.785 for paper_planar; --paper: 0,0)")
+    p.add_argument("--paper", action="store_true",
+                   help="the paper-matching preset (fitted; see the description above)")
+    p.add_argument("--direction", type=_finite, nargs="+", default=[0.0, -1.0],
                    help="task direction s (default 0 -1: up, z points down)")
-    p.add_argument("--task", type=float, default=150.0, help="task force level alpha_0 [N]")
-    p.add_argument("--radius", type=float, default=1.0, help="circle radius [m]")
-    p.add_argument("--points", type=int, default=360, help="points along the circle")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--task", type=_finite, default=150.0,
+                   help="task force level alpha_0 [N] (default 150)")
+    p.add_argument("--radius", type=_positive, default=1.0, help="circle radius [m] (default 1)")
+    p.add_argument("--points", type=_points, default=360,
+                   help="points along the circle, 2..100000 (default 360)")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (default: a bar on stderr if tqdm is installed)")
     p.set_defaults(func=cmd_capability)

@@ -1,0 +1,129 @@
+"""The force range along a direction (eq. 18) for many configurations at once.
+
+:func:`hctctrl.capability.capability_along_path` builds F_q and F_e as
+H-polytopes point by point (and names the binding actuators); a search over
+postures needs millions of ranges and no names. This module computes the same
+``alpha_min``/``alpha_max`` with numpy broadcasting over any batch shape:
+
+* every facet normal of the zonotope ``{J_a^T f_a : lower <= f_a <= upper}`` is
+  the generalised cross product of ``n - 1`` of its generators (hyperplane
+  shifting); rows of J_a^T whose columns touch no other row (joint torques)
+  are interval factors, handled as ``|tau_i| <= tau_max``;
+* **any** unit vector ``e`` gives a valid halfspace ``e . x <= e . c + sum_j
+  |e . g_j|`` (the support function), so the normals are neither merged nor
+  screened: dependent combinations give ``e = 0`` (the trivial ``0 <= 0``)
+  and nearly dependent ones a redundant but valid halfspace;
+* the line ``h + alpha J_e^T s`` then meets each halfspace in a half-line
+  (eq. 18).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from itertools import combinations
+
+import numpy as np
+
+from hctctrl._validation import FloatArray
+
+#: Generators below this fraction of the largest one count as zero.
+_LIVE_TOL = 1e-12
+
+
+@lru_cache(maxsize=32)
+def _combos(m: int, k: int) -> np.ndarray:
+    return np.array(list(combinations(range(m), k)), dtype=np.intp).reshape(-1, k)
+
+
+def _block_normals(g: FloatArray) -> FloatArray:
+    """Unit (or zero) normals (..., K, k) to every (k-1)-subset of the columns of g (..., k, m)."""
+    k, m = g.shape[-2], g.shape[-1]
+    if k == 1:
+        return np.ones(g.shape[:-2] + (1, 1))
+    if k == 2:
+        e = np.stack([-g[..., 1, :], g[..., 0, :]], axis=-1)  # (..., m, 2)
+    else:
+        idx = _combos(m, k - 1)
+        v = np.moveaxis(g[..., idx], -3, -2)  # (..., K, k, k-1): the chosen columns
+        if k == 3:
+            x, y = v[..., 0], v[..., 1]
+            e = np.cross(x, y)
+        else:  # generalised cross product: signed minors
+            rows = np.arange(k)
+            minors = [np.linalg.det(v[..., rows != i, :]) for i in range(k)]
+            e = np.stack([(-1.0) ** i * d for i, d in enumerate(minors)], axis=-1)
+    norm = np.sqrt(np.einsum("...i,...i->...", e, e))
+    big = norm > 0.0
+    return np.where(big[..., None], e / np.where(big, norm, 1.0)[..., None], 0.0)
+
+
+def ray_range_batch(
+    jat: FloatArray, lower: FloatArray, upper: FloatArray, v: FloatArray, h: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """``alpha_min``, ``alpha_max`` with ``h + alpha v`` in ``{jat f : lower <= f <= upper}``.
+
+    With ``v = J_e^T s`` and ``h`` the bias this is eq. (18) on F_e. No
+    validation (internal hot path; :func:`force_range` validates).
+
+    Parameters
+    ----------
+    jat : numpy.ndarray, shape (..., n, m)
+        J_a^T at each configuration [m, rad -> N, N m].
+    lower, upper : numpy.ndarray, shape (m,)
+        Actuator bounds [N, N m].
+    v : numpy.ndarray, shape (..., n)
+        ``J_e^T s`` per configuration [N, N m per N]; broadcast against ``jat``.
+    h : numpy.ndarray, shape (..., n)
+        Bias per configuration [N, N m]; broadcast against ``jat``.
+
+    Returns
+    -------
+    alpha_min, alpha_max : numpy.ndarray
+        Over the broadcast batch shape [N]; ``nan`` where the line misses the
+        set, ``+-inf`` where it is unbounded on that side.
+    """
+    n = jat.shape[-2]
+    centre = jat @ (0.5 * (lower + upper))
+    gens = jat * (0.5 * (upper - lower))
+    absg = np.abs(gens)
+    scale = float(absg.max()) if gens.size else 0.0
+    live: np.ndarray = np.any(
+        (absg > _LIVE_TOL * max(scale, 1e-300)).reshape(-1, n, jat.shape[-1]), axis=0
+    )
+    shared = live.sum(axis=0) > 1
+    single = np.any(live, axis=1) & ~np.any(live & shared[None, :], axis=1)
+    rel = h - centre  # (..., n): where the line starts, seen from the centre
+    # each part is a set of slabs |a alpha + r| <= w (a facet pair, or an interval row)
+    parts: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+    srows = np.nonzero(single)[0]
+    if srows.size:  # interval factors: |v_i alpha + rel_i| <= sum_j |g_ij|
+        parts.append((v[..., srows], rel[..., srows], absg[..., srows, :].sum(axis=-1)))
+    rows = np.nonzero(~single & np.any(live, axis=1))[0]
+    if rows.size:
+        cols = np.nonzero(np.any(live[rows], axis=0))[0]
+        block = gens[..., rows[:, None], cols[None, :]]  # (..., k, mc)
+        e = _block_normals(block)  # (..., K, k)
+        support = np.abs(e @ block).sum(axis=-1)  # (..., K)
+        ev = np.einsum("...kr,...r->...k", e, v[..., rows])
+        er = np.einsum("...kr,...r->...k", e, rel[..., rows])
+        parts.append((ev, er, support))
+    shape = np.broadcast_shapes(jat.shape[:-2], v.shape[:-1], h.shape[:-1])
+    scale_a = np.zeros(shape)
+    for a, _, _ in parts:
+        scale_a = np.maximum(scale_a, np.max(np.abs(a), axis=-1))
+    eps = (_LIVE_TOL * scale_a)[..., None]
+    amin = np.full(shape, -np.inf)
+    amax = np.full(shape, np.inf)
+    empty = np.zeros(shape, dtype=bool)
+    for a, r, w in parts:
+        absa = np.abs(a)
+        flat = absa <= eps
+        t = np.where(a < 0.0, -r, r)
+        inv = 1.0 / np.where(flat, 1.0, absa)
+        up = np.where(flat, np.inf, (w - t) * inv)
+        low = np.where(flat, -np.inf, -(w + t) * inv)
+        amax = np.minimum(amax, up.min(axis=-1))
+        amin = np.maximum(amin, low.max(axis=-1))
+        empty |= np.any(flat & (np.abs(r) > w), axis=-1)
+    empty |= amin > amax
+    return np.where(empty, np.nan, amin), np.where(empty, np.nan, amax)
