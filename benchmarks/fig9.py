@@ -137,9 +137,10 @@ def cable_free_facts(hct: HCTSystem) -> None:
     q_best, a_best = capable_posture(free, free.default_configuration().copy(), 150.0,
                                      TaskParams())
     r_best = capability_along_path(free, q_best[None], S)
-    q_level = q_best.copy()
-    q_level[2] = 0.0
-    r_level = capability_along_path(free, q_level[None], S)
+    pitches = (-0.35, -0.25, -0.15, -0.05)
+    qp = np.repeat(q_best[None], len(pitches), axis=0)
+    qp[:, 2] = pitches
+    r_pitch = capability_along_path(free, qp, S, explain=False)
     th = abs(float(q_best[2]))
     print("3. cable-free:")
     print(f"   simulator's posture q = {tuple(round(float(x), 4) for x in q_sim)}: HCT alpha_M "
@@ -147,10 +148,14 @@ def cable_free_facts(hct: HCTSystem) -> None:
     print(f"   best cable-free posture (sim.task.capable_posture) q = "
           f"{tuple(round(float(x), 3) for x in q_best)}: alpha_M {a_best:.1f} N, bound by "
           f"{r_best.binding_max[0]}")
-    print(f"   the same arm with the vehicle level: alpha_M {r_level.alpha_max[0]:.1f} N; thrust "
-          f"along s available at pitch {th:.2f} rad: 150 (cos + sin) = "
-          f"{150.0 * (math.cos(th) + math.sin(th)):.0f} N (150 N at level), + net buoyancy = "
-          f"{150.0 * (math.cos(th) + math.sin(th)) + 39.4:.0f} N before pitch and current")
+    print("   the same arm at pitch " + ", ".join(
+        f"{p:g}: {a:.1f} N" for p, a in zip(pitches, r_pitch.alpha_max)) + " (nan: empty)")
+    lift = 150.0 / math.cos(th)
+    print(f"   why more than 150 + 39.4 = 189 N: pitched by {th:.2f} rad, the saturated vertical "
+          f"pair (150 N) leans; the free horizontal pair cancels its sideways part "
+          f"150 sin and adds 150 sin tan along s, so 150 / cos = {lift:.1f} N of thrust, "
+          f"+ 39.4 N net buoyancy = {lift + 39.4:.1f} N (the rest: current drag and Munk "
+          f"moment)")
 
 
 def search_facts(hct: HCTSystem, quick: bool) -> tuple[float, float]:

@@ -52,7 +52,7 @@ PAPER_STATEMENTS = (980.0, 57.0, 0.0)
 #: pitch [rad], arm (q1, q2) [rad], the arm held straight down. **Fitted** to the
 #: paper's statements, not given by the paper; other readings fit as well (the
 #: four-parameter search finds a family of them, see the README).
-PAPER_READING: dict[str, Any] = {"depth": 12.02, "pitch": -0.0936, "arm": (0.0, 0.0)}
+PAPER_READING: dict[str, Any] = {"depth": 13.0, "pitch": -0.0804, "arm": (0.0, 0.0)}
 
 
 @dataclass(frozen=True)

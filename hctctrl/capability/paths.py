@@ -33,11 +33,11 @@ class CirclePath:
     q : numpy.ndarray
         (k, n_q) configurations [m, rad].
     x_e : numpy.ndarray
-        (k, n_e) end-effector targets on the circle [m].
+        (k, 2) end-effector targets on the circle, (x, z) [m].
     angle : numpy.ndarray
         (k,) circle parameter [rad].
     centre : numpy.ndarray
-        Circle centre [m].
+        Circle centre (x, z) [m].
     radius : float
         [m].
     max_error : float
@@ -96,7 +96,8 @@ def circle_path(
 ) -> CirclePath:
     """The paper's circular end-effector path turned into configurations (Section V).
 
-    The circle lies in the x-z plane, starts at the end-effector position of
+    The circle lies in the x-z plane (spatial systems: at the start's y), starts
+    at the end-effector position of
     ``q0`` (default: the system's default configuration) and has its centre
     ``radius`` behind it along -x, so ``x_e(a) = centre + radius (cos a, sin a)``
     with ``a`` from 0 to ``2 pi`` (excluded). Each step integrates the
@@ -104,23 +105,25 @@ def circle_path(
     sub-steps, then corrects with minimum-norm Newton steps until the
     end-effector is within ``tol`` [m] of the circle.
     """
-    if system.n_e != 2:
-        raise CapabilityError("circle_path is defined for planar systems (n_e = 2)")
     q, r, angles = _circle_args(system, q0, radius, n_points)
     start = system.end_effector_position(q)
-    centre = start - np.array([r, 0.0])
+    plane = [0, system.n_e - 1]  # x and z (spatial: y stays at its start value)
+    centre = start[plane] - np.array([r, 0.0])
     qs = np.empty((angles.size, system.n_q))
     targets = circle_point(centre, r, angles)
+    full = np.repeat(start[None, :], angles.size, axis=0)
+    full[:, plane] = targets
     qs[0] = q
     worst = 0.0
+    tangent = np.zeros(system.n_e)
     for i in range(1, angles.size):
         for a in np.linspace(angles[i - 1], angles[i], substeps + 1)[1:]:
             _, je = system.end_effector(q)
-            tangent = r * np.array([-np.sin(a), np.cos(a)])
+            tangent[plane] = r * np.array([-np.sin(a), np.cos(a)])
             q = q + np.linalg.pinv(je) @ (tangent * (angles[i] - angles[i - 1]) / substeps)
-        q = _correct(system, q, targets[i], tol)
+        q = _correct(system, q, full[i], tol)
         qs[i] = q
-        worst = max(worst, float(np.linalg.norm(system.end_effector_position(q) - targets[i])))
+        worst = max(worst, float(np.linalg.norm(system.end_effector_position(q) - full[i])))
     return CirclePath(qs, targets, angles, centre, r, worst)
 
 

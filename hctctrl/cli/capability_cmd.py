@@ -4,14 +4,22 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from hctctrl.cli._common import add_model_args, progress_bar, system_from_args
+from hctctrl.cli._common import (
+    add_model_args,
+    finite_float,
+    float_in,
+    int_in,
+    output_dir,
+    positive_float,
+    progress_bar,
+    system_from_args,
+)
 from hctctrl.exceptions import HCTError
 
 #: Why each value of the ``--paper`` preset (kept next to the help text).
@@ -27,69 +35,22 @@ PAPER_REASONS = (
 )
 
 
-def _finite(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"{text!r} must be finite")
-    return v
-
-
-def _positive(text: str) -> float:
-    v = _finite(text)
-    if v <= 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
-    return v
-
-
-def _pitch(text: str) -> float:
-    v = _finite(text)
-    if abs(v) >= 0.5 * math.pi:
-        raise argparse.ArgumentTypeError(f"{text!r} rad is not a pitch in (-pi/2, pi/2)")
-    return v
-
-
-def _points(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not 2 <= v <= 100_000:
-        raise argparse.ArgumentTypeError(f"{text!r} must be between 2 and 100000")
-    return v
-
-
 def _angles(text: str) -> tuple[float, ...]:
+    """An argparse type: comma-separated finite joint angles ``q1,q2,...`` [rad]."""
     parts = [t for t in text.replace(" ", "").split(",") if t]
     if not parts:
         raise argparse.ArgumentTypeError(f"{text!r}: give the joint angles as q1,q2 [rad]")
-    return tuple(_finite(t) for t in parts)
-
-
-def _check_out(out: Path) -> None:
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise HCTError(f"--out {str(out)!r} cannot be created ({exc.strerror}); "
-                       "give a writable directory") from None
-    if not os.access(out, os.W_OK):
-        raise HCTError(f"--out {str(out)!r} is not writable; give a writable directory")
+    return tuple(finite_float(t) for t in parts)
 
 
 def cmd_capability(args: argparse.Namespace) -> int:
     """Reproduce the case study: alpha_min/alpha_max along the circle, HCT vs cable-free."""
     from hctctrl.capability import capability_along_path
-    from hctctrl.capability.paper_reading import PAPER_READING, PAPER_STATEMENTS
+    from hctctrl.capability.paper_reading import PAPER_READING
     from hctctrl.capability.paths import circle_path, posture, vehicle_circle_path
     from hctctrl.capability.report import capability_figure, write_capability_csv
 
     hct = system_from_args(args)
-    if not hct.planar:
-        raise HCTError(f"model {hct.name!r} is spatial: capability follows the paper's planar "
-                       "circle (x-z plane, s in 2-D); use a planar model such as paper_planar, "
-                       "or hctctrl.capability.capability_along_path from Python")
     if hct.n_c == 0:
         raise HCTError(f"model {hct.name!r} has no cables: nothing to compare with its "
                        "cable-free version; give a model with cables")
@@ -105,12 +66,14 @@ def cmd_capability(args: argparse.Namespace) -> int:
     if args.arm is not None and len(args.arm) != hct.n_m:
         raise HCTError(f"--arm {','.join(f'{a:g}' for a in args.arm)} gives {len(args.arm)} "
                        f"angles; {hct.name} has n_m = {hct.n_m} joints")
-    s = np.array(args.direction, dtype=float)
+    s = np.array(args.direction if args.direction is not None else
+                 [0.0] * (hct.n_e - 1) + [-1.0], dtype=float)
     if s.size != hct.n_e or not np.all(np.isfinite(s)) or not np.any(s):
-        raise HCTError(f"--direction {args.direction} must be {hct.n_e} finite numbers, not all "
-                       "zero (e.g. 0 -1: up, z points down)")
+        raise HCTError(f"--direction {args.direction} must be {hct.n_e} finite numbers for "
+                       f"{hct.name} (n_e = {hct.n_e}), not all zero (e.g. "
+                       f"{' '.join(['0'] * (hct.n_e - 1))} -1: up, z points down)")
     out = Path(args.out)
-    _check_out(out)
+    out.mkdir(parents=True, exist_ok=True)
     free = hct.without_cables()
     t0 = time.perf_counter()
     q0 = posture(hct, args.depth, args.pitch, args.arm)
@@ -154,6 +117,17 @@ def cmd_capability(args: argparse.Namespace) -> int:
             worst = int(np.nanargmin(amax))
             print(f"  {'':10s} lowest alpha_max at {np.degrees(path.angle[worst]):.0f} deg, "
                   f"bound by: {r.binding_max[worst] or '-'}")
+    if hct.name == "paper_planar":
+        _print_statements(results, k)
+    print(f"wrote {csv_path}" + (f" and {fig_path}" if fig_path else "") +
+          f" in {elapsed:.2f} s")
+    return 0
+
+
+def _print_statements(results: dict, k: int) -> None:
+    """The paper's three statements about Fig. 9 next to ours along this path."""
+    from hctctrl.capability.paper_reading import PAPER_STATEMENTS
+
     h, f = results["hct"], results["cable_free"]
     gap = np.abs(h.alpha_min - f.alpha_min)
     n_empty = int(np.sum(np.isnan(h.alpha_max) | np.isnan(f.alpha_max)))
@@ -165,9 +139,6 @@ def cmd_capability(args: argparse.Namespace) -> int:
           f"(paper: only {PAPER_STATEMENTS[1]:g} N)")
     print(f"    max |alpha_min(hct) - alpha_min(cable_free)| = {_nan(np.nanmax, gap)} N   "
           "(paper: almost the same)")
-    print(f"wrote {csv_path}" + (f" and {fig_path}" if fig_path else "") +
-          f" in {elapsed:.2f} s")
-    return 0
 
 
 def _nan(fn: object, x: np.ndarray) -> str:
@@ -195,22 +166,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     from hctctrl.capability.paper_reading import PAPER_READING
 
     p = sub.add_parser(
-        "capability", help="force capability along the case-study circle (planar models)",
-        description="alpha_min/alpha_max (eq. 18) along the paper's 1 m circle for a planar "
+        "capability", help="force capability along the case-study circle",
+        description="alpha_min/alpha_max (eq. 18) along the paper's 1 m circle for a "
         "system with cables and its cable-free version: CSV, figure (Fig. 9), summary with the "
         "paper's three statements. Spatial models are refused (the circle and s are planar). "
         + PAPER_REASONS.format(**PAPER_READING),
     )
     add_model_args(p)
-    p.add_argument("--out", required=True, help="output directory (created)")
+    p.add_argument("--out", required=True, type=output_dir, help="output directory (created)")
     p.add_argument("--path", choices=("min-norm", "vehicle"), default=None,
                    help="min-norm: dq = J_e^+ dx_e, every coordinate moves (what the paper says "
                    "it used); vehicle: arm and attitude fixed, the vehicle alone translates "
                    "around the circle. Default min-norm (vehicle with --paper)")
-    p.add_argument("--depth", type=_positive, default=None,
+    p.add_argument("--depth", type=float_in(0.0, low_open=True, unit="m"), default=None,
                    help="vehicle depth z at the path start [m] (default: the model's, 10 m for "
                    "paper_planar; --paper: fitted)")
-    p.add_argument("--pitch", type=_pitch, default=None,
+    p.add_argument("--pitch", default=None,
+                   type=float_in(-0.5 * math.pi, 0.5 * math.pi, unit="rad"),
                    help="vehicle pitch at the path start, nose up positive [rad] (default: the "
                    "model's, 0; --paper: fitted)")
     p.add_argument("--arm", type=_angles, default=None, metavar="Q1,Q2",
@@ -218,12 +190,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "0.785,-0.785 for paper_planar; --paper: 0,0)")
     p.add_argument("--paper", action="store_true",
                    help="the paper-matching preset (fitted; see the description above)")
-    p.add_argument("--direction", type=_finite, nargs="+", default=[0.0, -1.0],
-                   help="task direction s (default 0 -1: up, z points down)")
-    p.add_argument("--task", type=_finite, default=150.0,
+    p.add_argument("--direction", type=finite_float, nargs="+", default=None,
+                   help="task direction s, n_e numbers (default: up, 0 -1 planar, 0 0 -1 "
+                   "spatial; z points down)")
+    p.add_argument("--task", type=finite_float, default=150.0,
                    help="task force level alpha_0 [N] (default 150)")
-    p.add_argument("--radius", type=_positive, default=1.0, help="circle radius [m] (default 1)")
-    p.add_argument("--points", type=_points, default=360,
+    p.add_argument("--radius", type=positive_float, default=1.0,
+                   help="circle radius [m] (default 1)")
+    p.add_argument("--points", type=int_in(2, 100_000), default=360,
                    help="points along the circle, 2..100000 (default 360)")
     p.add_argument("--no-progress", action="store_true",
                    help="no progress bar (default: a bar on stderr if tqdm is installed)")

@@ -36,6 +36,17 @@ def test_vehicle_path_spatial_keeps_y_and_attitude(spatial):
     assert np.all(c.q[:, 1] == q0[1])
 
 
+def test_min_norm_circle_spatial_stays_in_the_xz_plane(spatial):
+    from hctctrl.capability import circle_path
+
+    c = circle_path(spatial, n_points=24, radius=0.5)
+    tips = np.stack([spatial.end_effector_position(q) for q in c.q])
+    assert np.allclose(tips[:, 1], tips[0, 1], atol=1e-9)
+    assert np.max(np.linalg.norm(tips[:, [0, 2]] - circle_point(c.centre, 0.5, c.angle),
+                                 axis=1)) <= 1e-9
+    assert np.ptp(c.q[:, 6:], axis=0).max() > 0.01  # minimum norm moves the joints too
+
+
 def test_min_norm_path_moves_the_arm_vehicle_path_does_not(paper):
     from hctctrl.capability import circle_path
 

@@ -42,7 +42,7 @@ def test_paper_preset_writes_figure_csv_and_the_three_numbers(tmp_path, capsys):
 def test_explicit_options_override_the_preset(tmp_path, capsys):
     code, out, _ = _run(["capability", "--paper", "--depth", "15", "--points", "12", "--out",
                          str(tmp_path), "--no-progress"], capsys)
-    assert code == 0 and "q0 = (25, 15, -0.0936, 0, 0)" in out
+    assert code == 0 and "q0 = (25, 15, -0.0804, 0, 0)" in out
 
 
 def test_vehicle_path_with_explicit_posture(tmp_path, capsys):
@@ -59,23 +59,26 @@ def test_min_norm_plot_marks_empty_sets(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--depth", "0"], "--depth: '0' must be > 0"),
-    (["--depth", "-1"], "must be > 0"),
-    (["--depth", "nan"], "'nan' must be finite"),
-    (["--depth", "inf"], "'inf' must be finite"),
-    (["--pitch", "2"], "is not a pitch in"),
+    (["--depth", "0"], "argument --depth: '0' is out of range; give a number > 0 [m]"),
+    (["--depth", "-1"], "give a number > 0 [m]"),
+    (["--depth", "nan"], "'nan' is not finite"),
+    (["--depth", "inf"], "'inf' is not finite"),
+    (["--pitch", "2"], "'2' is too large; give a number <= 1.5708 [rad]"),
     (["--pitch", "x"], "'x' is not a number"),
     (["--arm", "1"], "--arm 1 gives 1 angles; paper_planar has n_m = 2 joints"),
     (["--arm", "a,b"], "'a' is not a number"),
     (["--arm", ","], "give the joint angles as q1,q2"),
-    (["--points", "1"], "must be between 2 and 100000"),
+    (["--points", "1"], "give an integer >= 2"),
+    (["--points", "1e9"], "is not an integer"),
+    (["--points", "1000000"], "give an integer <= 100000"),
     (["--points", "2.5"], "is not an integer"),
-    (["--radius", "0"], "must be > 0"),
-    (["--direction", "0", "0"], "--direction [0.0, 0.0] must be 2 finite numbers"),
+    (["--radius", "0"], "give a number > 0"),
+    (["--direction", "0", "0"], "--direction [0.0, 0.0] must be 2 finite numbers for paper_planar"),
     (["--direction", "0", "-1", "0"], "must be 2 finite numbers"),
-    (["--task", "nan"], "must be finite"),
+    (["--task", "nan"], "is not finite"),
     (["--path", "spiral"], "invalid choice: 'spiral'"),
-    (["--model", "spatial_example"], "is spatial: capability follows the paper's planar"),
+    (["--model", "spatial_example", "--arm", "0,0"], "spatial_example has n_m = 3 joints"),
+    (["--model", "spatial_example", "--direction", "0", "-1"], "must be 3 finite numbers"),
     (["--model", "nope"], "--model 'nope' is unknown"),
 ])
 def test_bad_values_are_one_line_errors(tmp_path, capsys, args, message):
@@ -84,15 +87,28 @@ def test_bad_values_are_one_line_errors(tmp_path, capsys, args, message):
     assert code == 2
     assert message in err
     assert "Traceback" not in err
-    assert len([ln for ln in err.splitlines() if "error" in ln]) == 1
+    assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o" / "capability.csv").exists()
 
 
-def test_out_that_is_a_file_or_unwritable(tmp_path, capsys):
+def test_out_that_is_a_file_or_below_one(tmp_path, capsys):
     f = tmp_path / "file"
     f.write_text("x")
-    code, _, err = _run(["capability", "--out", str(f), "--no-progress"], capsys)
-    assert code == 2 and "cannot be created" in err and len(err.splitlines()) == 1
+    for out in (f, f / "sub"):
+        code, _, err = _run(["capability", "--out", str(out), "--no-progress"], capsys)
+        assert code == 2 and "give a directory" in err and len(err.splitlines()) == 1
+
+
+def test_spatial_model_runs_both_paths(tmp_path, capsys):
+    for path in ("min-norm", "vehicle"):
+        code, out, err = _run(["capability", "--model", "spatial_example", "--path", path,
+                               "--points", "8", "--out", str(tmp_path / path), "--no-progress"],
+                              capsys)
+        assert code == 0, err
+        assert "direction s = [0.0, 0.0, -1.0]" in out and "paper: at least" not in out
+        rows = list(csv.DictReader((tmp_path / path / "capability.csv").open()))
+        assert len(rows) == 8 and float(rows[0]["hct_alpha_max_N"]) > float(
+            rows[0]["cable_free_alpha_max_N"])
 
 
 def test_paper_preset_refuses_another_model(tmp_path, capsys):
@@ -113,5 +129,5 @@ def test_help_lists_defaults_and_the_preset_reasons(capsys):
     assert code == 0
     text = " ".join(out.split())
     for needle in ("(default 150)", "(default 1)", "(default 360)", "FITTED", "--arm 0,0",
-                   "Spatial models are refused"):
+                   "0 0 -1 spatial"):
         assert needle in text, needle
