@@ -26,6 +26,7 @@ import numba as nb
 import numpy as np
 
 from hctctrl.model import rotations
+from hctctrl.model._compiled import solve_spd
 
 rpy_matrix = nb.njit(cache=True, nogil=True)(rotations.rpy_matrix)
 euler_rate_matrix = nb.njit(cache=True, nogil=True)(rotations.euler_rate_matrix)
@@ -59,6 +60,8 @@ class ChainData(NamedTuple):
         (n,) ``m g`` and ``rho V g`` [N].
     current : numpy.ndarray
         (3,) uniform, irrotational water current in the world frame [m/s].
+    tip_length : float
+        The end-effector's x on the last body [m].
     """
 
     parent_pos: np.ndarray
@@ -74,6 +77,7 @@ class ChainData(NamedTuple):
     weight: np.ndarray
     buoyancy: np.ndarray
     current: np.ndarray
+    tip_length: float
 
 
 @nb.njit(cache=True, nogil=True)
@@ -118,24 +122,10 @@ def frames(c, q, rots, pos, rel):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, nogil=True)
-def rnea(c, q, qd, qdd, w_inertial, w_drag, w_restoring, relative,
-         out):  # pragma: no cover - compiled
-    """Generalized force of eq. (2)'s left side, by recursive Newton-Euler, into ``out``.
-
-    ``out = w_inertial (M qdd + C qd) + w_drag D + w_restoring Q`` (n_q,)
-    [N, N m]; weights are 0.0 or 1.0. ``relative``: the added mass acts on the
-    velocity relative to the water (Fossen's ``M_A nudot_r + C_A(nu_r) nu_r``);
-    False: on the absolute velocity (the Christoffel part of M alone).
-    """
+def outward(c, q, qd, qdd, rots, pos, rel, vel, acc):  # pragma: no cover - compiled
+    """Frames, body velocities ``nu_b`` and spatial accelerations ``a_b`` (n, 6), in place."""
     n = c.weight.shape[0]
-    nq = q.shape[0]
-    rots = np.empty((n, 3, 3))
-    pos = np.empty((n, 3))
-    rel = np.empty((n, 3, 3))
     frames(c, q, rots, pos, rel)
-    vel = np.empty((n, 6))
-    acc = np.empty((n, 6))
-    force = np.empty((n, 6))
     t3 = np.empty(3)
     # vehicle: nu_0 = (R^T pdot, T eta_dot), a_0 = d/dt nu_0
     r0 = rots[0]
@@ -146,7 +136,7 @@ def rnea(c, q, qd, qdd, w_inertial, w_drag, w_restoring, relative,
     _cross(vel[0, 3:6], vel[0, 0:3], t3)
     acc[0, 0:3] -= t3
     acc[0, 3:6] = tm @ qdd[3:6] + euler_rate_bias(q[3], q[4], qd[3:6])
-    for b in range(1, n):  # outward: velocities and accelerations
+    for b in range(1, n):
         e = rel[b]
         r = c.parent_pos[b]
         wp, ap = vel[b - 1, 3:6], acc[b - 1, 3:6]
@@ -165,6 +155,30 @@ def rnea(c, q, qd, qdd, w_inertial, w_drag, w_restoring, relative,
             _cross(vel[b, 3:6], s, t3)
             acc[b, 3:6] += t3
             vel[b, 3:6] += s
+
+
+@nb.njit(cache=True, nogil=True)
+def rnea(c, q, qd, qdd, w_inertial, w_drag, w_restoring, relative,
+         out):  # pragma: no cover - compiled
+    """Generalized force of eq. (2)'s left side, by recursive Newton-Euler, into ``out``.
+
+    ``out = w_inertial (M qdd + C qd) + w_drag D + w_restoring Q`` (n_q,)
+    [N, N m]; weights are 0.0 or 1.0. ``relative``: the added mass acts on the
+    velocity relative to the water (Fossen's ``M_A nudot_r + C_A(nu_r) nu_r``);
+    False: on the absolute velocity (the Christoffel part of M alone).
+    """
+    n = c.weight.shape[0]
+    nq = q.shape[0]
+    rots = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    rel = np.empty((n, 3, 3))
+    vel = np.empty((n, 6))
+    acc = np.empty((n, 6))
+    outward(c, q, qd, qdd, rots, pos, rel, vel, acc)
+    force = np.empty((n, 6))
+    t3 = np.empty(3)
+    r0 = rots[0]
+    tm = euler_rate_matrix(q[3], q[4])
     cx = np.empty(6)
     nu_r = np.empty(6)
     a_c = np.zeros(6)
@@ -283,3 +297,61 @@ def crba(c, q, mm):  # pragma: no cover - compiled
             mm[k, r] = mm[r, k] = col[r]
     mm[0:6, 0:6] = s0.T @ comp[0] @ s0
     return mm
+
+
+@nb.njit(cache=True, nogil=True)
+def terms(c, q, qd, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - compiled
+    """``M``, ``C qd + D + Q``, ``x_e``, ``J_e``, ``Jdot_e qd`` of a spatial chain, in place.
+
+    The tip is ``(L, 0, 0)`` on the last body; its velocity is ``R (v + w x r)``,
+    so at ``qdd = 0`` its acceleration, ``Jdot_e qd``, is
+    ``R (a_l + alpha x r + w x (v + w x r))`` with ``(a_l, alpha)`` the last
+    body's spatial bias acceleration. ``full=False``: only the tip outputs.
+    """
+    n = c.weight.shape[0]
+    nq = q.shape[0]
+    rots = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    rel = np.empty((n, 3, 3))
+    vel = np.empty((n, 6))
+    acc = np.empty((n, 6))
+    zero = np.zeros(nq)
+    outward(c, q, qd, zero, rots, pos, rel, vel, acc)
+    last = n - 1
+    r = np.zeros(3)
+    r[0] = c.tip_length
+    x_e[:] = pos[last] + rots[last] @ r
+    t3 = np.empty(3)
+    t4 = np.empty(3)
+    w = vel[last, 3:6]
+    _cross(w, r, t3)
+    t3 += vel[last, 0:3]  # v + w x r
+    _cross(w, t3, t4)
+    _cross(acc[last, 3:6], r, t3)
+    jd_qd[:] = rots[last] @ (acc[last, 0:3] + t3 + t4)
+    # J_e: translation, Euler rates (world omega per rate x lever), joints
+    lever = x_e - pos[0]
+    wr = rots[0] @ euler_rate_matrix(q[3], q[4])
+    for i in range(3):
+        for j in range(3):
+            j_e[i, j] = 1.0 if i == j else 0.0
+        _cross(wr[:, i], lever, t3)
+        j_e[:, 3 + i] = t3
+    for b in range(1, n):
+        k = c.joint[b]
+        if k >= 0:
+            _cross(rots[b] @ c.axes[b], x_e - pos[b], t3)
+            j_e[:, k] = t3
+    if full:
+        crba(c, q, mm)
+        rnea(c, q, qd, zero, 1.0, 1.0, 1.0, True, nonlin)
+
+
+@nb.njit(cache=True, nogil=True)
+def forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):  # pragma: no cover - compiled
+    """Eq. (2) solved for ``qdd``: ``M qdd = J_a^T f_a - (C qd + D + Q) - J_e^T f_e``, in place.
+
+    Returns False if M is not positive definite (``qdd`` then undefined).
+    """
+    rhs = jat @ f_a - nonlin - j_e.T @ f_e
+    return solve_spd(mm, rhs, qdd)

@@ -121,21 +121,22 @@ class SpatialDynamics:
         self.cob = np.array([b.cob for b in bodies], dtype=float)
         self.weight = np.array([b.mass for b in bodies]) * env.gravity
         self.buoyancy = np.array([b.volume for b in bodies]) * env.water_density * env.gravity
-        self._data = (
-            parent_pos,
-            pre_rot,
-            axes,
-            np.array([-1, *chain.link_joint], dtype=np.int64),
-            np.array([0.0, *chain.offsets]),
-            rigid,
-            added,
-            np.array([b.damping for b in bodies], dtype=float),
-            self.com,
-            self.cob,
-            self.weight,
-            self.buoyancy,
-            np.array(env.current, dtype=float),
-        )
+        self._data: dict[str, FloatArray] = {
+            "parent_pos": parent_pos,
+            "pre_rot": pre_rot,
+            "axes": axes,
+            "joint": np.array([-1, *chain.link_joint], dtype=np.int64),
+            "offsets": np.array([0.0, *chain.offsets]),
+            "rigid": rigid,
+            "added": added,
+            "drag": np.array([b.damping for b in bodies], dtype=float),
+            "com": self.com,
+            "cob": self.cob,
+            "weight": self.weight,
+            "buoyancy": self.buoyancy,
+            "current": np.array(env.current, dtype=float),
+        }
+        self._tip = float(chain.lengths[-1])
         self._kernels: Any = None
         self._chain_data: Any = None
         self._zero = np.zeros(self.n_q)
@@ -146,7 +147,8 @@ class SpatialDynamics:
             from hctctrl.model import _spatial_compiled  # lazy: numba only when needed
 
             self._chain_data = _spatial_compiled.ChainData(
-                *[np.ascontiguousarray(a) for a in self._data]
+                **{k: np.ascontiguousarray(v) for k, v in self._data.items()},
+                tip_length=self._tip,
             )
             self._kernels = _spatial_compiled
         return self._kernels

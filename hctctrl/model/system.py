@@ -14,6 +14,7 @@ from hctctrl.model.description import SystemDescription
 from hctctrl.model.dynamics import PlanarDynamics, PlanarTermsEvaluator
 from hctctrl.model.kinematics import PlanarChain, SpatialChain
 from hctctrl.model.spatial_dynamics import SpatialDynamics
+from hctctrl.model.spatial_evaluator import SpatialTermsEvaluator
 from hctctrl.model.toml_io import read_description, write_description
 
 
@@ -239,12 +240,15 @@ class HCTSystem:
         """Q(q) (n_q,) [N, N m]: gravity and buoyancy on the left side of eq. (2)."""
         return self.dynamics.restoring(self.check_q(q))
 
-    def dynamics_evaluator(self) -> PlanarTermsEvaluator:
-        """A fast evaluator of ``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` (planar; no validation).
+    def dynamics_evaluator(self) -> PlanarTermsEvaluator | SpatialTermsEvaluator:
+        """A fast evaluator of ``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` (no validation).
 
         For simulators and controllers that call the model every tick; same
-        model as :meth:`dynamics_terms`.
+        model as :meth:`dynamics_terms`. Planar: :class:`PlanarTermsEvaluator`;
+        spatial: :class:`~hctctrl.model.spatial_evaluator.SpatialTermsEvaluator`.
         """
+        if self._sdyn is not None:
+            return SpatialTermsEvaluator(self._sdyn)
         return PlanarTermsEvaluator(self._planar("dynamics_evaluator"))
 
     def potential_energy(self, q: Any) -> float:

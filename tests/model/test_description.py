@@ -138,11 +138,6 @@ def test_bad_q_at_public_edge(paper):
         paper.bias(paper.default_configuration(), qd=[1, 2])
 
 
-def test_spatial_fast_evaluator_refused(spatial):
-    with pytest.raises(ModelError, match="planar systems only"):
-        spatial.dynamics_evaluator()
-
-
 def test_spatial_inertia_needs_three_numbers():
     d = models.spatial_example_description()
     with pytest.raises(ModelError, match=r"inertia = 2.0: a spatial body needs three numbers"):

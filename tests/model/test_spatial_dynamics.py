@@ -497,3 +497,39 @@ def test_current_added_mass_terms_match_fossen_matrix_form(rng):
         current_part = system.dynamics_terms(q, qd)[1] - system.coriolis_matrix(q, qd) @ qd
         assert np.allclose(current_part, ref, atol=1e-9 * np.abs(ref).max())
         assert np.abs(system.damping(q, qd)).max() == 0.0
+
+
+def test_fast_evaluator_matches_the_model(chains, rng):
+    """``dynamics_evaluator()`` of a spatial system: M, C qd + D + Q, x_e, J_e and Jdot_e qd.
+
+    References: the model's own terms (separately tested above), the numpy
+    kinematics' J_e, and central differences of J_e along qd for Jdot_e qd.
+    """
+    for system in chains:
+        ev = system.dynamics_evaluator()
+        for _ in range(3):
+            q = random_q(system, rng)
+            qd = _velocity(system, rng)
+            mm, nonlin, x_e, j_e, jd = ev.evaluate(q, qd)
+            m_ref, cqd, dd, qq = system.dynamics_terms(q, qd)
+            assert np.allclose(mm, m_ref, atol=1e-10 * np.abs(m_ref).max())
+            assert np.allclose(nonlin, cqd + dd + qq, atol=1e-10 * np.abs(nonlin).max())
+            p_ref, j_ref = system.end_effector(q)
+            assert np.allclose(x_e, p_ref, atol=1e-12)
+            assert np.allclose(j_e, j_ref, atol=1e-12)
+            h = 1e-6
+            jdot = (system.end_effector_jacobian(q + h * qd)
+                    - system.end_effector_jacobian(q - h * qd)) / (2 * h)
+            assert np.allclose(jd, jdot @ qd, atol=1e-6 * max(1.0, np.abs(jd).max()))
+            tip = ev.end_effector(q, qd)
+            assert all(np.array_equal(a, b) for a, b in zip(tip, (x_e, j_e, jd)))
+            # forward dynamics: M qdd = J_a^T f_a - n - J_e^T f_e
+            jat = system.actuation_matrix(q)
+            f_a = rng.normal(size=system.n_a)
+            f_e = rng.normal(size=3)
+            qdd = ev.acceleration((mm, nonlin, x_e, j_e, jd), jat, f_a, f_e)
+            assert np.allclose(mm @ qdd, jat @ f_a - nonlin - j_e.T @ f_e, atol=1e-9)
+    before = system.bias(q)
+    ev.current = (0.1, 0.2, 0.3)
+    assert ev.current == (0.1, 0.2, 0.3)
+    assert np.array_equal(system.bias(q), before)  # the system's own current is untouched

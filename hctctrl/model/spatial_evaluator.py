@@ -1,0 +1,90 @@
+"""Fast spatial evaluator for simulators and controllers: the planar evaluator's interface."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hctctrl._validation import FloatArray
+from hctctrl.exceptions import ModelError
+from hctctrl.model.spatial_dynamics import SpatialDynamics
+
+
+class SpatialTermsEvaluator:
+    """Fast ``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` of a spatial system (no validation).
+
+    Same model as :class:`~hctctrl.model.spatial_dynamics.SpatialDynamics` (CRBA
+    and recursive Newton-Euler) plus the tip kinematics, in one compiled call
+    (:func:`hctctrl.model._spatial_compiled.terms`); the same methods as
+    :class:`hctctrl.model.dynamics.PlanarTermsEvaluator`, with ``n_e = 3``.
+    The kernels are compiled (or loaded from numba's cache) when it is built.
+
+    Parameters
+    ----------
+    dyn : SpatialDynamics
+        The system's spatial dynamics.
+    """
+
+    n_e = 3
+
+    def __init__(self, dyn: SpatialDynamics) -> None:
+        from hctctrl.model import _spatial_compiled  # lazy: numba only when a loop needs it
+
+        # its own current: setting it leaves the system's model alone
+        self.chain_data = dyn.chain_data._replace(current=dyn.chain_data.current.copy())
+        self.nq = dyn.n_q
+        self._kernel = _spatial_compiled.terms
+        self._forward = _spatial_compiled.forward
+        self._dummy_m = np.zeros((0, 0))
+        self._dummy_v = np.zeros(0)
+        zero = np.zeros(self.nq)
+        terms = self.evaluate(zero, zero)
+        self.end_effector(zero, zero)
+        self._forward(terms[0], terms[1], np.zeros((self.nq, 1)), np.zeros(1), terms[3],
+                      np.zeros(3), np.empty(self.nq))
+
+    @property
+    def current(self) -> tuple[float, float, float]:
+        """Water current (x, y, z) in the world frame [m/s] (settable: a varying current)."""
+        cur = self.chain_data.current
+        return float(cur[0]), float(cur[1]), float(cur[2])
+
+    @current.setter
+    def current(self, value: tuple[float, ...]) -> None:
+        cur = self.chain_data.current
+        cur[0], cur[1], cur[2] = float(value[0]), float(value[1]), float(value[2])
+
+    def end_effector(self, q: FloatArray, qd: FloatArray):
+        """``(x_e, J_e, Jdot_e qd)`` only (no validation)."""
+        x_e, j_e, jd = np.empty(3), np.empty((3, self.nq)), np.empty(3)
+        self._kernel(self.chain_data, q, qd, False, self._dummy_m, self._dummy_v, x_e, j_e, jd)
+        return x_e, j_e, jd
+
+    def evaluate(self, q: FloatArray, qd: FloatArray):
+        """``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` at ``(q, qd)`` (no validation; new arrays)."""
+        nq = self.nq
+        mm, nonlin = np.empty((nq, nq)), np.empty(nq)
+        x_e, j_e, jd = np.empty(3), np.empty((3, nq)), np.empty(3)
+        self._kernel(self.chain_data, q, qd, True, mm, nonlin, x_e, j_e, jd)
+        return mm, nonlin, x_e, j_e, jd
+
+    def acceleration(self, terms: tuple, jat: FloatArray, f_a: FloatArray,
+                     f_e: FloatArray) -> FloatArray:
+        """``qdd`` from eq. (2) with the terms of :meth:`evaluate` (one compiled call).
+
+        Parameters
+        ----------
+        terms : tuple
+            ``evaluate(q, qd)`` at the same state.
+        jat : numpy.ndarray
+            J_a^T(q) (n_q, n_a).
+        f_a : numpy.ndarray
+            Applied actuator forces (n_a,) [N, N m].
+        f_e : numpy.ndarray
+            Force the end-effector applies to the environment (3,) [N].
+        """
+        mm, nonlin, _, j_e, _ = terms
+        qdd = np.empty(self.nq)
+        if not self._forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):
+            raise ModelError("the mass matrix is not positive definite at this state; "
+                             "check the body masses and added masses of the description")
+        return qdd
