@@ -90,6 +90,33 @@ def _solve_qp_baseline(system: HCTSystem, qs: np.ndarray, fqs: np.ndarray
     return probs, times
 
 
+def _time_model_and_allocate(system: HCTSystem, qs: np.ndarray, fqs: np.ndarray
+                             ) -> tuple[np.ndarray, np.ndarray]:
+    """Wall times [s] of the full dynamics evaluation alone, and of evaluation + allocation.
+
+    The velocity is the drift's own (finite differences of ``qs`` at 1 kHz); the
+    requests stay the feasible ``fqs`` (the evaluation's cost is what is measured).
+    """
+    clock = time.perf_counter
+    ev = system.dynamics_evaluator()  # compiles or loads the kernels outside the timing
+    qds = np.gradient(qs, 1e-3, axis=0)
+    alloc = Allocator(system, "daqp")
+    alloc.allocate(qs[0], fqs[0])
+    t_ev, t_tick = np.empty(len(qs)), np.empty(len(qs))
+    for i, (q, qd) in enumerate(zip(qs, qds)):
+        t0 = clock()
+        ev.evaluate(q, qd)
+        t_ev[i] = clock() - t0
+    for i, (q, qd, fq) in enumerate(zip(qs, qds, fqs)):
+        t0 = clock()
+        ev.evaluate(q, qd)
+        res = alloc.allocate(q, fq)
+        t_tick[i] = clock() - t0
+        if not res.feasible:
+            raise SystemExit(f"spatial tick {i} not feasible ({res.note})")
+    return t_ev, t_tick
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run and print the Markdown table."""
     parser = argparse.ArgumentParser(description=__doc__)
@@ -150,6 +177,9 @@ def main(argv: list[str] | None = None) -> int:
     sq, sfq = spatial_requests(len(qs))
     s_med, s_p99 = _stats(_time_allocate(Allocator(spatial, "daqp"), sq, sfq))
     b_med, b_p99 = _stats(_solve_qp_baseline(spatial, sq, sfq)[1])
+    ev_times, tick_times = _time_model_and_allocate(spatial, sq, sfq)
+    e_med, e_p99 = _stats(ev_times)
+    k_med, k_p99 = _stats(tick_times)
     print(f"\nspatial_example ({spatial.n_q} coordinates, {spatial.n_a} actuators), {len(sq)} "
           "ticks drifting around the default pose, J_a^T new every tick\n")
     print("| call | median [us] | p99 [us] | vs solve_qp(proxqp), medians |")
@@ -157,6 +187,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"| Allocator('daqp').allocate | {us(s_med)} | {us(s_p99)} | "
           f"{b_med / s_med:.1f}x faster |")
     print(f"| qpsolvers.solve_qp(proxqp) | {us(b_med)} | {us(b_p99)} | 1.0x |")
+    print(f"| dynamics_evaluator().evaluate (M, C qd + D + Q, x_e, J_e, Jdot_e qd) | "
+          f"{us(e_med)} | {us(e_p99)} | - |")
+    print(f"| evaluate + Allocator('daqp').allocate (one controller tick's model work) | "
+          f"{us(k_med)} | {us(k_p99)} | {b_med / k_med:.1f}x faster |")
     return 0
 
 

@@ -81,6 +81,42 @@ class ChainData(NamedTuple):
 
 
 @nb.njit(cache=True, nogil=True)
+def _mv(m, v, out):  # pragma: no cover - compiled
+    """``out = m @ v`` in scalar loops (no BLAS call, no temporary)."""
+    for i in range(m.shape[0]):
+        acc = 0.0
+        for j in range(m.shape[1]):
+            acc += m[i, j] * v[j]
+        out[i] = acc
+
+
+@nb.njit(cache=True, nogil=True)
+def _mtv(m, v, out):  # pragma: no cover - compiled
+    """``out = m.T @ v`` in scalar loops."""
+    for i in range(m.shape[1]):
+        acc = 0.0
+        for j in range(m.shape[0]):
+            acc += m[j, i] * v[j]
+        out[i] = acc
+
+
+@nb.njit(cache=True, nogil=True)
+def _mm(a, b, out):  # pragma: no cover - compiled
+    """``out = a @ b`` in scalar loops."""
+    for i in range(a.shape[0]):
+        for j in range(b.shape[1]):
+            acc = 0.0
+            for k in range(a.shape[1]):
+                acc += a[i, k] * b[k, j]
+            out[i, j] = acc
+
+
+@nb.njit(cache=True, nogil=True)
+def _dot3(a, b):  # pragma: no cover - compiled
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@nb.njit(cache=True, nogil=True)
 def _cross(a, b, out):  # pragma: no cover - compiled
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
@@ -105,7 +141,9 @@ def _relative_rotation(c, b, q):  # pragma: no cover - compiled
     k = c.joint[b]
     if k < 0:
         return c.pre_rot[b].copy()
-    return c.pre_rot[b] @ axis_angle(c.axes[b], q[k] + c.offsets[b])
+    out = np.empty((3, 3))
+    _mm(c.pre_rot[b], axis_angle(c.axes[b], q[k] + c.offsets[b]), out)
+    return out
 
 
 @nb.njit(cache=True, nogil=True)
@@ -117,8 +155,9 @@ def frames(c, q, rots, pos, rel):  # pragma: no cover - compiled
     rel[0] = np.eye(3)
     for b in range(1, n):
         rel[b] = _relative_rotation(c, b, q)
-        rots[b] = rots[b - 1] @ rel[b]
-        pos[b] = pos[b - 1] + rots[b - 1] @ c.parent_pos[b]
+        _mm(rots[b - 1], rel[b], rots[b])
+        _mv(rots[b - 1], c.parent_pos[b], pos[b])
+        pos[b] += pos[b - 1]
 
 
 @nb.njit(cache=True, nogil=True)
@@ -130,22 +169,25 @@ def outward(c, q, qd, qdd, rots, pos, rel, vel, acc):  # pragma: no cover - comp
     # vehicle: nu_0 = (R^T pdot, T eta_dot), a_0 = d/dt nu_0
     r0 = rots[0]
     tm = euler_rate_matrix(q[3], q[4])
-    vel[0, 0:3] = r0.T @ qd[0:3]
-    vel[0, 3:6] = tm @ qd[3:6]
-    acc[0, 0:3] = r0.T @ qdd[0:3]
+    _mtv(r0, qd[0:3], vel[0, 0:3])
+    _mv(tm, qd[3:6], vel[0, 3:6])
+    _mtv(r0, qdd[0:3], acc[0, 0:3])
     _cross(vel[0, 3:6], vel[0, 0:3], t3)
     acc[0, 0:3] -= t3
-    acc[0, 3:6] = tm @ qdd[3:6] + euler_rate_bias(q[3], q[4], qd[3:6])
+    _mv(tm, qdd[3:6], acc[0, 3:6])
+    acc[0, 3:6] += euler_rate_bias(q[3], q[4], qd[3:6])
     for b in range(1, n):
         e = rel[b]
         r = c.parent_pos[b]
         wp, ap = vel[b - 1, 3:6], acc[b - 1, 3:6]
         _cross(wp, r, t3)
-        vel[b, 0:3] = e.T @ (vel[b - 1, 0:3] + t3)
-        vel[b, 3:6] = e.T @ wp
+        t3 += vel[b - 1, 0:3]
+        _mtv(e, t3, vel[b, 0:3])
+        _mtv(e, wp, vel[b, 3:6])
         _cross(ap, r, t3)
-        acc[b, 0:3] = e.T @ (acc[b - 1, 0:3] + t3)
-        acc[b, 3:6] = e.T @ ap
+        t3 += acc[b - 1, 0:3]
+        _mtv(e, t3, acc[b, 0:3])
+        _mtv(e, ap, acc[b, 3:6])
         k = c.joint[b]
         if k >= 0:
             s = c.axes[b] * qd[k]
@@ -180,65 +222,85 @@ def rnea(c, q, qd, qdd, w_inertial, w_drag, w_restoring, relative,
     r0 = rots[0]
     tm = euler_rate_matrix(q[3], q[4])
     cx = np.empty(6)
+    h6 = np.empty(6)
+    a_r = np.empty(6)
     nu_r = np.empty(6)
-    a_c = np.zeros(6)
+    vc = np.empty(3)
+    u = np.empty(3)
+    fd = np.empty(3)
     for b in range(n):  # each body's net force (body frame, at its origin)
         f = force[b]
         f[:] = 0.0
         nu, a = vel[b], acc[b]
-        rt = rots[b].T
-        vc = rt @ c.current  # water velocity in the body frame
-        nu_r[0:3] = nu[0:3] - vc
-        nu_r[3:6] = nu[3:6]
+        rot = rots[b]
+        _mtv(rot, c.current, vc)  # water velocity in the body frame
+        for i in range(3):
+            nu_r[i] = nu[i] - vc[i]
+            nu_r[3 + i] = nu[3 + i]
         if w_inertial != 0.0:
             # rigid body on nu: I_RB a + nu x* (I_RB nu)
-            f += c.rigid[b] @ a
-            _cross_force(nu, c.rigid[b] @ nu, cx)
+            _mv(c.rigid[b], a, h6)
+            f += h6
+            _mv(c.rigid[b], nu, h6)
+            _cross_force(nu, h6, cx)
             f += cx
             if relative:
                 # added mass on nu_r: M_A nudot_r + nu_r x* (M_A nu_r),
                 # nudot_r = a - d/dt (R^T v_c) = a + (w x R^T v_c, 0)
                 _cross(nu[3:6], vc, t3)
-                a_c[0:3] = -t3
-                f += c.added[b] @ (a - a_c)
-                _cross_force(nu_r, c.added[b] @ nu_r, cx)
+                for i in range(3):
+                    a_r[i] = a[i] + t3[i]
+                    a_r[3 + i] = a[3 + i]
+                _mv(c.added[b], a_r, h6)
+                f += h6
+                _mv(c.added[b], nu_r, h6)
+                _cross_force(nu_r, h6, cx)
             else:
-                f += c.added[b] @ a
-                _cross_force(nu, c.added[b] @ nu, cx)
+                _mv(c.added[b], a, h6)
+                f += h6
+                _mv(c.added[b], nu, h6)
+                _cross_force(nu, h6, cx)
             f += cx
         if w_drag != 0.0:
             # quadratic drag at the COB on the relative velocity, angular drag
             _cross(nu[3:6], c.cob[b], t3)
-            u = nu_r[0:3] + t3
-            fd = c.drag[b, 0:3] * np.abs(u) * u
-            f[0:3] -= fd
+            for i in range(3):
+                u[i] = nu_r[i] + t3[i]
+                fd[i] = c.drag[b, i] * abs(u[i]) * u[i]
+                f[i] -= fd[i]
+                w = nu[3 + i]
+                f[3 + i] -= c.drag[b, 3 + i] * abs(w) * w
             _cross(c.cob[b], fd, t3)
             f[3:6] -= t3
-            w = nu[3:6]
-            f[3:6] -= c.drag[b, 3:6] * np.abs(w) * w
         if w_restoring != 0.0:
-            down = rt[:, 2]  # world +z (down) in the body frame
-            fg = down * c.weight[b]
-            fb = -down * c.buoyancy[b]
-            f[0:3] -= fg + fb
-            _cross(c.com[b], fg, t3)
+            # gravity (world +z, down) at the COM, buoyancy (up) at the COB
+            wg, wb = c.weight[b], c.buoyancy[b]
+            for i in range(3):
+                down = rot[2, i]  # world +z in the body frame
+                u[i] = down * wg
+                fd[i] = -down * wb
+                f[i] -= u[i] + fd[i]
+            _cross(c.com[b], u, t3)
             f[3:6] -= t3
-            _cross(c.cob[b], fb, t3)
+            _cross(c.cob[b], fd, t3)
             f[3:6] -= t3
     for i in range(nq):
         out[i] = 0.0
+    fl = np.empty(3)
     for b in range(n - 1, 0, -1):  # inward: joint torques, forces to the parent
         f = force[b]
         k = c.joint[b]
         if k >= 0:
-            out[k] = c.axes[b] @ f[3:6]
+            out[k] = _dot3(c.axes[b], f[3:6])
         e = rel[b]
-        fl = e @ f[0:3]
+        _mv(e, f[0:3], fl)
         force[b - 1, 0:3] += fl
         _cross(c.parent_pos[b], fl, t3)
-        force[b - 1, 3:6] += e @ f[3:6] + t3
-    out[0:3] = r0 @ force[0, 0:3]
-    out[3:6] = tm.T @ force[0, 3:6]
+        force[b - 1, 3:6] += t3
+        _mv(e, f[3:6], t3)
+        force[b - 1, 3:6] += t3
+    _mv(r0, force[0, 0:3], out[0:3])
+    _mtv(tm, force[0, 3:6], out[3:6])
     return out
 
 
@@ -253,7 +315,10 @@ def _motion_transform(e, r, x):  # pragma: no cover - compiled
     sr[2, 0], sr[2, 1] = -r[1], r[0]
     x[0:3, 0:3] = et
     x[3:6, 3:6] = et
-    x[0:3, 3:6] = -et @ sr
+    _mm(et, sr, x[0:3, 3:6])
+    for i in range(3):
+        for j in range(3):
+            x[i, 3 + j] = -x[i, 3 + j]
 
 
 @nb.njit(cache=True, nogil=True)
@@ -270,32 +335,49 @@ def crba(c, q, mm):  # pragma: no cover - compiled
         comp[b] = c.rigid[b] + c.added[b]
         if b > 0:
             _motion_transform(rel[b], c.parent_pos[b], xs[b])
-    for b in range(n - 1, 0, -1):
-        comp[b - 1] += xs[b].T @ comp[b] @ xs[b]
+    tmp = np.empty((6, 6))
+    for b in range(n - 1, 0, -1):  # composite inertias: I_p += X^T I_b X
+        _mm(comp[b], xs[b], tmp)
+        x = xs[b]
+        for i in range(6):
+            for j in range(6):
+                acc = 0.0
+                for k in range(6):
+                    acc += x[k, i] * tmp[k, j]
+                comp[b - 1, i, j] += acc
     mm[:, :] = 0.0
     # vehicle "joint": S_0 = blockdiag(R^T, T)
     s0 = np.zeros((6, 6))
     s0[0:3, 0:3] = rots[0].T
     s0[3:6, 3:6] = euler_rate_matrix(q[3], q[4])
+    f = np.empty(6)
+    g = np.empty(6)
+    s6 = np.zeros(6)
     for i in range(n - 1, 0, -1):
         k = c.joint[i]
         if k < 0:
             continue
-        s6 = np.zeros(6)
         s6[3:6] = c.axes[i]
-        f = comp[i] @ s6
-        mm[k, k] = c.axes[i] @ f[3:6]
+        _mv(comp[i], s6, f)
+        mm[k, k] = _dot3(c.axes[i], f[3:6])
         j = i
         while j > 0:
-            f = xs[j].T @ f
+            _mtv(xs[j], f, g)
+            f[:] = g
             j -= 1
             kj = c.joint[j] if j > 0 else -1
             if kj >= 0:
-                mm[k, kj] = mm[kj, k] = c.axes[j] @ f[3:6]
-        col = s0.T @ f
+                mm[k, kj] = mm[kj, k] = _dot3(c.axes[j], f[3:6])
+        _mtv(s0, f, g)
         for r in range(6):
-            mm[k, r] = mm[r, k] = col[r]
-    mm[0:6, 0:6] = s0.T @ comp[0] @ s0
+            mm[k, r] = mm[r, k] = g[r]
+    _mm(comp[0], s0, tmp)
+    for i in range(6):
+        for j in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += s0[k, i] * tmp[k, j]
+            mm[i, j] = acc
     return mm
 
 
@@ -320,7 +402,8 @@ def terms(c, q, qd, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - co
     last = n - 1
     r = np.zeros(3)
     r[0] = c.tip_length
-    x_e[:] = pos[last] + rots[last] @ r
+    _mv(rots[last], r, x_e)
+    x_e += pos[last]
     t3 = np.empty(3)
     t4 = np.empty(3)
     w = vel[last, 3:6]
@@ -328,10 +411,12 @@ def terms(c, q, qd, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - co
     t3 += vel[last, 0:3]  # v + w x r
     _cross(w, t3, t4)
     _cross(acc[last, 3:6], r, t3)
-    jd_qd[:] = rots[last] @ (acc[last, 0:3] + t3 + t4)
+    t3 += acc[last, 0:3] + t4
+    _mv(rots[last], t3, jd_qd)
     # J_e: translation, Euler rates (world omega per rate x lever), joints
     lever = x_e - pos[0]
-    wr = rots[0] @ euler_rate_matrix(q[3], q[4])
+    wr = np.empty((3, 3))
+    _mm(rots[0], euler_rate_matrix(q[3], q[4]), wr)
     for i in range(3):
         for j in range(3):
             j_e[i, j] = 1.0 if i == j else 0.0
@@ -340,7 +425,8 @@ def terms(c, q, qd, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - co
     for b in range(1, n):
         k = c.joint[b]
         if k >= 0:
-            _cross(rots[b] @ c.axes[b], x_e - pos[b], t3)
+            _mv(rots[b], c.axes[b], t4)
+            _cross(t4, x_e - pos[b], t3)
             j_e[:, k] = t3
     if full:
         crba(c, q, mm)
@@ -353,5 +439,11 @@ def forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):  # pragma: no cover - compiled
 
     Returns False if M is not positive definite (``qdd`` then undefined).
     """
-    rhs = jat @ f_a - nonlin - j_e.T @ f_e
+    n = mm.shape[0]
+    rhs = np.empty(n)
+    fe = np.empty(n)
+    _mv(jat, f_a, rhs)
+    _mtv(j_e, f_e, fe)
+    for i in range(n):
+        rhs[i] -= nonlin[i] + fe[i]
     return solve_spd(mm, rhs, qdd)
