@@ -58,7 +58,6 @@ from hctctrl import models
 from hctctrl.allocation import Allocator
 from hctctrl.allocation.backends import make_backend
 from hctctrl.allocation.baselines import METHODS, BaselineAllocator, make_allocator
-from hctctrl.allocation.problem import least_squares_terms
 from hctctrl.capability import generalized_force_set
 from hctctrl.model.system import HCTSystem
 
@@ -139,20 +138,15 @@ class _QPRaw:
         n, nq = alloc.n_a, alloc.n_q
         self.alloc = alloc
         self.eq = make_backend("daqp", n, nq)
-        self.ls = make_backend("daqp", n + nq, nq)
+        self.ls = make_backend("daqp", n, 0)
 
     def raw(self, q: np.ndarray, fq: np.ndarray) -> np.ndarray:
         p = self.alloc.problem(q, fq)
         out = self.eq.solve(p.H, p.g, p.A, p.b, p.lower, p.upper, True)
         if out.status == "solved":
             return out.x
-        a = self.alloc
-        hz, az, loz, hiz, gz = least_squares_terms(p.H, a.priority, a.ls_weight, a.n_q)
-        az[:, : a.n_a] = p.A
-        gz[: a.n_a] = p.g
-        loz[: a.n_a] = p.lower
-        hiz[: a.n_a] = p.upper
-        return self.ls.solve(hz, gz, az, fq, loz, hiz, True).x[: a.n_a]
+        lp = self.alloc.least_squares_problem(q, fq)
+        return self.ls.solve(lp.H, lp.g, lp.A, lp.b, lp.lower, lp.upper, True).x
 
 
 #: Open-loop rows: the four methods, and ours without its F_q pre-check (what the pre-check

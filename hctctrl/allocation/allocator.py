@@ -30,7 +30,6 @@ from hctctrl.allocation.backends import BackendStatus
 from hctctrl.allocation.infeasible import TickQP, resolve
 from hctctrl.allocation.overrides import call_settings
 from hctctrl.allocation.precheck import EMPTY_F, EMPTY_I, PrecheckVerdict
-from hctctrl.allocation.problem import AllocationProblem
 from hctctrl.allocation.result import AllocationResult, AllocationStatus
 from hctctrl.allocation.state import AllocatorDiagnostics, AllocatorState
 from hctctrl.exceptions import AllocationError
@@ -176,18 +175,3 @@ class Allocator(AllocatorState):
         achieved = np.empty(self.n_q)
         d2 = self._kernels.clip_and_residual(x, lo, hi, jat, fq, achieved)
         return achieved if d2 <= self._tol2 * (fq2 if fq2 > 1.0 else 1.0) else None
-
-    def _box(self, rate: FloatArray | None) -> tuple[FloatArray, FloatArray]:
-        if rate is None:
-            return self._lower, self._upper
-        lo = np.maximum(self._lower, self.f_prev - rate)
-        hi = np.minimum(self._upper, self.f_prev + rate)
-        return lo, np.maximum(lo, hi)
-
-    def problem(self, q: Any, f_q: Any) -> AllocationProblem:
-        """The exact QP the next :meth:`allocate` would solve (copies, for inspection)."""
-        qq, fq = opt.vector("q", q, self.n_q), opt.vector("f_q", f_q, self.n_q)
-        jat = self.actuation_matrix(qq).copy()
-        lo, hi = self._box(self.rate_limit)
-        g = -(self.weights * self.f_ref + self.continuity * self.f_prev)
-        return AllocationProblem(self._hessian.copy(), g, jat, fq, lo.copy(), hi.copy())

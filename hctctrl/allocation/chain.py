@@ -1,8 +1,8 @@
 """The backend chain: the chosen QP backend, then its fallbacks, each built once and kept.
 
 A :class:`BackendChain` owns every backend an allocator uses, keyed by
-dimension (the exact QP has n_a variables and n_q equalities; the
-least-squares QP n_a + n_q variables), and turns any backend exception into a
+dimension (the exact QP has n_q equality rows, the least-squares QP
+none, and its own tolerances), and turns any backend exception into a
 failed :class:`~hctctrl.allocation.backends.BackendResult`.
 """
 
@@ -15,10 +15,12 @@ import numpy as np
 
 from hctctrl._validation import FloatArray
 from hctctrl.allocation.backends import (
+    DEFAULT_LIMITS,
     PERSISTENT,
     Backend,
     BackendResult,
     BackendStatus,
+    SolveLimits,
     available_backends,
     make_backend,
 )
@@ -62,26 +64,28 @@ class BackendChain:
     def __init__(self, names: Sequence[str], n_a: int, n_q: int) -> None:
         self.names = list(names)
         self.n_a, self.n_q = n_a, n_q
-        self._cache: dict[tuple[str, int, int], Backend] = {}
+        self._cache: dict[tuple[str, int, SolveLimits], Backend] = {}
         #: The chosen backend for the exact QP, built now (a missing solver fails here).
         self.primary = self.get(self.names[0])
 
-    def get(self, name: str, n: int | None = None) -> Backend:
-        """Backend ``name`` for ``n`` variables (default n_a) and n_q equality rows."""
-        key = (name, self.n_q, self.n_a if n is None else n)
+    def get(self, name: str, n_eq: int | None = None,
+            limits: SolveLimits = DEFAULT_LIMITS) -> Backend:
+        """Backend ``name`` for n_a variables and ``n_eq`` equality rows (default n_q)."""
+        key = (name, self.n_q if n_eq is None else n_eq, limits)
         be = self._cache.get(key)
         if be is None:
-            be = self._cache[key] = make_backend(name, key[2], key[1])
+            be = self._cache[key] = make_backend(name, self.n_a, key[1], limits)
         return be
 
-    def backends(self, n: int | None = None) -> Iterator[tuple[str, Backend]]:
+    def backends(self, n_eq: int | None = None, limits: SolveLimits = DEFAULT_LIMITS
+                 ) -> Iterator[tuple[str, Backend]]:
         """``(name, backend)`` in chain order; a backend that cannot be built is skipped."""
         for k, name in enumerate(self.names):
-            if k == 0 and n is None:
+            if k == 0 and n_eq is None and limits is DEFAULT_LIMITS:
                 yield name, self.primary
                 continue
             try:
-                yield name, self.get(name, n)
+                yield name, self.get(name, n_eq, limits)
             except HCTError:
                 continue
 

@@ -1,12 +1,18 @@
 """The least-squares infeasible mode: the prioritised shortfall is minimised within the box.
 
-    minimise    1/2 f^T H f + g^T f + rho/2 s^T P s
-    subject to  J_a^T(q) f - s = f_q,    lower <= f <= upper   (s free)
+    minimise    1/2 f^T H f + g^T f + rho/2 (J f - f_q)^T P (J f - f_q)
+    subject to  lower <= f <= upper
 
-over ``z = (f, s)`` (:func:`hctctrl.allocation.problem.least_squares_terms`):
-the Hessian stays diagonal. The workspace's arrays are updated in place each
-call; backends read values, not identities (the contract of
-:mod:`hctctrl.allocation.backends.base`), so new bounds are always seen.
+given to the backend with the shortfall eliminated, as a box-only QP with
+Hessian ``H + rho J^T P J`` and linear term ``g - rho J^T P f_q``. This form
+is one every built-in backend solves exactly and fast (240 of 240 random
+paper, spatial and random-system requests, each within 1e-6 of scipy's BVLS
+optimum; ``tests/allocation/test_optimality.py``), while the earlier form with
+a free slack ``s`` and an equality ``J f - s = f_q`` made ProxQP and OSQP hit
+their iteration caps on every request: their absolute tolerances cannot be met
+on gradients of size ``rho |f_q|`` (issue 13). ProxQP also gets a relative
+tolerance here (:data:`LS_LIMITS`). Buffers are updated in place; backends
+read values, never identities (:mod:`hctctrl.allocation.backends.base`).
 """
 
 from __future__ import annotations
@@ -16,13 +22,25 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hctctrl._validation import FloatArray
-from hctctrl.allocation.backends import BackendStatus
+from hctctrl.allocation.backends import BackendStatus, SolveLimits
 from hctctrl.allocation.chain import BackendChain
-from hctctrl.allocation.problem import least_squares_terms
 from hctctrl.allocation.result import AllocationStatus
 
 if TYPE_CHECKING:
     from hctctrl.allocation.infeasible import Outcome, TickQP
+
+#: Caps and tolerances of the least-squares backends (ProxQP: 1e-10 relative, 200 iterations).
+LS_LIMITS = SolveLimits(max_iter=200, eps_rel=1e-10)
+
+
+def least_squares_qp(hessian: FloatArray, g: FloatArray, jat: FloatArray, f_q: FloatArray,
+                     rho_p: FloatArray, out: FloatArray | None = None
+                     ) -> tuple[FloatArray, FloatArray]:
+    """Hessian ``H + J^T diag(rho P) J`` (into ``out``) and linear term ``g - J^T rho P f_q``."""
+    jw = jat.T * rho_p  # J^T rho P  (n_a, n_q)
+    h = np.matmul(jw, jat, out=out)
+    h += hessian
+    return h, g - jw @ f_q
 
 
 class LeastSquares:
@@ -32,42 +50,31 @@ class LeastSquares:
     ----------
     chain : BackendChain
         The allocator's backends (the least-squares QP gets its own instances).
-    hessian : numpy.ndarray
-        The allocator's default diag(W + R) (n_a, n_a).
     priority : numpy.ndarray
         Per-DOF weights P (n_q,).
     rho : float
         Penalty on the shortfall.
     """
 
-    def __init__(self, chain: BackendChain, hessian: FloatArray, priority: FloatArray,
-                 rho: float) -> None:
+    def __init__(self, chain: BackendChain, priority: FloatArray, rho: float) -> None:
         self.chain = chain
-        self.priority, self.rho = priority, rho
-        self.n_a, self.n_q = chain.n_a, chain.n_q
-        self.terms = least_squares_terms(hessian, priority, rho, self.n_q)
-        chain.get(chain.names[0], self.n_a + self.n_q)  # ready before the loop
+        n = chain.n_a
+        self.rho_p = rho * np.asarray(priority, dtype=float)
+        self._h = np.empty((n, n))
+        self._no_a, self._no_b = np.zeros((0, n)), np.zeros(0)
+        chain.get(chain.names[0], 0, LS_LIMITS)  # built before the loop
 
     def solve(self, qp: TickQP) -> Outcome | str:
         """The least-squares command, or a note listing the failures (then HOLD follows)."""
         from hctctrl.allocation.infeasible import Outcome
 
-        n = self.n_a
-        if qp.custom_hessian:
-            terms = least_squares_terms(qp.hessian, self.priority, self.rho, self.n_q)
-        else:
-            terms = self.terms
-        h_ls, a_ls, lo_ls, hi_ls, g_ls = terms
-        a_ls[:, :n] = qp.jat
-        g_ls[:n] = qp.g
-        lo_ls[:n] = qp.lower
-        hi_ls[:n] = qp.upper
+        h, g = least_squares_qp(qp.hessian, qp.g, qp.jat, qp.f_q, self.rho_p, self._h)
         failures: list[str] = []
-        for name, be in self.chain.backends(n + self.n_q):
-            res = self.chain.solve(be, h_ls, g_ls, a_ls, qp.f_q, lo_ls, hi_ls, qp.custom_hessian)
+        for name, be in self.chain.backends(0, LS_LIMITS):
+            res = self.chain.solve(be, h, g, self._no_a, self._no_b, qp.lower, qp.upper, True)
             x = res.x
             if res.status is BackendStatus.SOLVED and np.isfinite(x @ x):
-                return Outcome(x[:n].copy(), AllocationStatus.LEAST_SQUARES, name,
+                return Outcome(np.array(x, dtype=float), AllocationStatus.LEAST_SQUARES, name,
                                res.iterations, 1.0, "; ".join(failures))
             failures.append(f"least squares with {name} failed ({res.detail or res.status})")
         return "; ".join(failures)

@@ -5,10 +5,9 @@
                 max(lower, f_prev - delta) <= f <= min(upper, f_prev + delta)
 
 in the standard form ``1/2 f^T H f + g^T f`` with ``H = W + R`` and
-``g = -(W f_ref + R f_prev)``. In least-squares mode the equality gets a slack
-``s``, ``J f - s = f_q``, penalised by ``rho/2 s^T P s`` with per-DOF
-priorities ``P``: the Hessian stays diagonal and well conditioned (adding
-``rho J^T P J`` to ``H`` instead made DAQP fail on some requests).
+``g = -(W f_ref + R f_prev)``. The least-squares mode's QP (the shortfall
+penalised by ``rho/2 (J f - f_q)^T P (J f - f_q)``, no equality) is built by
+:func:`hctctrl.allocation.least_squares.least_squares_qp`.
 """
 
 from __future__ import annotations
@@ -52,27 +51,3 @@ class AllocationProblem:
     def bound_violation(self, x: FloatArray) -> float:
         """Largest excursion of ``x`` outside the box (0 inside)."""
         return float(max(0.0, np.max(self.lower - x), np.max(x - self.upper)))
-
-
-#: Bound used for the free slack variables (solvers differ in how they take infinity).
-FREE = 1e20
-
-
-def least_squares_terms(
-    hessian: FloatArray, priority: FloatArray, rho: float, n_q: int
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Buffers of the slack least-squares QP over ``z = (f, s)``.
-
-    Returns ``(H_z, A_z, lower_z, upper_z, g_z)`` with ``H_z = diag(H, rho P)``,
-    ``A_z = [J, -I]`` (the J block to be filled), free slacks, and ``g_z``
-    (its f block to be filled).
-    """
-    n = hessian.shape[0]
-    hz = np.zeros((n + n_q, n + n_q))
-    hz[:n, :n] = hessian
-    hz[n:, n:] = np.diag(rho * priority)
-    az = np.zeros((n_q, n + n_q))
-    az[:, n:] = -np.eye(n_q)
-    lo = np.full(n + n_q, -FREE)
-    hi = np.full(n + n_q, FREE)
-    return hz, az, lo, hi, np.zeros(n + n_q)

@@ -3,7 +3,9 @@
 lambda in [0, 1] is read exactly from F_q's halfspaces at the current J_a^T
 (:meth:`~hctctrl.allocation.precheck.FqPrecheck.largest_scale`, after a refresh
 if F_q is stale), shrunk by 1e-9 relative so that the scaled request is
-strictly feasible, then the exact QP is solved for ``lambda f_q``.
+strictly feasible, then the exact QP is solved for ``lambda f_q`` by the
+backend chain (the chosen backend, then the fallbacks: ``lambda f_q`` lies on
+the boundary of F_q, where OSQP often fails).
 """
 
 from __future__ import annotations
@@ -31,10 +33,13 @@ def scaled(qp: TickQP, precheck: FqPrecheck, chain: BackendChain) -> Outcome | s
     if not np.isfinite(lam):
         return "origin outside F_q, least squares"
     lam *= 1.0 - 1e-9
-    be = chain.primary
-    res = chain.solve(be, qp.hessian, qp.g, qp.jat, lam * qp.f_q, qp.lower, qp.upper,
-                      qp.custom_hessian)
-    x = res.x
-    if res.status is BackendStatus.SOLVED and np.isfinite(x @ x):
-        return Outcome(x, AllocationStatus.SCALED, chain.names[0], res.iterations, lam, "")
-    return "scaled request failed, least squares"
+    failures: list[str] = []
+    for name, be in chain.backends():  # lambda f_q is on the boundary: OSQP often fails it
+        res = chain.solve(be, qp.hessian, qp.g, qp.jat, lam * qp.f_q, qp.lower, qp.upper,
+                          qp.custom_hessian)
+        x = res.x
+        if res.status is BackendStatus.SOLVED and np.isfinite(x @ x):
+            return Outcome(x, AllocationStatus.SCALED, name, res.iterations, lam,
+                           "; ".join(failures))
+        failures.append(f"scaled request with {name} failed ({res.detail or res.status})")
+    return "; ".join(failures + ["least squares"])

@@ -12,10 +12,12 @@ from typing import Any
 
 import numpy as np
 
+from hctctrl._validation import FloatArray
 from hctctrl.allocation import options as opt
 from hctctrl.allocation.chain import BackendChain, default_backend, fallback_names
-from hctctrl.allocation.least_squares import LeastSquares
+from hctctrl.allocation.least_squares import LeastSquares, least_squares_qp
 from hctctrl.allocation.precheck import FqPrecheck
+from hctctrl.allocation.problem import AllocationProblem
 from hctctrl.allocation.result import AllocationResult
 from hctctrl.exceptions import AllocationError
 from hctctrl.model.system import HCTSystem
@@ -74,7 +76,7 @@ class AllocatorState:
         self._act = system.actuation
         self._hessian = np.diag(o.weights + o.continuity)
         self._chain = BackendChain(fallback_names(self.solver, fallback), n, nq)
-        self._ls = LeastSquares(self._chain, self._hessian, o.priority, o.ls_weight)
+        self._ls = LeastSquares(self._chain, o.priority, o.ls_weight)
         self._pre: FqPrecheck | None = None
         self._precheck_note = "off (precheck=False)"
         if precheck:
@@ -163,6 +165,27 @@ class AllocatorState:
         """J_a^T(q) in the allocator's buffer (overwritten by the next call)."""
         self._act.fill(np.ascontiguousarray(q, dtype=float), self._jat)
         return self._jat
+
+    def _box(self, rate: FloatArray | None) -> tuple[FloatArray, FloatArray]:
+        if rate is None:
+            return self._lower, self._upper
+        lo = np.maximum(self._lower, self.f_prev - rate)
+        hi = np.minimum(self._upper, self.f_prev + rate)
+        return lo, np.maximum(lo, hi)
+
+    def problem(self, q: Any, f_q: Any) -> AllocationProblem:
+        """The exact QP the next :meth:`allocate` would solve (copies, for inspection)."""
+        qq, fq = opt.vector("q", q, self.n_q), opt.vector("f_q", f_q, self.n_q)
+        jat = self.actuation_matrix(qq).copy()
+        lo, hi = self._box(self.rate_limit)
+        g = -(self.weights * self.f_ref + self.continuity * self.f_prev)
+        return AllocationProblem(self._hessian.copy(), g, jat, fq, lo.copy(), hi.copy())
+
+    def least_squares_problem(self, q: Any, f_q: Any) -> AllocationProblem:
+        """The least-squares mode's QP for the next call (box only, no equality rows)."""
+        p = self.problem(q, f_q)
+        h, g = least_squares_qp(p.H, p.g, p.A, p.b, self._ls.rho_p)
+        return AllocationProblem(h, g, np.zeros((0, self.n_a)), np.zeros(0), p.lower, p.upper)
 
     def allocate(self, q: Any, f_q: Any, **overrides: Any) -> AllocationResult:
         """The tick: see :meth:`hctctrl.allocation.Allocator.allocate`."""

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from qp_checks import kkt_residual, least_squares_optimum
 from random_systems import random_q, random_system
 from scipy.optimize import linprog
 
@@ -90,35 +91,64 @@ def test_every_backend_reaches_the_same_optimum(seed):
         assert np.max(np.abs(f - ref)) <= 1e-5 * scale, name
 
 
+def infeasible_request(system, rng, q):
+    """A request outside F_q by construction: 1.5x past the LP's farthest point along a ray."""
+    lo, hi = system.actuator_bounds()
+    jat = system.actuation_matrix(q)
+    start = jat @ rng.uniform(lo, hi)
+    d = rng.standard_normal(system.n_q)
+    # max t with start + t d = J f, f in the box (scipy's HiGHS)
+    c = np.r_[np.zeros(system.n_a), -1.0]
+    r = linprog(c, A_eq=np.hstack([jat, -d[:, None]]), b_eq=start,
+                bounds=list(zip(lo, hi)) + [(0, None)], method="highs")
+    assert r.status == 0
+    return start + 1.5 * max(r.x[-1], 1.0) * d
+
+
 @pytest.mark.parametrize("mode", ["least_squares", "scale"])
 def test_infeasible_requests_give_safe_flagged_commands(mode, rng):
+    """40 requests outside F_q (an LP says so): each flagged infeasible, safe, and labelled."""
     alloc = Allocator(PAPER, infeasible=mode)
-    lo, hi = PAPER.actuator_bounds()
+    statuses = []
     for _ in range(40):
         q = random_q(PAPER, rng)
-        fq = feasible_request(PAPER, rng, q) + rng.standard_normal(5) * 3000.0
-        if lp_feasible(PAPER, q, fq):
-            continue
+        fq = infeasible_request(PAPER, rng, q)
+        assert not lp_feasible(PAPER, q, fq)
         res = alloc.allocate(q, fq)
         assert not res.feasible
         expect = {AllocationStatus.LEAST_SQUARES} if mode == "least_squares" else {
             AllocationStatus.SCALED, AllocationStatus.LEAST_SQUARES}
-        assert res.status in expect
+        assert res.status in expect, res.note
         check_command(PAPER, res, q)
         assert np.allclose(res.shortfall, fq - res.achieved)
+        assert res.residual > 1e-6 * np.max(np.abs(fq))  # it really falls short
         if res.status is AllocationStatus.SCALED:
             assert 0.0 <= res.scale < 1.0
             assert np.allclose(res.achieved, res.scale * fq, atol=1e-6 * np.max(np.abs(fq)))
+        statuses.append(res.status)
+    if mode == "scale":  # the origin is inside F_q here: every request can be scaled
+        assert statuses.count(AllocationStatus.SCALED) == 40
 
 
 def test_least_squares_respects_priorities():
-    """Pitch has priority 10: an unreachable pitch-and-heave request sacrifices heave first."""
+    """Pitch has priority 10: a pitch-and-heave request that cannot be met sacrifices heave.
+
+    The request is chosen so that the two DOFs compete (with equal priorities
+    both fall short); each answer is also the least-squares optimum for its
+    priorities (scipy's BVLS, an independent formulation).
+    """
     q = PAPER.default_configuration()
-    h = PAPER.bias(q)
-    fq = h + np.array([0.0, -5000.0, 30.0, 0.0, 0.0])
-    res = Allocator(PAPER).allocate(q, fq)
-    flat = Allocator(PAPER, priority=np.ones(5)).allocate(q, fq)
-    assert abs(res.shortfall[2]) <= abs(flat.shortfall[2])
+    fq = PAPER.bias(q) + np.array([0.0, -3000.0, 300.0, 0.0, 0.0])
+    ranked, flat = Allocator(PAPER), Allocator(PAPER, priority=np.ones(5))
+    res, ref = ranked.allocate(q, fq), flat.allocate(q, fq)
+    assert res.status is ref.status is AllocationStatus.LEAST_SQUARES
+    assert abs(res.shortfall[2]) < abs(ref.shortfall[2]) - 10.0  # pitch [N m] better met
+    assert abs(res.shortfall[1]) > abs(ref.shortfall[1]) + 10.0  # heave [N] sacrificed
+    for alloc, r in ((ranked, res), (flat, ref)):
+        prob = alloc.problem(q, fq)
+        best = least_squares_optimum(prob.H, prob.g, prob.A, fq, prob.lower, prob.upper,
+                                     alloc.priority, alloc.ls_weight)
+        assert np.allclose(r.f_a, best, atol=1e-3 * np.max(prob.upper - prob.lower))
 
 
 def test_precheck_never_changes_the_answer(rng):
@@ -197,13 +227,33 @@ def test_failed_thruster_requests_in_reduced_set_stay_feasible(rng):
 
 
 def test_cut_cable_is_removed(rng):
+    """A cut cable's minimum tension no longer applies: requests that need it at 0 are exact.
+
+    The requests use the cut cable at 0 N, which its 50 N minimum tension would
+    forbid: with the old box the QP could not reproduce them (the final clip to
+    [0, 0] would leave a residual). Each command is also a KKT point of the QP
+    with the cable removed.
+    """
     alloc = Allocator(PAPER)
     mask = np.ones(8, dtype=bool)
     mask[4] = False
-    alloc.set_available(mask)
+    lo, hi = PAPER.actuator_bounds()
     q = PAPER.default_configuration()
-    res = alloc.allocate(q, PAPER.bias(q) * 0.2)
-    assert res.tension[0] == 0.0  # no minimum tension on a cut cable
+    alloc.allocate(q, PAPER.actuation_matrix(q) @ alloc.f_ref)  # the full box in use first
+    alloc.set_available(mask)
+    for _ in range(10):
+        q = random_q(PAPER, rng)
+        f = np.where(mask, rng.uniform(lo, hi), 0.0)
+        f[5] = lo[5]  # the other cable at its minimum: the cut one cannot be traded away
+        fq = PAPER.actuation_matrix(q) @ f
+        assert lp_feasible(PAPER, q, fq, available=mask)
+        prob = alloc.problem(q, fq)
+        res = alloc.allocate(q, fq)
+        assert res.status is AllocationStatus.OPTIMAL and res.feasible, res.note
+        assert res.residual <= 1e-6 * max(1.0, np.max(np.abs(fq)))
+        assert res.tension[0] == 0.0
+        assert kkt_residual(prob.H, prob.g, prob.A, prob.b, prob.lower, prob.upper,
+                            np.array(res.f_a)) < 1e-5
 
 
 class _Broken(Backend):

@@ -80,10 +80,15 @@ class SolveLimits:
         OSQP). Off by default: a wall-clock cap makes the answer depend on the
         machine's load (a preempted solve would fail), while iteration caps
         keep it reproducible.
+    eps_rel : float
+        Relative tolerance added to the absolute one where the solver takes
+        one (ProxQP): the least-squares QP's gradients are ``rho`` times
+        larger than the exact QP's, so an absolute 1e-9 alone is out of reach.
     """
 
     max_iter: int | None = None
     time_limit: float | None = None
+    eps_rel: float = 0.0
 
 
 #: The caps every built-in backend uses unless told otherwise.

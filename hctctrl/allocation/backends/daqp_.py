@@ -60,10 +60,12 @@ class DaqpBackend(Backend):
                                      f"setup failed ({flag})")
             self._model.settings = {"iter_limit": self.limits.max_iter or MAX_ITER,
                                     "time_limit": self.limits.time_limit or 0.0}
-        elif hessian_changed:
-            self._model.update(H=hessian, f=g, A=a, bupper=self._bu, blower=self._bl)
         else:
-            self._model.update(f=g, A=a, bupper=self._bu, blower=self._bl)
+            aa = a if self.n_eq else None  # daqp's update cannot take an empty A
+            if hessian_changed:
+                self._model.update(H=hessian, f=g, A=aa, bupper=self._bu, blower=self._bl)
+            else:
+                self._model.update(f=g, A=aa, bupper=self._bu, blower=self._bl)
         x, _, flag, info = self._model.solve()
         if flag > 0:
             return BackendResult(x, BackendStatus.SOLVED, info["iterations"])

@@ -41,7 +41,7 @@ class ProxsuiteBackend(Backend):
         self._px = proxsuite.proxqp
         self._qp = proxsuite.proxqp.dense.QP(n, n_eq, 0, True)
         self._qp.settings.eps_abs = EPS_ABS
-        self._qp.settings.eps_rel = 0.0
+        self._qp.settings.eps_rel = limits.eps_rel
         self._qp.settings.max_iter = limits.max_iter or MAX_ITER
         self._qp.settings.max_iter_in = MAX_ITER_IN
         self._init = False

@@ -1,0 +1,112 @@
+"""The allocator's answers checked against things it did not compute.
+
+KKT certificates (multipliers from scipy's bounded least squares) of the
+allocator's own :class:`AllocationProblem`, scipy's SLSQP on the same QP, the
+least-squares mode against scipy's BVLS on a formulation without slack, and
+the scale mode's lambda against an LP maximum (HiGHS).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from qp_checks import (
+    kkt_residual,
+    largest_scale,
+    least_squares_cost,
+    least_squares_optimum,
+    slsqp_optimum,
+)
+from random_systems import random_q, random_system
+
+from hctctrl import models
+from hctctrl.allocation import AllocationStatus, Allocator, available_backends
+
+PAPER = models.paper_planar()
+BACKENDS = [b for b in ("daqp", "proxsuite", "osqp", "qpsolvers:quadprog")
+            if b in available_backends()]
+
+
+def _system(seed):
+    return PAPER if seed % 3 == 0 else (models.spatial_example() if seed % 3 == 1
+                                        else random_system(seed))
+
+
+def _feasible(system, rng, q, edge=False):
+    lo, hi = system.actuator_bounds()
+    f = rng.uniform(lo, hi)
+    if edge:  # some actuators at a bound: active constraints in the optimum
+        k = rng.integers(0, system.n_a, 3)
+        f[k] = np.where(rng.random(3) < 0.5, lo[k], hi[k])
+    return system.actuation_matrix(q) @ f
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("seed", range(6))
+def test_feasible_optimum_satisfies_kkt_and_matches_slsqp(backend, seed):
+    """The allocated command is a KKT point of the allocator's own QP and SLSQP's optimum."""
+    system = _system(seed)
+    rng = np.random.default_rng(100 + seed)
+    alloc = Allocator(system, backend, fallback=False)
+    for k in range(3):
+        q = random_q(system, rng)
+        fq = _feasible(system, rng, q, edge=k > 0)
+        prob = alloc.problem(q, fq)
+        res = alloc.allocate(q, fq)
+        assert res.status is AllocationStatus.OPTIMAL, res.note
+        x = np.array(res.f_a)
+        assert kkt_residual(prob.H, prob.g, prob.A, prob.b, prob.lower, prob.upper, x) < 1e-5
+        ref = slsqp_optimum(prob)
+        assert prob.equality_residual(ref) < 1e-6 * max(1.0, np.max(np.abs(fq)))
+        assert prob.objective(x) <= prob.objective(ref) + 1e-7 * max(1.0,
+                                                                      abs(prob.objective(ref)))
+        span = np.max(prob.upper - prob.lower)
+        assert np.max(np.abs(x - ref)) < 1e-4 * span
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("seed", range(4))
+def test_least_squares_mode_is_the_least_squares_optimum(backend, seed):
+    """Infeasible requests: the command minimises the prioritised shortfall cost (BVLS)."""
+    system = _system(seed)
+    rng = np.random.default_rng(200 + seed)
+    alloc = Allocator(system, backend, fallback=False)
+    for _ in range(3):
+        q = random_q(system, rng)
+        fq = _feasible(system, rng, q) + rng.standard_normal(system.n_q) * 3000.0
+        prob = alloc.problem(q, fq)
+        res = alloc.allocate(q, fq)
+        assert res.status is AllocationStatus.LEAST_SQUARES, res.note
+        ref = least_squares_optimum(prob.H, prob.g, prob.A, fq, prob.lower, prob.upper,
+                                    alloc.priority, alloc.ls_weight)
+        args = (prob.H, prob.g, prob.A, fq, alloc.priority, alloc.ls_weight)
+        mine, best = least_squares_cost(*args, np.array(res.f_a)), least_squares_cost(*args, ref)
+        assert mine <= best + 1e-6 * max(1.0, abs(best)), (mine, best)
+
+
+@pytest.mark.parametrize("backend", [
+    pytest.param(b, marks=pytest.mark.xfail(
+        strict=True, reason="OSQP fails most requests on the boundary of F_q (lambda f_q); "
+        "with the default fallback the next backend solves them")) if b == "osqp" else b
+    for b in BACKENDS] + ["osqp+fallback"])
+def test_scale_mode_lambda_is_the_lp_maximum(backend, rng):
+    """Lambda of the scale mode equals max t with t f_q in F_q (scipy's HiGHS LP)."""
+    if backend == "osqp+fallback":
+        alloc = Allocator(PAPER, "osqp", infeasible="scale")
+    else:
+        alloc = Allocator(PAPER, backend, infeasible="scale", fallback=False)
+    lo, hi = PAPER.actuator_bounds()
+    scaled = 0
+    for _ in range(12):
+        q = random_q(PAPER, rng)
+        fq = _feasible(PAPER, rng, q) * rng.uniform(1.5, 4.0)
+        t_max = largest_scale(PAPER.actuation_matrix(q), fq, lo, hi)
+        res = alloc.allocate(q, fq)
+        if t_max >= 1.0 - 1e-9:
+            assert res.feasible and res.scale == 1.0
+            continue
+        scaled += 1
+        assert res.status is AllocationStatus.SCALED, res.note
+        assert res.scale == pytest.approx(t_max, rel=1e-6, abs=1e-9)
+        assert np.allclose(res.achieved, res.scale * fq, atol=1e-6 * np.max(np.abs(fq)))
+    assert scaled >= 6  # most draws are outside F_q: the check ran

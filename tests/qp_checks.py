@@ -1,0 +1,85 @@
+"""Independent optimality checks for the allocator's QPs (KKT certificates, scipy solvers).
+
+Nothing here uses hctctrl's solvers: multipliers come from scipy's bounded
+least squares, reference optima from scipy's SLSQP and BVLS.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linprog, lsq_linear, minimize
+
+
+def kkt_residual(hessian, g, a, b, lower, upper, x, active_tol=1e-7):
+    """Largest relative violation of the KKT conditions of the box-and-equality QP at ``x``.
+
+    Stationarity ``H x + g + A^T lam - nu_l + nu_u = 0`` with ``nu >= 0`` only
+    on the active bounds, found by scipy's bounded least squares; returns
+    ``max(stationarity, primal)`` relative to the size of the gradient and of
+    ``b``.
+    """
+    grad = hessian @ x + g
+    span = np.maximum(1.0, upper - lower)
+    at_lo = x <= lower + active_tol * span
+    at_hi = x >= upper - active_tol * span
+    cols = [a.T]
+    bounds_lo, bounds_hi = [-np.inf] * a.shape[0], [np.inf] * a.shape[0]
+    for mask, sign in ((at_lo, -1.0), (at_hi, 1.0)):
+        idx = np.nonzero(mask)[0]
+        block = np.zeros((x.size, idx.size))
+        block[idx, np.arange(idx.size)] = sign
+        cols.append(block)
+        bounds_lo += [0.0] * idx.size
+        bounds_hi += [np.inf] * idx.size
+    m = np.hstack(cols)
+    scale = max(1.0, float(np.max(np.abs(grad))), float(np.max(np.abs(g))))
+    if m.shape[1]:
+        sol = lsq_linear(m, -grad, bounds=(bounds_lo, bounds_hi), method="bvls", tol=1e-14)
+        stat = float(np.max(np.abs(m @ sol.x + grad)))
+    else:
+        stat = float(np.max(np.abs(grad)))
+    primal = float(np.max(np.abs(a @ x - b))) if b.size else 0.0
+    primal = max(primal / max(1.0, float(np.max(np.abs(b)))) if b.size else 0.0,
+                 float(max(0.0, np.max(lower - x), np.max(x - upper))))
+    return max(stat / scale, primal)
+
+
+def slsqp_optimum(prob):
+    """The same QP solved by scipy's SLSQP from the box centre (a general NLP solver)."""
+    h, g = prob.H, prob.g
+    x0 = 0.5 * (prob.lower + prob.upper)
+    cons = [{"type": "eq", "fun": lambda x: prob.A @ x - prob.b, "jac": lambda x: prob.A}]
+    res = minimize(lambda x: 0.5 * x @ h @ x + g @ x, x0, jac=lambda x: h @ x + g,
+                   bounds=list(zip(prob.lower, prob.upper)), constraints=cons,
+                   method="SLSQP", options={"ftol": 1e-15, "maxiter": 1000})
+    return res.x
+
+
+def least_squares_optimum(hessian, g, jat, f_q, lower, upper, priority, rho):
+    """Argmin 1/2 f'Hf + g'f + rho/2 (Jf - f_q)' P (Jf - f_q) over the box (diagonal H), by BVLS.
+
+    The slack is eliminated (not the allocator's formulation): a bounded linear
+    least-squares problem ``||M f - c||^2``, solved exactly by scipy.
+    """
+    hd = np.diag(hessian)
+    sq = np.sqrt(hd)
+    m = np.vstack([np.diag(sq), np.sqrt(rho * priority)[:, None] * jat])
+    c = np.concatenate([-g / sq, np.sqrt(rho * priority) * f_q])
+    return lsq_linear(m, c, bounds=(lower, upper), method="bvls", tol=1e-14).x
+
+
+def least_squares_cost(hessian, g, jat, f_q, priority, rho, f):
+    """The least-squares objective at ``f``."""
+    s = jat @ f - f_q
+    return 0.5 * f @ hessian @ f + g @ f + 0.5 * rho * s @ (priority * s)
+
+
+def largest_scale(jat, f_q, lower, upper):
+    """Max t in [0, 1] with t f_q = J f, f in the box: an LP (HiGHS via scipy)."""
+    n = jat.shape[1]
+    c = np.zeros(n + 1)
+    c[-1] = -1.0
+    a_eq = np.hstack([jat, -f_q[:, None]])
+    res = linprog(c, A_eq=a_eq, b_eq=np.zeros(jat.shape[0]),
+                  bounds=list(zip(lower, upper)) + [(0.0, 1.0)], method="highs")
+    return float(res.x[-1]) if res.status == 0 else float("nan")
