@@ -31,6 +31,7 @@ _REGISTRY: dict[str, tuple[str | None, str | Factory]] = {
     "daqp": ("daqp", "hctctrl.allocation.backends.daqp_:DaqpBackend"),
     "proxsuite": ("proxsuite", "hctctrl.allocation.backends.proxsuite_:ProxsuiteBackend"),
     "osqp": ("osqp", "hctctrl.allocation.backends.osqp_:OsqpBackend"),
+    "dualnewton": ("numba", "hctctrl.allocation.backends.dualnewton_:DualNewtonBackend"),
 }
 
 
