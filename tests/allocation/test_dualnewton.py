@@ -16,7 +16,7 @@ from scipy.optimize import linprog
 
 from hctctrl import models
 from hctctrl.allocation import AllocationStatus, Allocator, available_backends
-from hctctrl.allocation.backends import make_backend
+from hctctrl.allocation.backends import BackendResult, BackendStatus, make_backend
 from hctctrl.allocation.problem import least_squares_terms
 
 PAPER = models.paper_planar()
@@ -311,25 +311,24 @@ def test_failures_are_statuses_and_the_chain_takes_over():
     h = p.H.copy()
     h[0, 1] = h[1, 0] = 1e-5
     r = be.solve(h, p.g, p.A, p.b, p.lower, p.upper, True)
-    assert "not diagonal" in r.status and np.isnan(r.x).all()
+    assert r.status == "failed" and "not diagonal" in r.detail and np.isnan(r.x).all()
     g = p.g.copy()
     g[2] = np.nan
     r = be.solve(p.H, g, p.A, p.b, p.lower, p.upper, True)
-    assert r.status == "non-finite data"
+    assert r.status == "failed" and r.detail == "non-finite data"
     r = be.solve(p.H, p.g, p.A, p.b, p.lower, p.upper, True)
     assert r.status == "solved"
 
     class Broken:
         name = "dualnewton"
-        h_stale = False
+        n = PAPER.n_a
+        hessian_stale = False
 
         def solve(self, *args):
-            from hctctrl.allocation.backends.base import BackendResult
-
-            return BackendResult(np.full(PAPER.n_a, np.nan), "stalled", 60)
+            return BackendResult(np.full(PAPER.n_a, np.nan), BackendStatus.FAILED, 60, "stalled")
 
     alloc = Allocator(PAPER, "dualnewton")
-    alloc._primary_be = Broken()
+    alloc._chain.primary = Broken()
     q = PAPER.default_configuration()
     f = np.clip(alloc.f_ref, *PAPER.actuator_bounds())
     res = alloc.allocate(q, PAPER.actuation_matrix(q) @ f)
