@@ -140,25 +140,32 @@ class _QPRaw:
         self.eq = make_backend("daqp", n, nq)
         self.ls = make_backend("daqp", n, 0)
 
-    def raw(self, q: np.ndarray, fq: np.ndarray) -> np.ndarray:
+    def raw(self, q: np.ndarray, fq: np.ndarray) -> np.ndarray | None:
+        """The QP's solution; None for an infeasible request in ``scale`` mode (not measured)."""
         p = self.alloc.problem(q, fq)
         out = self.eq.solve(p.H, p.g, p.A, p.b, p.lower, p.upper, True)
         if out.status == "solved":
             return out.x
+        if self.alloc.infeasible != "least_squares":
+            return None
         lp = self.alloc.least_squares_problem(q, fq)
         return self.ls.solve(lp.H, lp.g, lp.A, lp.b, lp.lower, lp.upper, True).x
 
 
-#: Open-loop rows: the four methods, and ours without its F_q pre-check (what the pre-check
-#: costs where configurations jump between requests and F_q must be recomputed).
+#: Open-loop rows: the four methods; ours without its F_q pre-check (what the pre-check
+#: costs where configurations jump between requests and F_q must be recomputed); ours with
+#: the direction-preserving mode for infeasible requests instead of least squares.
 NO_PRECHECK = "qp, no pre-check"
-OPEN_METHODS = (*METHODS, NO_PRECHECK)
+SCALE = "qp, infeasible='scale'"
+OPEN_METHODS = (*METHODS, NO_PRECHECK, SCALE)
 
 
 def _method(name: str, system: HCTSystem) -> Allocator | BaselineAllocator:
     # the baselines without the F_q label: the sets are labelled, and the timing is the method's
     if name == NO_PRECHECK:
         return Allocator(system, precheck=False)
+    if name == SCALE:
+        return Allocator(system, infeasible="scale")
     return make_allocator(name, system) if name == "qp" else make_allocator(
         name, system, precheck=False)
 
@@ -182,9 +189,9 @@ def evaluate(method: str, rs: RequestSet) -> dict[str, Any]:
         t0 = clock()
         res = alloc.allocate(q, fq)
         times[i] = clock() - t0
-        if raw is None:
+        if qp_raw is None:
             raw = alloc.unclipped  # type: ignore[union-attr]
-        viol[i] = float(np.max(np.maximum(lo - raw, raw - hi) / span))
+        viol[i] = math.nan if raw is None else float(np.max(np.maximum(lo - raw, raw - hi) / span))
         e = res.achieved - fq
         err[i] = float(np.linalg.norm(e)) / max(1.0, float(np.linalg.norm(fq)))
         cos = float(res.achieved @ fq) / max(
@@ -201,8 +208,8 @@ def evaluate(method: str, rs: RequestSet) -> dict[str, Any]:
         "err_infeasible_max": float(ei.max()) if ei.size else math.nan,
         "angle_infeasible_median_deg": _pct(ai, 50), "angle_infeasible_p95_deg": _pct(ai, 95),
         "angle_infeasible_max_deg": float(ai.max()) if ai.size else math.nan,
-        "violation_share": float(np.mean(viol > 1e-9)),
-        "violation_max_rel": max(0.0, float(viol.max())),
+        "violation_share": float(np.mean(viol[np.isfinite(viol)] > 1e-9)),
+        "violation_max_rel": max(0.0, float(np.nanmax(viol))),
         "time_median_us": float(np.median(times) * 1e6),
         "time_p99_us": float(np.percentile(times, 99) * 1e6),
         "_err_feasible": ef, "_angle": ai,
@@ -240,6 +247,8 @@ def render_open(rows: list[dict[str, Any]]) -> str:
             f"{_deg(r['angle_infeasible_p95_deg'])} / {_deg(r['angle_infeasible_max_deg'])} | "
             f"{_pc(r['violation_share'])}, {r['violation_max_rel']:.2f} | "
             f"{r['time_median_us']:.1f} / {r['time_p99_us']:.1f} |")
+    lines.append(f"\nRaw output of the {SCALE} row: on the feasible requests only (its scaled "
+                 "QP is not re-solved here).")
     return "\n".join(lines) + "\n"
 
 
@@ -393,6 +402,23 @@ def figure(path: Path, rows: list[dict[str, Any]], closed: list[dict[str, Any]])
     ax.set_title("direction error (CDF)")
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(alpha=0.3)
+    ax = axes[3]
+    forces = list(dict.fromkeys(r["force_N"] for r in closed))
+    for j, m in enumerate(METHODS):
+        vals = [next(r["force_rms_error_N"] for r in closed
+                     if r["force_N"] == f and r["method"] == m) for f in forces]
+        ax.bar(np.arange(len(forces)) + (j - 1.5) * width, vals, width, color=colors[m], label=m)
+    ax.set_xticks(np.arange(len(forces)))
+    ax.set_xticklabels([f"{f:g} N task" for f in forces])
+    if any(r["force_rms_error_N"] > 0 for r in closed):  # NaN: runs shorter than the settling
+        ax.set_yscale("log")
+    else:
+        ax.text(0.5, 0.5, "no closed-loop metrics (runs shorter than the settling time)",
+                ha="center", transform=ax.transAxes)
+    ax.set_ylabel("contact force RMS error after settling [N]")
+    ax.set_title("closed loop, HCT system")
+    ax.grid(alpha=0.3, axis="y", which="both")
+    ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
