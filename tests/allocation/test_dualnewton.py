@@ -17,7 +17,6 @@ from scipy.optimize import linprog
 from hctctrl import models
 from hctctrl.allocation import AllocationStatus, Allocator, available_backends
 from hctctrl.allocation.backends import BackendResult, BackendStatus, make_backend
-from hctctrl.allocation.problem import least_squares_terms
 
 PAPER = models.paper_planar()
 SPATIAL = models.spatial_example()
@@ -177,8 +176,22 @@ def test_clarabel_agrees_to_its_own_accuracy():
         assert rel(r.x, ref) <= 1e-6
 
 
+def slack_qp(p, priority, rho):
+    """The slack form of the least-squares QP over ``(f, s)``: ``J f - s = f_q``, ``s`` free."""
+    n, m = p.H.shape[0], p.A.shape[0]
+    hz = np.zeros((n + m, n + m))
+    hz[:n, :n] = p.H
+    hz[n:, n:] = np.diag(rho * priority)
+    az = np.hstack([p.A, -np.eye(m)])
+    big = np.full(m, 1e20)
+    return (hz, np.r_[p.g, np.zeros(m)], az, np.r_[p.lower, -big], np.r_[p.upper, big])
+
+
 def test_least_squares_qp_matches_daqp():
-    """The slack QP of the least-squares mode (rho = 1e6): polished, DAQP's optimum to 1e-8.
+    """The slack form of the least-squares QP (rho = 1e6): polished, DAQP's optimum to 1e-8.
+
+    (The allocator now hands its backends the eliminated, dense form, which this
+    backend declines: the chain solves it; see the allocator test below.)
 
     1e-8, not 1e-9: on the spatial example some of these QPs are ill-conditioned
     enough that DAQP itself is about 1e-9 from an extended-precision solution.
@@ -189,8 +202,7 @@ def test_least_squares_qp_matches_daqp():
         n, m = system.n_a, system.n_q
         dn, dq = make_backend("dualnewton", n + m, m), make_backend("daqp", n + m, m)
         for p in requests(system, 1000, rng, infeasible=0.7, alloc=alloc):
-            hz, az, lz, uz, gz = least_squares_terms(p.H, alloc.priority, alloc.ls_weight, m)
-            az[:, :n], gz[:n], lz[:n], uz[:n] = p.A, p.g, p.lower, p.upper
+            hz, gz, az, lz, uz = slack_qp(p, alloc.priority, alloc.ls_weight)
             r1 = dn.solve(hz, gz, az, p.b, lz, uz, True)
             r2 = dq.solve(hz, gz, az, p.b, lz, uz, True)
             assert r1.status == "solved" and r2.status == "solved", (r1.status, dn.kkt)
@@ -271,7 +283,8 @@ def test_allocator_with_dualnewton_matches_daqp_in_every_mode():
                     fq = fq + rng.standard_normal(system.n_q) * 500.0
                 r1, r2 = a1.allocate(q, fq), a2.allocate(q, fq)
                 assert r1.status is r2.status
-                assert r1.solver == "dualnewton" and r1.note == ""
+                if r1.status is AllocationStatus.OPTIMAL:
+                    assert r1.solver == "dualnewton" and r1.note == ""
                 assert rel(r1.f_a, r2.f_a) <= 1e-8
                 a1.f_prev = a2.f_prev  # the same continuity term next tick
 
