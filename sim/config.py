@@ -2,14 +2,22 @@
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass, field
 
+from hctctrl.allocation.baselines import METHODS
+from hctctrl.exceptions import SimulationError
 from sim.actuators.lag import ActuatorParams
 from sim.controller import ControllerParams
 from sim.environment import ContactParams, CurrentParams
 from sim.estimator import EstimatorParams
+from sim.integrator import INTEGRATORS
 from sim.sensors.planar import SensorParams
 from sim.task import TaskParams
+
+#: Most control ticks of one run (the log takes about 0.5 kB per tick: 0.5 GB).
+MAX_TICKS = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -18,6 +26,10 @@ class SimConfig:
 
     ``sensors`` are the true sensor noise levels and rates; ``estimator`` holds
     the noise the Kalman filter assumes (its own model, equal by default).
+    Built with a bad value (a non-finite or non-positive duration or period,
+    a negative seed, an unknown integrator, more than :data:`MAX_TICKS`
+    ticks...) it raises :class:`hctctrl.exceptions.SimulationError` naming
+    the field, the value and the fix, before anything runs.
     """
 
     duration: float | None = None  # [s]; default: hold + ramp + one lap + 2 s
@@ -37,6 +49,46 @@ class SimConfig:
     current: CurrentParams = field(default_factory=CurrentParams)
     max_speed: float = 20.0  # [m/s or rad/s] above this the run is declared diverged
     max_excursion: float = 30.0  # [m] from the start
+
+    def __post_init__(self) -> None:
+        def bad(name: str, value: object, fix: str) -> SimulationError:
+            return SimulationError(f"SimConfig.{name} = {value!r}: {fix}")
+
+        def finite(x: object) -> bool:
+            return isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
+
+        if self.duration is not None and not (finite(self.duration) and self.duration > 0):
+            raise bad("duration", self.duration, "give a finite time > 0 [s] (or None)")
+        if not (finite(self.dt) and self.dt > 0):
+            raise bad("dt", self.dt, "give a finite control period > 0 [s]")
+        if isinstance(self.substeps, bool) or not isinstance(self.substeps, numbers.Integral) \
+                or self.substeps < 1:
+            raise bad("substeps", self.substeps, "give an integer >= 1")
+        if self.integrator not in INTEGRATORS:
+            raise bad("integrator", self.integrator, f"use one of {sorted(INTEGRATORS)}")
+        if self.allocator not in METHODS:
+            raise bad("allocator", self.allocator, f"use one of {list(METHODS)}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral) \
+                or self.seed < 0:
+            raise bad("seed", self.seed, "give an integer >= 0")
+        if self.settle is not None and not (finite(self.settle) and self.settle >= 0):
+            raise bad("settle", self.settle, "give a finite time >= 0 [s] (or None)")
+        if not (finite(self.contact.force) and self.contact.force >= 0):
+            raise bad("contact.force", self.contact.force, "give a finite force >= 0 [N]")
+        if not finite(self.current.amplitude):
+            raise bad("current.amplitude", self.current.amplitude, "give a finite speed [m/s]")
+        if not (finite(self.current.period) and self.current.period > 0):
+            raise bad("current.period", self.current.period, "give a finite period > 0 [s]")
+        n = self.total_time() / self.dt
+        if n > MAX_TICKS:
+            raise SimulationError(
+                f"a run of {self.total_time():g} s at dt = {self.dt:g} s is {n:.3g} ticks, more "
+                f"than {MAX_TICKS:.0e} (its log would take about {n * 500 / 1e9:.3g} GB); "
+                "shorten the duration or lower the control rate")
+        if self.n_ticks() < 1:
+            raise SimulationError(
+                f"a run of {self.total_time():g} s is shorter than one control period "
+                f"(dt = {self.dt:g} s); give a longer duration")
 
     def total_time(self) -> float:
         """Simulated duration [s]."""

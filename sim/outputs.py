@@ -1,9 +1,23 @@
-"""Files of a simulation: summary.json, one log per run, figures, the record file."""
+"""Files of a simulation: summary.json, one log per run, figures, the record file.
+
+Written atomically as a set: every file is first written into a staging
+directory beside its destination, then all are moved into place with
+``os.replace`` while Ctrl-C (SIGINT) is held back, so an interrupted or failed
+write leaves the previous outputs untouched (and no staging files), and a
+finished one leaves a complete new set.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
+import shutil
+import signal
+import tempfile
+import threading
+from collections.abc import Iterator
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -12,6 +26,7 @@ import numpy as np
 
 from sim.config import SimConfig
 from sim.loop import RunResult
+from sim.metrics import SATURATION_DEFINITIONS
 
 
 def _json_safe(obj: Any) -> Any:
@@ -27,34 +42,96 @@ def _json_safe(obj: Any) -> Any:
     return obj
 
 
-def write_outputs(out: Path, results: list[RunResult], config: SimConfig, figures: bool,
-                  record_path: str | None) -> list[Path]:
-    """summary.json, one log per run (npz), figures, and the optional record file."""
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    summary: dict[str, Any] = {
+def summary_document(results: list[RunResult], config: SimConfig) -> dict[str, Any]:
+    """The content of ``summary.json``: per run metrics, definitions, the configuration.
+
+    The configuration records the actual duration and settling time [s]
+    (not ``None`` when they were left to their defaults).
+    """
+    doc: dict[str, Any] = {
         r.label: {k: v for k, v in r.summary.items() if not k.startswith("capability_")}
         for r in results
     }
-    summary["config"] = asdict(config)
-    p = out / "summary.json"
-    p.write_text(json.dumps(_json_safe(summary), indent=2), encoding="utf-8")
-    written.append(p)
-    for r in results:
-        p = out / f"log_{r.label}.npz"
-        np.savez_compressed(p, **r.log)  # type: ignore[arg-type]
-        written.append(p)
-    if record_path:
-        data: dict[str, np.ndarray] = {}
-        for r in results:
-            if r.record is not None:
-                data.update({f"{r.label}_{k}": v for k, v in r.record.items()})
-                data[f"{r.label}_feasible"] = r.log["feasible"]
-        p = Path(record_path)
-        np.savez_compressed(p, **data)  # type: ignore[arg-type]
-        written.append(p)
-    if figures:
-        from sim.figures import make_figures
+    doc["definitions"] = dict(SATURATION_DEFINITIONS)
+    cfg = asdict(config)
+    cfg["duration"], cfg["settle"] = config.total_time(), config.settle_time()
+    doc["config"] = cfg
+    return doc
 
-        written += make_figures(out, results, config)
-    return written
+
+@contextlib.contextmanager
+def _sigint_held() -> Iterator[None]:
+    """Hold SIGINT back (main thread, POSIX) for the few renames of a commit."""
+    if threading.current_thread() is not threading.main_thread() or \
+            not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        try:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        except KeyboardInterrupt:  # pressed during the commit: the new set is complete
+            pass
+
+
+def write_outputs(out: Path, results: list[RunResult], config: SimConfig, figures: bool,
+                  record_path: str | Path | None) -> list[Path]:
+    """summary.json, one log per run (npz), figures, and the optional record file.
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        Output directory (created if needed).
+    results : list of RunResult
+        The runs, in order.
+    config : SimConfig
+        Their configuration (recorded in summary.json).
+    figures : bool
+        Also write the figures (needs matplotlib).
+    record_path : str or pathlib.Path, optional
+        Where to write every allocation problem (a ``.npz`` file).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, at their final places.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=out))
+    rec_stage: Path | None = None
+    moves: list[tuple[Path, Path]] = []
+    try:
+        p = stage / "summary.json"
+        p.write_text(json.dumps(_json_safe(summary_document(results, config)), indent=2),
+                     encoding="utf-8")
+        for r in results:
+            q = stage / f"log_{r.label}.npz"
+            np.savez_compressed(q, **r.log, **r.constants)  # type: ignore[arg-type]
+            moves.append((q, out / q.name))
+        if figures:
+            from sim.figures import make_figures
+
+            moves += [(f, out / f.name) for f in make_figures(stage, results, config)]
+        if record_path:
+            dest = Path(record_path)
+            data: dict[str, np.ndarray] = {}
+            for r in results:
+                if r.record is not None:
+                    data.update({f"{r.label}_{k}": v for k, v in r.record.items()})
+                    data[f"{r.label}_feasible"] = r.log["feasible"]
+            rec_stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=dest.parent))
+            q = rec_stage / "record.npz"
+            np.savez_compressed(q, **data)  # type: ignore[arg-type]
+            moves.append((q, dest))
+        moves.append((p, out / "summary.json"))  # last: it describes the set
+        with _sigint_held():
+            for src, dst in moves:
+                os.replace(src, dst)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+        if rec_stage is not None:
+            shutil.rmtree(rec_stage, ignore_errors=True)
+    return [dst for _, dst in moves]

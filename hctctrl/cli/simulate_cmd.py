@@ -1,48 +1,107 @@
-"""``hctctrl simulate``: the closed-loop circular force-contact task (the main demo)."""
+"""``hctctrl simulate``: the closed-loop circular force-contact task (the main demo).
+
+Every option is checked before anything runs (argparse types of
+:mod:`hctctrl.cli._common`, then :class:`sim.config.SimConfig`, the output
+paths and the solver name): a bad value ends in one line and exit status 2.
+The outputs are written as a set, atomically (:mod:`sim.outputs`): Ctrl-C
+during the run or the writing leaves the previous outputs as they were and
+exits with status 130 and a one-line "interrupted" message.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
 from hctctrl.allocation.baselines import METHODS
-from hctctrl.cli._common import add_model_args, progress_bar, system_from_args
+from hctctrl.cli._common import (
+    add_model_args,
+    finite_float,
+    float_in,
+    int_in,
+    non_negative_float,
+    non_negative_int,
+    output_dir,
+    progress_bar,
+    system_from_args,
+)
 from hctctrl.exceptions import HCTError
+
+#: Exit status of an interrupted run (as :mod:`hctctrl.cli` uses for Ctrl-C).
+_INTERRUPTED = 130
+
+
+def record_file(text: str) -> Path:
+    """An argparse type: a ``.npz`` file that can be created (its folder exists and is writable).
+
+    Nothing is created: the folder is probed with a temporary file (removed at once).
+    """
+    path = Path(text).expanduser()
+    if path.suffix != ".npz":
+        raise argparse.ArgumentTypeError(f"{text!r} does not end in .npz; give a .npz file name")
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a directory; give a .npz file name")
+    folder = path.parent
+    if not folder.is_dir():
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: the folder {str(folder)!r} does not exist; create it or give another path")
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: the folder {str(folder)!r} is not writable ({exc.strerror or exc}); "
+            "give a path you can write to") from None
+    return path
+
+
+def _config(args: argparse.Namespace) -> Any:
+    """The run's :class:`sim.config.SimConfig` (raises SimulationError on a bad combination)."""
+    from sim.config import SimConfig
+    from sim.environment import ContactParams, CurrentParams
+
+    overrides: dict[str, Any] = {
+        "seed": args.seed, "solver": args.solver, "allocator": args.allocator,
+        "dt": 1.0 / args.control_rate,
+        "substeps": args.plant_substeps, "integrator": args.integrator,
+        "current": CurrentParams(amplitude=args.current_variation), "settle": args.settle,
+        "duration": args.duration,
+    }
+    if args.force is not None:
+        overrides["contact"] = ContactParams(force=args.force)
+    config = SimConfig(**overrides)
+    if args.settle is not None and args.settle >= config.total_time():
+        raise HCTError(f"--settle {args.settle:g} s is not before the end of the run "
+                       f"({config.total_time():g} s): give --settle below the duration")
+    return config
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run the closed-loop circular force-contact task (see :mod:`sim`)."""
-    from sim.environment import ContactParams, CurrentParams
-    from sim.runner import SimConfig, run, write_outputs
+    from hctctrl.allocation.baselines import make_allocator
+    from sim.runner import run, write_outputs
 
     hct = system_from_args(args)
     if not hct.planar:
         where = f"--file {args.file}" if args.file else f"--model {args.model}"
         raise HCTError(f"{where}: the simulator is planar; give a planar model")
-    if args.control_rate <= 0 or args.plant_substeps < 1:
-        raise HCTError(
-            f"--control-rate {args.control_rate} / --plant-substeps {args.plant_substeps}: "
-            "give a positive rate [Hz] and at least one substep"
-        )
     if args.solver is not None and args.allocator != "qp":
         raise HCTError(f"--solver {args.solver} applies to --allocator qp only; "
                        f"--allocator {args.allocator} solves no QP: drop --solver")
-    overrides: dict[str, Any] = {
-        "seed": args.seed, "solver": args.solver, "allocator": args.allocator,
-        "dt": 1.0 / args.control_rate,
-        "substeps": args.plant_substeps, "integrator": args.integrator,
-        "current": CurrentParams(amplitude=args.current_variation),
-    }
-    if args.duration is not None:
-        overrides["duration"] = args.duration
-    if args.force is not None:
-        overrides["contact"] = ContactParams(force=args.force)
-    config = SimConfig(**overrides)
+    config = _config(args)
+    make_allocator(config.allocator, hct, config.solver)  # a bad solver fails now, not later
+    out = Path(args.out)
+    if (out / "summary.json").exists():
+        print(f"note: {out / 'summary.json'} exists; this run replaces the outputs of the "
+              "earlier one when it has finished (they stay as they are if it is interrupted)",
+              file=sys.stderr)
     if config.total_time() <= config.settle_time():
-        print(f"note: --duration {config.total_time():g} s ends before the "
-              f"{config.settle_time():g} s settling time; the error metrics will be empty (null)",
+        print(f"note: the run ({config.total_time():g} s) ends before the "
+              f"{config.settle_time():g} s settling time, so the error metrics will be empty "
+              "(null); give --settle S with S below the duration to measure them",
               file=sys.stderr)
     systems = []
     if args.which in (None, "hct"):
@@ -50,17 +109,21 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.which in (None, "cable_free"):
         systems.append(("cable_free", hct.without_cables()))
     results = []
-    n_ticks = int(round(config.total_time() / config.dt))
-    for label, sysm in systems:
-        with progress_bar(n_ticks, f"simulate {label}", not args.no_progress) as bar:
-            results.append(run(sysm, config, label, bar, record=bool(args.record)))
-    written = write_outputs(Path(args.out), results, config, not args.no_figures, args.record)
+    try:
+        for label, sysm in systems:
+            with progress_bar(config.n_ticks(), f"simulate {label}", not args.no_progress) as bar:
+                results.append(run(sysm, config, label, bar, record=args.record is not None))
+        written = write_outputs(out, results, config, not args.no_figures, args.record)
+    except KeyboardInterrupt:
+        print(f"hctctrl simulate: error: interrupted; nothing was written, the outputs in "
+              f"{str(out)!r} are those of before", file=sys.stderr)
+        return _INTERRUPTED
     print(f"task: {config.contact.force:g} N along s = (0, -1) on a {config.task.radius:g} m "
           f"circle ({config.task.period:g} s per lap), {config.total_time():.1f} s simulated, "
           f"metrics after {config.settle_time():.1f} s; allocator {config.allocator}")
     keys = ["status", "force_rms_error_N", "position_rms_error_m", "max_force_error_N",
-            "infeasible_ticks", "saturated_ticks", "real_time_factor", "allocation_median_us",
-            "alpha_max_min_along_path_N"]
+            "infeasible_ticks", "saturated_ticks", "thruster_saturated_ticks",
+            "real_time_factor", "allocation_median_us", "alpha_max_min_along_path_N"]
     width = max(len(k) for k in keys)
     print(f"{'':{width}s} " + " ".join(f"{r.label:>14s}" for r in results))
     for key in keys:
@@ -80,11 +143,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` subcommand."""
     p = sub.add_parser("simulate", help="closed-loop circular force-contact task (main demo)",
                        description="Run the task with and without cables; write summary.json, "
-                       "a log and figures.")
+                       "a log per run and figures into --out, as a set (an interrupted run "
+                       "leaves the previous set as it was).")
     add_model_args(p)
-    p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--duration", type=float, default=None, help="simulated time [s]")
-    p.add_argument("--seed", type=int, default=0, help="random seed")
+    p.add_argument("--out", required=True, type=output_dir, metavar="DIR",
+                   help="output directory (created if needed; the files of an earlier run "
+                   "there are replaced, with a note)")
+    p.add_argument("--duration", type=float_in(0.0, low_open=True, unit="s"), default=None,
+                   metavar="S", help="simulated time [s] (default: hold + ramp + one lap + "
+                   "2 s = 50 s; at most 1e6 control ticks)")
+    p.add_argument("--settle", type=non_negative_float, default=None, metavar="S",
+                   help="start of the metrics window [s] (default: hold + ramp + 1 s = 7 s)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="random seed")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--cables", dest="which", action="store_const", const="hct",
                    help="only the HCT system")
@@ -96,16 +166,18 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "least squares, active set); see hctctrl.allocation.baselines")
     p.add_argument("--solver", default=None,
                    help="QP backend of --allocator qp (default: the allocator's)")
-    p.add_argument("--force", type=float, default=None, help="task force along s [N] (150)")
-    p.add_argument("--control-rate", type=float, default=1000.0,
-                   help="control rate [Hz] (default 1000)")
-    p.add_argument("--plant-substeps", type=int, default=1,
-                   help="plant integration steps per control tick (default 1)")
+    p.add_argument("--force", type=non_negative_float, default=None, metavar="N",
+                   help="task force along s [N] (default 150)")
+    p.add_argument("--control-rate", type=float_in(0.0, 1e5, low_open=True, unit="Hz"),
+                   default=1000.0, metavar="HZ", help="control rate [Hz]")
+    p.add_argument("--plant-substeps", type=int_in(1, 1000), default=1, metavar="N",
+                   help="plant integration steps per control tick")
     p.add_argument("--integrator", choices=["semi_implicit_euler", "rk4"],
                    default="semi_implicit_euler", help="plant integrator")
-    p.add_argument("--current-variation", type=float, default=0.0,
+    p.add_argument("--current-variation", type=finite_float, default=0.0, metavar="M_S",
                    help="amplitude of a slow (60 s) sinusoidal current variation [m/s]")
-    p.add_argument("--record", default=None, help="save every allocation problem to this .npz")
+    p.add_argument("--record", type=record_file, default=None, metavar="FILE",
+                   help="save every allocation problem to this .npz file")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.set_defaults(func=cmd_simulate, which=None)

@@ -1,0 +1,165 @@
+"""``hctctrl simulate``: bad values refused before any work, settling, interruption, outputs."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+import sim.figures
+import sim.loop
+import sim.runner
+from hctctrl.cli import main
+
+
+def _one_line(err: str) -> str:
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def _status(argv: list[str]) -> int:
+    """Exit status of ``hctctrl ARGV`` (argparse exits, the subcommand returns)."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+
+
+@pytest.fixture
+def no_simulation(monkeypatch):
+    """Any attempt to build a loop fails the test: the option must be refused before."""
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a simulation was started")
+
+    monkeypatch.setattr(sim.loop, "build", refuse)
+    monkeypatch.setattr(sim.runner, "build", refuse)
+
+
+BAD = [
+    (["--duration", "0"], "argument --duration: '0' is out of range; give a number > 0 [s]"),
+    (["--duration", "-1"], "argument --duration: '-1' is out of range; give a number > 0 [s]"),
+    (["--duration", "nan"], "argument --duration: 'nan' is not finite"),
+    (["--duration", "inf"], "argument --duration: 'inf' is not finite"),
+    (["--duration", "1e9"], "a run of 1e+09 s at dt = 0.001 s is 1e+12 ticks, more than 1e+06"),
+    (["--duration", "1e-5"], "a run of 1e-05 s is shorter than one control period"),
+    (["--control-rate", "inf"], "argument --control-rate: 'inf' is not finite"),
+    (["--control-rate", "0"], "argument --control-rate: '0' is out of range; give a number > 0"),
+    (["--control-rate", "nan"], "argument --control-rate: 'nan' is not finite"),
+    (["--seed", "-1"], "argument --seed: '-1' is out of range; give an integer >= 0"),
+    (["--seed", "1.5"], "argument --seed: '1.5' is not an integer"),
+    (["--current-variation", "nan"], "argument --current-variation: 'nan' is not finite"),
+    (["--force", "-5"], "argument --force: '-5' is out of range; give a number >= 0"),
+    (["--plant-substeps", "0"], "argument --plant-substeps: '0' is out of range"),
+    (["--settle", "-1"], "argument --settle: '-1' is out of range; give a number >= 0"),
+    (["--settle", "60"], "--settle 60 s is not before the end of the run (50 s)"),
+    (["--duration", "5", "--settle", "5"], "--settle 5 s is not before the end of the run (5 s)"),
+    (["--solver", "nosuch"], "solver = 'nosuch' is not available"),
+]
+
+
+@pytest.mark.parametrize(("extra", "message"), BAD)
+def test_bad_value_is_one_line_before_any_simulation(tmp_path, capsys, no_simulation, extra,
+                                                     message):
+    out = tmp_path / "out"
+    assert _status(["simulate", "--out", str(out), "--no-progress", *extra]) == 2
+    line = _one_line(capsys.readouterr().err)
+    assert line.startswith("hctctrl simulate: error: ") and message in line
+    assert not out.exists()
+
+
+def test_bad_paths_are_one_line_before_any_simulation(tmp_path, capsys, no_simulation):
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    cases = [
+        (["--out", str(a_file)], f"argument --out: '{a_file}' is a file; give a directory"),
+        (["--out", str(a_file / "sub")], "which is a file; give a directory"),
+        (["--out", "/proc/hctctrl_out"], "argument --out: '/proc/hctctrl_out' is not writable"),
+        (["--out", str(tmp_path), "--record", str(tmp_path / "none" / "r.npz")],
+         "the folder"),
+        (["--out", str(tmp_path), "--record", str(tmp_path)], "does not end in .npz"),
+        (["--out", str(tmp_path), "--record", str(tmp_path / "r.txt")], "does not end in .npz"),
+        (["--out", str(tmp_path), "--record", "/proc/r.npz"], "is not writable"),
+    ]
+    if not os.path.isdir("/proc"):  # pragma: no cover - not Linux
+        cases = [c for c in cases if "/proc" not in " ".join(c[0])]
+    for argv, message in cases:
+        assert _status(["simulate", "--no-progress", *argv]) == 2
+        line = _one_line(capsys.readouterr().err)
+        assert message in line, (argv, line)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+def test_help_shows_the_defaults(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for piece in ("control rate [Hz] (default: 1000.0)", "random seed (default: 0)",
+                  "(default: hold + ramp + 1 s = 7 s)", "one lap + 2 s = 50 s",
+                  "per control tick (default: 1)", "(default: semi_implicit_euler)",
+                  "(default 150)"):
+        assert piece in text, piece
+
+
+def test_short_run_says_how_to_get_metrics_and_settle_gives_them(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["simulate", "--out", str(out), "--duration", "3", "--cables", "--no-progress",
+            "--no-figures"]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "ends before the 7 s settling time" in err and "give --settle S" in err
+    assert json.loads((out / "summary.json").read_text())["hct"]["force_rms_error_N"] is None
+    assert main([*argv, "--settle", "2"]) == 0
+    err = capsys.readouterr().err
+    assert f"note: {out / 'summary.json'} exists; this run replaces" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["hct"]["force_rms_error_N"] > 0
+    assert summary["config"]["duration"] == 3.0 and summary["config"]["settle"] == 2.0
+    assert set(summary["definitions"]) == {"saturated_ticks", "thruster_saturated_ticks",
+                                           "cable_at_min_tension_ticks"}
+    with np.load(out / "log_hct.npz") as log:
+        names = list(log["status_names"])
+        assert names[0] == "optimal" and "hold" in names
+        assert int(log["status"].max()) < len(names)
+
+
+def test_default_duration_is_recorded():
+    """summary.json says how long the run was even when --duration is not given."""
+    from sim import outputs
+    from sim.config import SimConfig
+
+    doc = outputs.summary_document([], SimConfig())
+    assert doc["config"]["duration"] == 50.0 and doc["config"]["settle"] == 7.0
+
+
+@pytest.mark.parametrize("when", ["second run", "writing"])
+def test_interrupted_run_leaves_the_previous_outputs(tmp_path, capsys, monkeypatch, when):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "summary.json").write_text('{"previous": true}')
+    real_run = sim.runner.run
+    calls = []
+
+    def run_then_interrupt(*args, **kwargs):
+        calls.append(args[2])
+        if when == "second run" and len(calls) == 2:
+            raise KeyboardInterrupt
+        return real_run(*args, **kwargs)
+
+    monkeypatch.setattr(sim.runner, "run", run_then_interrupt)
+    if when == "writing":
+        def interrupted_figures(*args, **kwargs):
+            raise KeyboardInterrupt
+
+        monkeypatch.setattr(sim.figures, "make_figures", interrupted_figures)
+    status = main(["simulate", "--out", str(out), "--duration", "0.3", "--no-progress"])
+    assert status == 130
+    line = [ln for ln in capsys.readouterr().err.splitlines() if not ln.startswith("note")]
+    assert line == [f"hctctrl simulate: error: interrupted; nothing was written, the outputs in "
+                    f"'{out}' are those of before"]
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json"]  # no staging left
+    assert json.loads((out / "summary.json").read_text()) == {"previous": True}
