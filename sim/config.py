@@ -6,7 +6,6 @@ import math
 import numbers
 from dataclasses import dataclass, field
 
-from hctctrl.allocation.baselines import METHODS
 from hctctrl.exceptions import SimulationError
 from sim.actuators.lag import ActuatorParams
 from sim.controller import ControllerParams
@@ -66,8 +65,6 @@ class SimConfig:
             raise bad("substeps", self.substeps, "give an integer >= 1")
         if self.integrator not in INTEGRATORS:
             raise bad("integrator", self.integrator, f"use one of {sorted(INTEGRATORS)}")
-        if self.allocator not in METHODS:
-            raise bad("allocator", self.allocator, f"use one of {list(METHODS)}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral) \
                 or self.seed < 0:
             raise bad("seed", self.seed, "give an integer >= 0")

@@ -25,7 +25,6 @@ from sim.environment import ContactParams, CurrentParams
     ({"substeps": 1.5}, r"SimConfig.substeps = 1.5"),
     ({"seed": -1}, r"SimConfig.seed = -1: give an integer >= 0"),
     ({"integrator": "euler"}, r"SimConfig.integrator = 'euler': use one of"),
-    ({"allocator": "magic"}, r"SimConfig.allocator = 'magic': use one of \['qp'"),
     ({"settle": math.nan}, r"SimConfig.settle = nan"),
     ({"contact": ContactParams(force=math.nan)}, r"SimConfig.contact.force = nan"),
     ({"current": CurrentParams(amplitude=math.nan)}, r"SimConfig.current.amplitude = nan"),
