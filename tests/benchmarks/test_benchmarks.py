@@ -33,3 +33,10 @@ def test_capability_benchmark_runs():
     from benchmarks import capability
 
     assert capability.main(["--repeat", "3"]) == 0
+
+
+def test_spatial_dynamics_benchmark_runs(capsys):
+    from benchmarks import spatial_dynamics
+
+    assert spatial_dynamics.main(["--calls", "10"]) == 0
+    assert "ours: CRBA kernel" in capsys.readouterr().out

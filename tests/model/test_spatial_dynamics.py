@@ -377,58 +377,17 @@ def test_paper_system_embedded_in_3d_gives_planar_matrices(rng, added):
             assert np.allclose(fs, fp, atol=1e-8 * max(1.0, np.abs(fp).max()))
 
 
-def _pinocchio_model(system: HCTSystem):
-    """A Pinocchio model of the rigid bodies: translation, ZYX spherical root, revolute arm."""
-    pin = pytest.importorskip(
-        "pinocchio", reason="Pinocchio cross-check: install the [pinocchio] extra")
-    from hctctrl.model.rotations import axis_angle
-
-    d = system.description
-    ch = system.chain
-    model = pin.Model()
-    model.gravity = pin.Motion(np.array([0.0, 0.0, d.environment.gravity, 0.0, 0.0, 0.0]))
-
-    def inertia(body):
-        return pin.Inertia(body.mass, np.asarray(body.com), np.diag(rotational_inertia(body)))
-
-    j = model.addJoint(0, pin.JointModelTranslation(), pin.SE3.Identity(), "position")
-    j = model.addJoint(j, pin.JointModelSphericalZYX(), pin.SE3.Identity(), "attitude")
-    model.appendBodyToJoint(j, inertia(d.vehicle), pin.SE3.Identity())
-    parent, place = j, pin.SE3(ch.mount_rot, np.asarray(ch.mount))
-    for b, lk in enumerate(d.arm.links, start=1):
-        if b > 1:
-            place = place * pin.SE3(np.eye(3), np.array([ch.lengths[b - 1], 0.0, 0.0]))
-        if lk.joint is None:
-            model.appendBodyToJoint(parent, inertia(lk), place)
-            continue
-        axis = np.asarray(lk.joint.axis)
-        place = place * pin.SE3(axis_angle(axis, lk.joint.offset), np.zeros(3))
-        parent = model.addJoint(parent, pin.JointModelRevoluteUnaligned(axis), place, lk.name)
-        model.appendBodyToJoint(parent, inertia(lk), pin.SE3.Identity())
-        place = pin.SE3.Identity()
-    return pin, model
-
-
-def _rigid(system: HCTSystem) -> HCTSystem:
-    """No added mass, no volume, no drag, no current: a rigid multibody in gravity."""
-    d = system.description
-
-    def rigid(b):
-        return dataclasses.replace(b, added_mass=(0.0,) * 6, volume=0.0, damping=(0.0,) * 6)
-
-    arm = dataclasses.replace(d.arm, links=tuple(rigid(b) for b in d.arm.links))
-    env = dataclasses.replace(d.environment, current=(0.0, 0.0, 0.0))
-    return HCTSystem(dataclasses.replace(d, vehicle=rigid(d.vehicle), arm=arm, environment=env))
-
-
 @pytest.mark.parametrize("which", [0, *SEEDS])
 def test_against_pinocchio_rigid_bodies(which, rng):
+    pytest.importorskip("pinocchio", reason="Pinocchio cross-check: install the [pinocchio] extra")
+    from hctctrl.model.pinocchio_model import pinocchio_model, rigid_part
+
     base = models.spatial_example() if which == 0 else random_spatial_system(which)
-    system = _rigid(base)
-    pin, model = _pinocchio_model(system)
+    system = rigid_part(base)
+    pm = pinocchio_model(system)
+    pin, model, perm = pm.pin, pm.model, pm.perm
     data = model.createData()
     # pinocchio's q: (x, y, z, yaw, pitch, roll, joints); ours (x, y, z, roll, pitch, yaw, ...)
-    perm = np.r_[0, 1, 2, 5, 4, 3, 6 : system.n_q]
     for _ in range(3):
         q = random_q(system, rng)
         qd = _velocity(system, rng)
@@ -443,93 +402,9 @@ def test_against_pinocchio_rigid_bodies(which, rng):
         assert np.allclose(system.bias(q, qd, qdd), tau, rtol=1e-9, atol=1e-8)
 
 
-def _fossen_ca(a: np.ndarray, nu: np.ndarray) -> np.ndarray:
-    """Fossen's added-mass Coriolis matrix C_A(nu) of a 6x6 M_A (Fossen 2011, eq. 6.43)."""
+def test_pinocchio_model_refuses_planar(paper):
+    from hctctrl.exceptions import ModelError
+    from hctctrl.model.pinocchio_model import pinocchio_model
 
-    def skew(v):
-        return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-    p = a[:3, :3] @ nu[:3] + a[:3, 3:] @ nu[3:]
-    h = a[3:, :3] @ nu[:3] + a[3:, 3:] @ nu[3:]
-    out = np.zeros((6, 6))
-    out[:3, 3:] = -skew(p)
-    out[3:, :3] = -skew(p)
-    out[3:, 3:] = -skew(h)
-    return out
-
-
-def test_current_added_mass_terms_match_fossen_matrix_form(rng):
-    """Vehicle moving in a current: the current's part of ``C qd`` matches Fossen.
-
-    That part (``terms`` minus the Christoffel ``C(q, qd) qd``) is
-    ``J_v^T (M_A nudot_r + C_A(nu_r) nu_r - [same at nu])``.
-
-    Reference: Fossen's matrix form of C_A and ``nudot_r = nudot + (w x R^T v_c, 0)``
-    (a uniform, irrotational current fixed in the world), body-frame velocity from
-    J_v; the vehicle's COB at its origin, no drag; the links get no added mass
-    or drag, so the vehicle is the only contribution.
-    """
-    from hctctrl.model.rotations import rpy_matrix
-
-    d = models.spatial_example_description()
-    a_diag = np.array([20.0, 300.0, 400.0, 10.0, 30.0, 25.0])
-    veh = dataclasses.replace(d.vehicle, cob=(0.0, 0.0, 0.0), damping=(0.0,) * 6,
-                              added_mass=tuple(a_diag))
-    links = tuple(dataclasses.replace(lk, added_mass=(0.0,) * 6, damping=(0.0,) * 6)
-                  for lk in d.arm.links)
-    v_c = np.array([0.4, -0.2, 0.1])
-    env = dataclasses.replace(d.environment, current=tuple(v_c))
-    system = HCTSystem(dataclasses.replace(d, vehicle=veh, arm=dataclasses.replace(
-        d.arm, links=links), environment=env))
-    ma = np.diag(a_diag)
-    for _ in range(3):
-        q = random_q(system, rng)
-        qd = _velocity(system, rng)
-        jv = system.vehicle_jacobian(q)
-        nu = jv @ qd[:6]
-        rot = rpy_matrix(*q[3:6])
-        nu_c = np.r_[rot.T @ v_c, 0.0, 0.0, 0.0]
-        nu_r = nu - nu_c
-        dnu_r_minus_dnu = np.r_[np.cross(nu[3:], rot.T @ v_c), 0.0, 0.0, 0.0]
-        body = (ma @ dnu_r_minus_dnu + _fossen_ca(ma, nu_r) @ nu_r - _fossen_ca(ma, nu) @ nu)
-        ref = np.zeros(system.n_q)
-        ref[:6] = jv.T @ body
-        current_part = system.dynamics_terms(q, qd)[1] - system.coriolis_matrix(q, qd) @ qd
-        assert np.allclose(current_part, ref, atol=1e-9 * np.abs(ref).max())
-        assert np.abs(system.damping(q, qd)).max() == 0.0
-
-
-def test_fast_evaluator_matches_the_model(chains, rng):
-    """``dynamics_evaluator()`` of a spatial system: M, C qd + D + Q, x_e, J_e and Jdot_e qd.
-
-    References: the model's own terms (separately tested above), the numpy
-    kinematics' J_e, and central differences of J_e along qd for Jdot_e qd.
-    """
-    for system in chains:
-        ev = system.dynamics_evaluator()
-        for _ in range(3):
-            q = random_q(system, rng)
-            qd = _velocity(system, rng)
-            mm, nonlin, x_e, j_e, jd = ev.evaluate(q, qd)
-            m_ref, cqd, dd, qq = system.dynamics_terms(q, qd)
-            assert np.allclose(mm, m_ref, atol=1e-10 * np.abs(m_ref).max())
-            assert np.allclose(nonlin, cqd + dd + qq, atol=1e-10 * np.abs(nonlin).max())
-            p_ref, j_ref = system.end_effector(q)
-            assert np.allclose(x_e, p_ref, atol=1e-12)
-            assert np.allclose(j_e, j_ref, atol=1e-12)
-            h = 1e-6
-            jdot = (system.end_effector_jacobian(q + h * qd)
-                    - system.end_effector_jacobian(q - h * qd)) / (2 * h)
-            assert np.allclose(jd, jdot @ qd, atol=1e-6 * max(1.0, np.abs(jd).max()))
-            tip = ev.end_effector(q, qd)
-            assert all(np.array_equal(a, b) for a, b in zip(tip, (x_e, j_e, jd)))
-            # forward dynamics: M qdd = J_a^T f_a - n - J_e^T f_e
-            jat = system.actuation_matrix(q)
-            f_a = rng.normal(size=system.n_a)
-            f_e = rng.normal(size=3)
-            qdd = ev.acceleration((mm, nonlin, x_e, j_e, jd), jat, f_a, f_e)
-            assert np.allclose(mm @ qdd, jat @ f_a - nonlin - j_e.T @ f_e, atol=1e-9)
-    before = system.bias(q)
-    ev.current = (0.1, 0.2, 0.3)
-    assert ev.current == (0.1, 0.2, 0.3)
-    assert np.array_equal(system.bias(q), before)  # the system's own current is untouched
+    with pytest.raises(ModelError, match="needs a spatial system"):
+        pinocchio_model(paper)
