@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from hctctrl._validation import FloatArray, as_vector
+from hctctrl._validation import FloatArray, as_mask, as_vector
 from hctctrl.capability.hyperplane_shifting import zonotope_hrep
 from hctctrl.capability.polytope import HPolytope
 from hctctrl.capability.ray_batch import ray_range_batch
@@ -19,12 +19,8 @@ def _bounds(system: HCTSystem, available: Any) -> tuple[FloatArray, FloatArray]:
     lo, hi = system.actuator_bounds()
     if available is None:
         return lo, hi
-    mask = np.asarray(available, dtype=bool)
-    if mask.shape != (system.n_a,):
-        raise CapabilityError(
-            f"available must be a boolean mask of length n_a = {system.n_a}, got shape "
-            f"{mask.shape}"
-        )
+    mask = as_mask("available", available, system.n_a, CapabilityError,
+                   f"order is thrusters, cables, joints: {list(system.actuator_names)}")
     return np.where(mask, lo, 0.0), np.where(mask, hi, 0.0)
 
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from hctctrl._validation import FloatArray, as_float, as_vector
+from hctctrl._validation import FloatArray, as_float, as_int, as_vector
 from hctctrl.exceptions import CapabilityError
 from hctctrl.model.system import HCTSystem
 
@@ -75,11 +75,8 @@ def _circle_args(
     system: HCTSystem, q0: Any, radius: Any, n_points: Any
 ) -> tuple[FloatArray, float, FloatArray]:
     """Validated start configuration, radius [m] and circle parameters [rad] of a circle path."""
-    r = as_float("radius", radius, CapabilityError)
-    if r <= 0:
-        raise CapabilityError(f"radius = {r} m must be positive")
-    if int(n_points) < 2:
-        raise CapabilityError(f"n_points = {n_points} must be >= 2")
+    r = as_float("radius", radius, CapabilityError, low=0.0, low_open=True, unit="m")
+    n_points = as_int("n_points", n_points, CapabilityError, low=2)
     q = system.default_configuration().copy() if q0 is None else as_vector(
         "q0", q0, system.n_q, CapabilityError
     ).copy()
@@ -106,6 +103,8 @@ def circle_path(
     end-effector is within ``tol`` [m] of the circle.
     """
     q, r, angles = _circle_args(system, q0, radius, n_points)
+    substeps = as_int("substeps", substeps, CapabilityError, low=1)
+    tol = as_float("tol", tol, CapabilityError, low=0.0, low_open=True, unit="m")
     start = system.end_effector_position(q)
     plane = [0, system.n_e - 1]  # x and z (spatial: y stays at its start value)
     centre = start[plane] - np.array([r, 0.0])

@@ -13,14 +13,31 @@ Direction vectors (thruster lines of action, joint axes) are **normalised**
 when they are not unit length; a zero-length direction is refused. Damping
 coefficients follow Fossen's sign convention: quadratic drag coefficients such
 as ``X_uu`` are ``<= 0`` (Table IV of the paper prints them negative).
+
+Validation (the checks of :mod:`hctctrl._validation`): a missing field, a wrong
+type (``mass = "145"`` or ``True`` is not 145 kg or 1 kg, ``position = "12"`` is
+not (1, 2)), a non-finite number or a physically impossible value (mass,
+link length or inertia <= 0, ``gravity < 0``, negative density or volume,
+``lower > upper``, a cable's ``f_min < 0``) raises
+:class:`~hctctrl.exceptions.ModelError` naming the body or actuator, the field,
+the value and the reason, from the constructors as from the TOML loader.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-from typing import Any, Literal
+from dataclasses import dataclass, field, fields
+from typing import Any, ClassVar, Literal
 
+from hctctrl._validation import (
+    a_type,
+    as_float,
+    as_name,
+    as_tuple,
+    as_unit_vector,
+    check_bounds,
+    is_real,
+    short_repr,
+)
 from hctctrl.exceptions import ModelError
 
 Dimension = Literal["planar", "spatial"]
@@ -34,43 +51,30 @@ SIZES: dict[str, dict[str, int]] = {
 }
 
 
-def _vec(where: str, value: Any) -> Vec:
-    try:
-        out = tuple(float(v) for v in value)
-    except TypeError as exc:
-        raise ModelError(f"{where} = {value!r} must be a sequence of numbers") from exc
-    except ValueError as exc:
-        raise ModelError(f"{where} = {value!r} contains a non-number") from exc
-    for v in out:
-        if not math.isfinite(v):
-            raise ModelError(f"{where} = {list(out)} contains NaN or inf; pass finite numbers")
-    return out
+class _Required:
+    """Default of a required field: lets ``__post_init__`` say which field is missing."""
+
+    def __repr__(self) -> str:
+        return "REQUIRED"
 
 
-def _num(where: str, value: Any) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"{where} = {value!r} must be a number") from exc
-    if not math.isfinite(out):
-        raise ModelError(f"{where} = {out} is not finite; pass a finite number")
-    return out
+#: Sentinel default of the required fields (a missing one raises ModelError, not TypeError).
+REQUIRED: Any = _Required()
 
 
-def _unit(where: str, value: Any) -> Vec:
-    vec = _vec(where, value)
-    norm = math.sqrt(sum(v * v for v in vec))
-    if norm < 1e-12:
-        raise ModelError(f"{where} = {list(vec)} has zero length; give a non-zero direction")
-    return tuple(v / norm for v in vec)
-
-
-def _bounds(where: str, lower: float, upper: float) -> None:
-    if lower > upper:
+def _check_required(obj: Any, what: str) -> None:
+    missing = [f.name for f in fields(obj) if getattr(obj, f.name) is REQUIRED]
+    if missing:
         raise ModelError(
-            f"{where}: lower bound {lower} is above upper bound {upper}; "
-            "swap them or fix the limits"
+            f"{what} is missing the required field(s) {missing}; give "
+            + ", ".join(f"{m}=..." for m in missing)
         )
+
+
+def _label(kind: str, obj: Any) -> str:
+    """``thruster 'name'`` for messages (the name may itself be missing or bad)."""
+    name = getattr(obj, "name", REQUIRED)
+    return f"{kind} {name!r}" if isinstance(name, str) else f"{kind} (name {short_repr(name)})"
 
 
 def _set(obj: Any, name: str, value: Any) -> None:
@@ -82,6 +86,24 @@ def _check_size(where: str, value: Vec | None, size: int, dimension: str) -> Non
         raise ModelError(
             f"{where} = {list(value)} has {len(value)} components; a {dimension} system "
             f"needs {size}"
+        )
+
+
+def _sequence(where: str, value: Any, cls: type, hint: str) -> tuple[Any, ...]:
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
+        raise ModelError(f"{where} = {short_repr(value)} is not a sequence; {hint}")
+    out = tuple(value)
+    for i, item in enumerate(out):
+        _instance(f"{where}[{i}]", item, cls, hint)
+    return out
+
+
+def _instance(where: str, value: Any, cls: type, hint: str) -> None:
+    if not isinstance(value, cls):
+        article = "an" if cls.__name__[0] in "AEIOU" else "a"
+        raise ModelError(
+            f"{where} = {short_repr(value)} is {a_type(value)}, not {article} "
+            f"{cls.__name__}; {hint}"
         )
 
 
@@ -101,19 +123,21 @@ class Thruster:
         Thrust limits [N]; ``f_min <= f_max`` (thrusters may push both ways).
     """
 
-    name: str
-    position: Vec
-    direction: Vec
-    f_min: float
-    f_max: float
+    name: str = REQUIRED
+    position: Vec = REQUIRED
+    direction: Vec = REQUIRED
+    f_min: float = REQUIRED
+    f_max: float = REQUIRED
 
     def __post_init__(self) -> None:
-        w = f"thruster '{self.name}'"
-        _set(self, "position", _vec(f"{w}.position", self.position))
-        _set(self, "direction", _unit(f"{w}.direction", self.direction))
-        _set(self, "f_min", _num(f"{w}.f_min", self.f_min))
-        _set(self, "f_max", _num(f"{w}.f_max", self.f_max))
-        _bounds(f"{w}.f_min/f_max", self.f_min, self.f_max)
+        w = _label("thruster", self)
+        _check_required(self, w)
+        as_name(f"{w}.name", self.name)
+        _set(self, "position", as_tuple(f"{w}.position", self.position))
+        _set(self, "direction", as_unit_vector(f"{w}.direction", self.direction))
+        _set(self, "f_min", as_float(f"{w}.f_min", self.f_min))
+        _set(self, "f_max", as_float(f"{w}.f_max", self.f_max))
+        check_bounds(f"{w}.f_min/f_max", self.f_min, self.f_max)
 
 
 @dataclass(frozen=True)
@@ -133,24 +157,26 @@ class Cable:
         the cable taut).
     """
 
-    name: str
-    anchor: Vec
-    attachment: Vec
-    f_min: float
-    f_max: float
+    name: str = REQUIRED
+    anchor: Vec = REQUIRED
+    attachment: Vec = REQUIRED
+    f_min: float = REQUIRED
+    f_max: float = REQUIRED
 
     def __post_init__(self) -> None:
-        w = f"cable '{self.name}'"
-        _set(self, "anchor", _vec(f"{w}.anchor", self.anchor))
-        _set(self, "attachment", _vec(f"{w}.attachment", self.attachment))
-        _set(self, "f_min", _num(f"{w}.f_min", self.f_min))
-        _set(self, "f_max", _num(f"{w}.f_max", self.f_max))
+        w = _label("cable", self)
+        _check_required(self, w)
+        as_name(f"{w}.name", self.name)
+        _set(self, "anchor", as_tuple(f"{w}.anchor", self.anchor))
+        _set(self, "attachment", as_tuple(f"{w}.attachment", self.attachment))
+        _set(self, "f_min", as_float(f"{w}.f_min", self.f_min))
+        _set(self, "f_max", as_float(f"{w}.f_max", self.f_max))
         if self.f_min < 0.0:
             raise ModelError(
                 f"{w}.f_min = {self.f_min} N is negative; a cable can only pull, use f_min >= 0 "
                 "(a small positive value keeps it taut)"
             )
-        _bounds(f"{w}.f_min/f_max", self.f_min, self.f_max)
+        check_bounds(f"{w}.f_min/f_max", self.f_min, self.f_max)
 
 
 @dataclass(frozen=True)
@@ -171,20 +197,22 @@ class Joint:
         parent is ``q_j + offset``.
     """
 
-    name: str
-    torque_min: float
-    torque_max: float
+    name: str = REQUIRED
+    torque_min: float = REQUIRED
+    torque_max: float = REQUIRED
     axis: Vec | None = None
     offset: float = 0.0
 
     def __post_init__(self) -> None:
-        w = f"joint '{self.name}'"
-        _set(self, "torque_min", _num(f"{w}.torque_min", self.torque_min))
-        _set(self, "torque_max", _num(f"{w}.torque_max", self.torque_max))
-        _bounds(f"{w}.torque_min/torque_max", self.torque_min, self.torque_max)
-        _set(self, "offset", _num(f"{w}.offset", self.offset))
+        w = _label("joint", self)
+        _check_required(self, w)
+        as_name(f"{w}.name", self.name)
+        _set(self, "torque_min", as_float(f"{w}.torque_min", self.torque_min))
+        _set(self, "torque_max", as_float(f"{w}.torque_max", self.torque_max))
+        check_bounds(f"{w}.torque_min/torque_max", self.torque_min, self.torque_max)
+        _set(self, "offset", as_float(f"{w}.offset", self.offset))
         if self.axis is not None:
-            _set(self, "axis", _unit(f"{w}.axis", self.axis))
+            _set(self, "axis", as_unit_vector(f"{w}.axis", self.axis))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -196,8 +224,9 @@ class Body:
     name : str
         Body name.
     length, width : float
-        Extent along the body x axis and across it [m]; used for the default
-        inertia (a box) and added mass (a cylinder, strip theory).
+        Extent along the body x axis and across it [m], ``>= 0`` (a link's
+        length ``> 0``); used for the default inertia (a box) and added mass
+        (the equivalent ellipsoid of :mod:`hctctrl.model.added_mass`).
     mass : float
         Mass [kg], > 0.
     volume : float
@@ -210,60 +239,80 @@ class Body:
         [N s^2/m^2, N m s^2].
     added_mass : sequence of float, optional
         Added-mass diagonal in the body frame at the COB [kg, kg m^2]; ``None``
-        uses the strip-theory estimate of :mod:`hctctrl.model.dynamics`.
+        uses the estimate of :mod:`hctctrl.model.added_mass`.
     inertia : float or sequence of float, optional
-        Rotational inertia about the COM [kg m^2]: planar, one float (about y);
-        spatial, the diagonal ``(I_xx, I_yy, I_zz)`` in the body frame. ``None``
-        uses a box of length ``length`` and square section ``width``: planar
-        ``mass * (length**2 + width**2) / 12``; spatial the same for I_yy and
-        I_zz and ``mass * width**2 / 6`` for I_xx.
+        Rotational inertia about the COM [kg m^2], every entry ``> 0``: planar,
+        one float (about y); spatial, the diagonal ``(I_xx, I_yy, I_zz)`` in the
+        body frame. ``None`` uses a box of length ``length`` and square section
+        ``width``: planar ``mass * (length**2 + width**2) / 12``; spatial the same
+        for I_yy and I_zz and ``mass * width**2 / 6`` for I_xx (refused when it
+        is zero).
     """
 
-    name: str
-    length: float
-    width: float
-    mass: float
-    volume: float
-    com: Vec
-    cob: Vec
-    damping: Vec
+    name: str = REQUIRED
+    length: float = REQUIRED
+    width: float = REQUIRED
+    mass: float = REQUIRED
+    volume: float = REQUIRED
+    com: Vec = REQUIRED
+    cob: Vec = REQUIRED
+    damping: Vec = REQUIRED
     added_mass: Vec | None = None
     inertia: float | Vec | None = None
 
+    #: Word used in messages ("vehicle", "link").
+    KIND: ClassVar[str] = "body"
+
     def __post_init__(self) -> None:
-        w = f"body '{self.name}'"
-        for attr in ("length", "width", "mass", "volume"):
-            _set(self, attr, _num(f"{w}.{attr}", getattr(self, attr)))
-        if self.mass <= 0.0:
-            raise ModelError(f"{w}.mass = {self.mass} kg must be positive")
-        for attr in ("length", "width", "volume"):
-            if getattr(self, attr) < 0.0:
-                raise ModelError(f"{w}.{attr} = {getattr(self, attr)} must be >= 0")
-        _set(self, "com", _vec(f"{w}.com", self.com))
-        _set(self, "cob", _vec(f"{w}.cob", self.cob))
-        _set(self, "damping", _vec(f"{w}.damping", self.damping))
+        w = _label(self.KIND, self)
+        _check_required(self, w)
+        as_name(f"{w}.name", self.name)
+        link = self.KIND == "link"
+        _set(self, "mass", as_float(f"{w}.mass", self.mass, low=0.0, low_open=True, unit="kg",
+                                 why="a body needs mass; the mass matrix must be invertible"))
+        _set(self, "length", as_float(
+            f"{w}.length", self.length, low=0.0, low_open=link, unit="m",
+            why="a link extends length along its x axis to the next joint or the end-effector"
+            if link else "an extent"))
+        _set(self, "width", as_float(f"{w}.width", self.width, low=0.0, unit="m",
+                                  why="an extent"))
+        _set(self, "volume", as_float(f"{w}.volume", self.volume, low=0.0, unit="m^3",
+                                   why="the displaced volume"))
+        _set(self, "com", as_tuple(f"{w}.com", self.com))
+        _set(self, "cob", as_tuple(f"{w}.cob", self.cob))
+        _set(self, "damping", as_tuple(f"{w}.damping", self.damping))
         if any(d > 0.0 for d in self.damping):
             raise ModelError(
                 f"{w}.damping = {list(self.damping)} has a positive entry; quadratic drag "
                 "coefficients follow Fossen's convention and are <= 0 (e.g. X_uu = -76.8)"
             )
         if self.added_mass is not None:
-            _set(self, "added_mass", _vec(f"{w}.added_mass", self.added_mass))
+            _set(self, "added_mass", as_tuple(f"{w}.added_mass", self.added_mass))
             if any(a < 0.0 for a in self.added_mass):
                 raise ModelError(f"{w}.added_mass = {list(self.added_mass)} must be >= 0")
         if self.inertia is not None:
-            if isinstance(self.inertia, (int, float)):
-                _set(self, "inertia", _num(f"{w}.inertia", self.inertia))
+            why = "the mass matrix must be invertible"
+            if is_real(self.inertia):
+                _set(self, "inertia", as_float(f"{w}.inertia", self.inertia, low=0.0,
+                                               low_open=True, unit="kg m^2", why=why))
             else:
-                _set(self, "inertia", _vec(f"{w}.inertia", self.inertia))
-            values = self.inertia if isinstance(self.inertia, tuple) else (self.inertia,)
-            if any(v <= 0.0 for v in values):
-                raise ModelError(f"{w}.inertia = {self.inertia} kg m^2 must be positive")
+                diag = as_tuple(f"{w}.inertia", self.inertia)
+                _set(self, "inertia", diag)
+                if any(v <= 0.0 for v in diag):
+                    raise ModelError(f"{w}.inertia = {list(diag)} kg m^2 must be positive (every "
+                                     f"entry > 0: {why})")
+        elif self.length == 0.0 and self.width == 0.0:
+            raise ModelError(
+                f"{w}: length = width = 0 gives a zero default inertia (a box, "
+                "mass * (length^2 + width^2) / 12); give the body's extent or its inertia"
+            )
 
 
 @dataclass(frozen=True, kw_only=True)
 class Vehicle(Body):
     """The vehicle body. Its frame origin is the reference point of ``q_v``."""
+
+    KIND: ClassVar[str] = "vehicle"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -276,6 +325,14 @@ class Link(Body):
     """
 
     joint: Joint | None = None
+
+    KIND: ClassVar[str] = "link"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.joint is not None:
+            _instance(f"{_label('link', self)}.joint", self.joint, Joint,
+                      "give Joint(name, torque_min, torque_max) or None (a rigid link)")
 
 
 @dataclass(frozen=True)
@@ -294,14 +351,16 @@ class Arm:
         last link (``length`` along its x axis).
     """
 
-    mount_position: Vec
-    mount_orientation: Vec
-    links: tuple[Link, ...]
+    mount_position: Vec = REQUIRED
+    mount_orientation: Vec = REQUIRED
+    links: tuple[Link, ...] = REQUIRED
 
     def __post_init__(self) -> None:
-        _set(self, "mount_position", _vec("arm.mount_position", self.mount_position))
-        _set(self, "mount_orientation", _vec("arm.mount_orientation", self.mount_orientation))
-        _set(self, "links", tuple(self.links))
+        _check_required(self, "arm")
+        _set(self, "mount_position", as_tuple("arm.mount_position", self.mount_position))
+        _set(self, "mount_orientation", as_tuple("arm.mount_orientation", self.mount_orientation))
+        _set(self, "links", _sequence("arm.links", self.links, Link,
+                                      "give Link(name=..., length=..., ...) objects"))
         if not self.links:
             raise ModelError("arm.links is empty; give at least one link")
 
@@ -318,9 +377,10 @@ class Environment:
     Parameters
     ----------
     water_density : float
-        Density rho [kg/m^3].
+        Density rho [kg/m^3], ``>= 0``.
     gravity : float
-        Gravitational acceleration g [m/s^2], along +z (z points down).
+        Gravitational acceleration g [m/s^2], ``>= 0``, along +z (z points down);
+        0 switches weight and buoyancy off (an idealisation tests use).
     current : sequence of float
         Sea current velocity zeta in the world frame [m/s].
     """
@@ -330,11 +390,14 @@ class Environment:
     current: Vec = (0.0, 0.0)
 
     def __post_init__(self) -> None:
-        _set(self, "water_density", _num("environment.water_density", self.water_density))
-        _set(self, "gravity", _num("environment.gravity", self.gravity))
-        _set(self, "current", _vec("environment.current", self.current))
-        if self.water_density < 0.0:
-            raise ModelError(f"environment.water_density = {self.water_density} must be >= 0")
+        _set(self, "water_density", as_float(
+            "environment.water_density", self.water_density, low=0.0, unit="kg/m^3",
+            why="sea water is about 1025"))
+        _set(self, "gravity", as_float(
+            "environment.gravity", self.gravity, low=0.0, unit="m/s^2",
+            why="g acts along +z, and z points down: give the magnitude, e.g. 9.81 "
+            "(0 switches weight and buoyancy off)"))
+        _set(self, "current", as_tuple("environment.current", self.current))
 
 
 @dataclass(frozen=True)
@@ -361,23 +424,35 @@ class SystemDescription:
         Free text: modelling choices, sources.
     """
 
-    name: str
-    dimension: Dimension
-    vehicle: Vehicle
-    thrusters: tuple[Thruster, ...]
-    cables: tuple[Cable, ...]
-    arm: Arm
+    name: str = REQUIRED
+    dimension: Dimension = REQUIRED
+    vehicle: Vehicle = REQUIRED
+    thrusters: tuple[Thruster, ...] = REQUIRED
+    cables: tuple[Cable, ...] = ()
+    arm: Arm = REQUIRED
     environment: Environment = field(default_factory=Environment)
     default_configuration: Vec | None = None
     notes: str = ""
 
     def __post_init__(self) -> None:
-        if self.dimension not in SIZES:
+        _check_required(self, "the system description")
+        as_name("name", self.name)
+        if not isinstance(self.dimension, str) or self.dimension not in SIZES:
             raise ModelError(
-                f"dimension = {self.dimension!r} is unknown; use 'planar' or 'spatial'"
+                f"dimension = {short_repr(self.dimension)} is unknown; use 'planar' or 'spatial'"
             )
-        _set(self, "thrusters", tuple(self.thrusters))
-        _set(self, "cables", tuple(self.cables))
+        if not isinstance(self.notes, str):
+            raise ModelError(f"notes = {short_repr(self.notes)} must be a string (free text)")
+        _instance("vehicle", self.vehicle, Vehicle, "give Vehicle(name=..., length=..., ...)")
+        _instance("arm", self.arm, Arm, "give Arm(mount_position, mount_orientation, links)")
+        _instance("environment", self.environment, Environment,
+                  "give Environment(water_density, gravity, current)")
+        _set(self, "thrusters", _sequence("thrusters", self.thrusters, Thruster,
+                                          "give Thruster(name, position, direction, f_min, "
+                                          "f_max) objects"))
+        _set(self, "cables", _sequence("cables", self.cables, Cable,
+                                       "give Cable(name, anchor, attachment, f_min, f_max) "
+                                       "objects"))
         size = SIZES[self.dimension]
         d = self.dimension
         pt, wr = size["point"], size["wrench"]
@@ -396,6 +471,11 @@ class SystemDescription:
                         + ("one number (about y)" if d == "planar" else
                            "three numbers (I_xx, I_yy, I_zz about the COM, body frame)")
                     )
+            elif d == "spatial" and body.width == 0.0:
+                raise ModelError(
+                    f"{w}: width = 0 gives a zero default I_xx (mass * width^2 / 6); give the "
+                    "body's width or its inertia (I_xx, I_yy, I_zz)"
+                )
         for t in self.thrusters:
             _check_size(f"thruster '{t.name}'.position", t.position, pt, d)
             _check_size(f"thruster '{t.name}'.direction", t.direction, pt, d)
@@ -431,7 +511,7 @@ class SystemDescription:
         if not self.thrusters:
             raise ModelError("thrusters is empty; an HCT-UVMS needs at least one thruster")
         if self.default_configuration is not None:
-            q0 = _vec("default_configuration", self.default_configuration)
+            q0 = as_tuple("default_configuration", self.default_configuration)
             n_q = (3 if d == "planar" else 6) + len(self.arm.joints)
             if len(q0) != n_q:
                 raise ModelError(

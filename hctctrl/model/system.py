@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from hctctrl._validation import FloatArray, as_vector
+from hctctrl._validation import FloatArray, a_type, as_vector, short_repr
 from hctctrl.exceptions import ModelError
 from hctctrl.model.actuation import ActuationModel
 from hctctrl.model.description import SystemDescription
@@ -39,6 +39,12 @@ class HCTSystem:
     """
 
     def __init__(self, description: SystemDescription) -> None:
+        if not isinstance(description, SystemDescription):
+            raise ModelError(
+                f"description = {short_repr(description)} is {a_type(description)}, "
+                "not a SystemDescription; build one (hctctrl.model.description) or load a file "
+                "with hctctrl.load_system(path)"
+            )
         self.description = description
         self.planar = description.dimension == "planar"
         self.chain: PlanarChain | SpatialChain

@@ -19,14 +19,17 @@ Unknown keys are refused with the list of the known ones.
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Mapping
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
+from hctctrl._validation import a_type, short_repr
 from hctctrl.exceptions import ModelError
 from hctctrl.model.description import (
+    REQUIRED,
     Arm,
     Cable,
     Environment,
@@ -42,73 +45,161 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
+#: Largest description file read [bytes]; a description is a few kB.
+MAX_FILE_BYTES = 10_000_000
 
-def _known(cls: type, where: str, table: Mapping[str, Any], skip: tuple[str, ...] = ()) -> dict:
+
+def _entry(where: str, table: Any) -> str:
+    """``[[thrusters]] #1 ('thruster_2')``: the table, the entry and its name if known."""
+    name = table.get("name") if isinstance(table, Mapping) else None
+    return f"{where} ({name!r})" if isinstance(name, str) else where
+
+
+def _known(cls: type, where: str, table: Any, skip: tuple[str, ...] = ()) -> dict:
+    """Check a table's keys against the fields of ``cls``: unknown or missing keys refused."""
     if not isinstance(table, Mapping):
-        raise ModelError(f"{where} must be a TOML table, got {type(table).__name__}")
+        raise ModelError(
+            f"{where} = {short_repr(table)} must be a TOML table, got {a_type(table)}"
+        )
     names = [f.name for f in fields(cls) if f.name not in skip]
     unknown = sorted(set(table) - set(names) - set(skip))
+    label = _entry(where, table)
     if unknown:
         raise ModelError(
-            f"{where} has unknown key(s) {unknown}; known keys are {sorted(names + list(skip))}"
+            f"{label} has unknown key(s) {unknown}; known keys are {sorted(names + list(skip))}"
+        )
+    missing = [f.name for f in fields(cls) if f.default is REQUIRED and f.name not in table]
+    if missing:
+        raise ModelError(
+            f"{label} is missing the required key(s) {missing}; known keys are "
+            f"{sorted(names + list(skip))}"
         )
     return {k: v for k, v in table.items() if k not in skip}
 
 
+def _array(where: str, value: Any) -> list[Any]:
+    if not isinstance(value, list):
+        raise ModelError(
+            f"{where} = {short_repr(value)} must be an array of tables (write each entry as "
+            f"[[{where}]] followed by its keys), got {a_type(value)}"
+        )
+    return value
+
+
+def _build(cls: type, where: str, table: dict) -> Any:
+    """``cls(**table)`` with the table's place prefixed to any error."""
+    try:
+        return cls(**table)
+    except ModelError as exc:
+        raise ModelError(f"{where}: {exc}") from None
+
+
 def description_from_dict(data: Mapping[str, Any]) -> SystemDescription:
-    """Build a :class:`SystemDescription` from a parsed TOML mapping."""
+    """Build a :class:`SystemDescription` from a parsed TOML mapping.
+
+    Raises
+    ------
+    ModelError
+        Naming the table, the entry and the key of the first problem: an unknown
+        or missing key, a wrong type (``mass = "145"``), a physically impossible
+        value (``gravity = -9.81``).
+    """
     top = _known(SystemDescription, "top level", data)
-    for key in ("name", "dimension", "vehicle", "thrusters", "arm"):
-        if key not in top:
-            raise ModelError(f"top level is missing the required key {key!r}")
-    arm_tab = _known(Arm, "[arm]", top["arm"])
+    arm_tab = _known(Arm, "[arm]", top["arm"], skip=("links",))
     links = []
-    for i, lt in enumerate(arm_tab.get("links", [])):
-        lk = _known(Link, f"[[arm.links]] #{i}", lt)
-        joint = lk.pop("joint", None)
-        if joint is not None:
-            jt = _known(Joint, f"[arm.links.joint] of link #{i}", joint)
-            lk["joint"] = Joint(**jt)
-        links.append(Link(**lk))
+    for i, lt in enumerate(_array("arm.links", top["arm"]["links"])):
+        where = f"[[arm.links]] #{i}"
+        lk = _known(Link, where, lt, skip=("joint",))
+        if "joint" in lt:
+            jw = f"[arm.links.joint] of {where}"
+            lk["joint"] = _build(Joint, jw, _known(Joint, jw, lt["joint"]))
+        links.append(_build(Link, where, lk))
     arm_tab["links"] = tuple(links)
-    for key in ("mount_position", "mount_orientation"):
-        if key not in arm_tab:
-            raise ModelError(f"[arm] is missing the required key {key!r}")
     thrusters = [
-        Thruster(**_known(Thruster, f"[[thrusters]] #{i}", t))
-        for i, t in enumerate(top["thrusters"])
+        _build(Thruster, f"[[thrusters]] #{i}", _known(Thruster, f"[[thrusters]] #{i}", t))
+        for i, t in enumerate(_array("thrusters", top["thrusters"]))
     ]
     cables = [
-        Cable(**_known(Cable, f"[[cables]] #{i}", c)) for i, c in enumerate(top.get("cables", []))
+        _build(Cable, f"[[cables]] #{i}", _known(Cable, f"[[cables]] #{i}", c))
+        for i, c in enumerate(_array("cables", top.get("cables", [])))
     ]
-    env = Environment(**_known(Environment, "[environment]", top.get("environment", {})))
-    try:
-        return SystemDescription(
-            name=str(top["name"]),
-            dimension=top["dimension"],
-            vehicle=Vehicle(**_known(Vehicle, "[vehicle]", top["vehicle"])),
-            thrusters=tuple(thrusters),
-            cables=tuple(cables),
-            arm=Arm(**arm_tab),
-            environment=env,
-            default_configuration=top.get("default_configuration"),
-            notes=str(top.get("notes", "")),
-        )
-    except TypeError as exc:  # a required field is missing
-        raise ModelError(f"incomplete description: {exc}") from exc
+    env = _build(Environment, "[environment]",
+                 _known(Environment, "[environment]", top.get("environment", {})))
+    return SystemDescription(
+        name=top["name"],
+        dimension=top["dimension"],
+        vehicle=_build(Vehicle, "[vehicle]", _known(Vehicle, "[vehicle]", top["vehicle"])),
+        thrusters=tuple(thrusters),
+        cables=tuple(cables),
+        arm=_build(Arm, "[arm]", arm_tab),
+        environment=env,
+        default_configuration=top.get("default_configuration"),
+        notes=top.get("notes", ""),
+    )
 
 
 def read_description(path: str | Path) -> SystemDescription:
-    """Parse a TOML file into a :class:`SystemDescription`."""
+    """Parse a TOML file into a :class:`SystemDescription`.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A UTF-8 TOML file of at most :data:`MAX_FILE_BYTES` bytes.
+
+    Raises
+    ------
+    ModelError
+        For every problem, one message that starts with the path: a missing
+        file, a directory or device, an unreadable or oversized file, text that
+        is not UTF-8 or not TOML (or nests too deeply), or a bad description.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ModelError(
+            f"path = {short_repr(path)} is {a_type(path)}, not a file path; "
+            "give a str or pathlib.Path"
+        )
     p = Path(path)
+    data = _read_bytes(p)
     try:
-        with p.open("rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError as exc:
-        raise ModelError(f"path = '{p}' does not exist; give the path of a .toml file") from exc
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ModelError(
+            f"path = '{p}' is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+            f"{exc.start}, line {line}); save it as UTF-8"
+        ) from None
+    try:
+        parsed = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ModelError(f"path = '{p}' is not valid TOML: {exc}") from exc
-    return description_from_dict(data)
+        raise ModelError(f"path = '{p}' is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ModelError(
+            f"path = '{p}' nests arrays or tables too deeply to parse; a system description "
+            "has at most three levels"
+        ) from None
+    try:
+        return description_from_dict(parsed)
+    except ModelError as exc:
+        raise ModelError(f"{p}: {exc}") from None
+
+
+def _read_bytes(p: Path) -> bytes:
+    where = f"path = '{p}'"
+    try:
+        if p.is_dir():
+            raise ModelError(f"{where} is a directory; give the path of a .toml file")
+        if not p.exists():
+            raise ModelError(f"{where} does not exist; give the path of a .toml file")
+        if not p.is_file():
+            raise ModelError(f"{where} is not a regular file (a device or a pipe?); give the "
+                             "path of a .toml file")
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ModelError(f"{where} has {size:,} bytes; a system description is a few kB "
+                             f"(limit {MAX_FILE_BYTES:,})")
+        return p.read_bytes()
+    except OSError as exc:
+        raise ModelError(f"{where} cannot be read: {exc.strerror or exc}") from None
 
 
 def _fmt(value: Any) -> str:

@@ -6,7 +6,7 @@ import csv
 
 import pytest
 
-from hctctrl import ModelError, models
+from hctctrl import ModelError, load_system, models
 from hctctrl.cli import Parser, main
 from hctctrl.cli._common import (
     finite_float,
@@ -161,3 +161,48 @@ def test_input_file(tmp_path, capsys):
     assert _parse(input_file, str(f), capsys) == f
     assert "does not exist" in _parse(input_file, str(tmp_path / "nope"), capsys)
     assert "is not a regular file" in _parse(input_file, str(tmp_path), capsys)
+
+
+# --------------------------------------------- model --file: same error as the API
+def _bad_model_files(tmp_path):
+    text = models.builtin_toml("paper_planar").read_text(encoding="utf-8")
+    files = {
+        "missing": tmp_path / "nope.toml",
+        "directory": tmp_path,
+        "bad TOML": tmp_path / "bad.toml",
+        "non-UTF-8": tmp_path / "latin1.toml",
+        "deep nesting": tmp_path / "deep.toml",
+        "missing key": tmp_path / "missing.toml",
+        "string mass": tmp_path / "mass.toml",
+        "negative gravity": tmp_path / "gravity.toml",
+    }
+    files["bad TOML"].write_text("name = \n")
+    files["non-UTF-8"].write_bytes(b'name = "\xfcber"\n')
+    files["deep nesting"].write_text("x = " + "[" * 5000 + "]" * 5000)
+    files["missing key"].write_text(text.replace("f_max = 75.0\n", "", 1))
+    files["string mass"].write_text(text.replace("mass = 145.0", 'mass = "145"'))
+    files["negative gravity"].write_text(text.replace("gravity = 9.81", "gravity = -9.81"))
+    return files
+
+
+@pytest.mark.parametrize("case", ["missing", "directory", "bad TOML", "non-UTF-8", "deep nesting",
+                                  "missing key", "string mass", "negative gravity"])
+def test_model_bad_file_is_one_line_exit_2_and_the_api_message(tmp_path, capsys, case):
+    path = _bad_model_files(tmp_path)[case]
+    with pytest.raises(ModelError) as api:
+        load_system(path)
+    assert main(["model", "--file", str(path)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert _one_line(captured.err) == f"hctctrl model: error: {' '.join(str(api.value).split())}"
+
+
+def test_unknown_model_name_is_a_model_error(capsys):
+    import argparse as ap
+
+    from hctctrl.cli._common import system_from_args
+
+    with pytest.raises(ModelError, match=r"--model 'nope' is unknown"):
+        system_from_args(ap.Namespace(model="nope", file=None))
+    assert main(["model", "--model", "nope"]) == 2
+    _one_line(capsys.readouterr().err)

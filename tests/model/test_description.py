@@ -2,15 +2,32 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
+import tomllib
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from hctctrl import ModelError, load_system, models
-from hctctrl.model.description import Cable, Joint, Link, SystemDescription, Thruster
+from hctctrl.model.description import (
+    REQUIRED,
+    Arm,
+    Cable,
+    Environment,
+    Joint,
+    Link,
+    SystemDescription,
+    Thruster,
+    Vehicle,
+)
 from hctctrl.model.system import HCTSystem
-from hctctrl.model.toml_io import description_to_toml, read_description
+from hctctrl.model.toml_io import description_from_dict, description_to_toml, read_description
 
 
 def test_model_error_is_value_error():
@@ -98,7 +115,8 @@ def test_unknown_toml_key(tmp_path):
     )
     p = tmp_path / "bad.toml"
     p.write_text(text)
-    with pytest.raises(ModelError, match=r"\[\[thrusters\]\] #0 has unknown key\(s\) \['colour'\]"):
+    with pytest.raises(ModelError, match=r"\[\[thrusters\]\] #0 \('thruster_1'\) has unknown "
+                       r"key\(s\) \['colour'\]"):
         load_system(p)
 
 
@@ -161,3 +179,225 @@ def test_link_without_joint_is_rigid():
     assert [j.name for j in d.arm.joints] == ["joint_1", "joint_2"]
     assert isinstance(d.arm.links[0], Link)
     assert isinstance(d, SystemDescription)
+
+
+# ------------------------------------------------- hardening (issue 13): model files
+PAPER_TOML = tomllib.loads(models.builtin_toml("paper_planar").read_text(encoding="utf-8"))
+
+
+def _tables(data):
+    """(label, path, table, cls) of every entry of the paper's TOML that maps to a dataclass."""
+    out = [("top level", (), data, SystemDescription), ("[vehicle]", ("vehicle",), data["vehicle"],
+                                                        Vehicle),
+           ("[arm]", ("arm",), data["arm"], Arm),
+           ("[environment]", ("environment",), data["environment"], Environment)]
+    out += [(f"[[thrusters]] #{i}", ("thrusters", i), t, Thruster)
+            for i, t in enumerate(data["thrusters"])]
+    out += [(f"[[cables]] #{i}", ("cables", i), c, Cable) for i, c in enumerate(data["cables"])]
+    for i, lk in enumerate(data["arm"]["links"]):
+        out.append((f"[[arm.links]] #{i}", ("arm", "links", i), lk, Link))
+        if "joint" in lk:
+            out.append((f"[arm.links.joint] of [[arm.links]] #{i}", ("arm", "links", i, "joint"),
+                        lk["joint"], Joint))
+    return out
+
+
+def _at(data, path):
+    for p in path:
+        data = data[p]
+    return data
+
+
+REQUIRED_KEYS = [
+    (label, path, f.name)
+    for label, path, table, cls in _tables(PAPER_TOML)
+    for f in dataclasses.fields(cls)
+    if f.default is REQUIRED and f.name in table
+]
+
+
+@pytest.mark.parametrize(("label", "path", "key"), REQUIRED_KEYS,
+                         ids=[f"{lab}.{k}" for lab, _, k in REQUIRED_KEYS])
+def test_missing_key_names_table_entry_and_key(label, path, key):
+    data = copy.deepcopy(PAPER_TOML)
+    table = _at(data, path)
+    name = table.get("name") if key != "name" else None
+    del table[key]
+    entry = re.escape(label) + (rf" \('{name}'\)" if isinstance(name, str) else "")
+    with pytest.raises(ModelError, match=rf"{entry} is missing the required key\(s\) "
+                       rf"\['{key}'\]; known keys are"):
+        description_from_dict(data)
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda: Thruster("t", (0, 0), (1, 0), -1), r"thruster 't' is missing the required "
+     r"field\(s\) \['f_max'\]; give f_max=\.\.\."),
+    (lambda: Cable("c", (0, 0), (0, 1)), r"cable 'c' is missing the required field\(s\) "
+     r"\['f_min', 'f_max'\]"),
+    (lambda: Joint("j", -1), r"joint 'j' is missing the required field\(s\) \['torque_max'\]"),
+    (lambda: Link(name="l", length=1, width=1, volume=0, com=(0, 0), cob=(0, 0),
+                  damping=(0, 0, 0)), r"link 'l' is missing the required field\(s\) \['mass'\]"),
+    (lambda: Arm((0, 0), (0,)), r"arm is missing the required field\(s\) \['links'\]"),
+    (lambda: SystemDescription(name="x", dimension="planar"),
+     r"the system description is missing the required field\(s\) \['vehicle', 'thrusters', "
+     r"'arm'\]"),
+])
+def test_missing_field_in_python_api_is_a_model_error(make, message):
+    with pytest.raises(ModelError, match=message):
+        make()
+
+
+#: Values of the wrong type for a number, a vector and a name field.
+NOT_A_NUMBER = st.one_of(st.text(max_size=5), st.booleans(), st.lists(st.floats(0, 1), max_size=3),
+                         st.dictionaries(st.just("a"), st.integers(), min_size=1))
+NOT_A_VECTOR = st.one_of(st.text(max_size=5), st.booleans(), st.floats(0, 1),
+                         st.lists(st.booleans(), min_size=1, max_size=3),
+                         st.lists(st.text(max_size=2), min_size=1, max_size=3),
+                         st.dictionaries(st.just("a"), st.integers(), min_size=1))
+NOT_A_NAME = st.one_of(st.integers(), st.floats(allow_nan=False), st.booleans(),
+                       st.lists(st.integers(), max_size=2), st.just(""), st.just("   "))
+FIELDS = [
+    (label, path, key, value)
+    for label, path, table, _ in _tables(PAPER_TOML)
+    for key, value in table.items()
+    if not isinstance(value, (dict,)) and key not in ("links", "thrusters", "cables")
+    and not (label == "top level" and key in ("vehicle", "arm", "environment"))
+]
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(field=st.sampled_from(FIELDS), data=st.data())
+def test_any_field_with_a_wrong_type_names_that_field(field, data):
+    """Replace any key of the paper's file by a wrong-typed value: a ModelError naming the key."""
+    label, path, key, good = field
+    if key in ("name", "dimension", "notes"):
+        bad = data.draw(NOT_A_NAME.filter(lambda v: not (key == "notes" and v in ("", "   "))))
+    elif isinstance(good, list):
+        bad = data.draw(NOT_A_VECTOR)
+    else:
+        bad = data.draw(NOT_A_NUMBER)
+    doc = copy.deepcopy(PAPER_TOML)
+    _at(doc, path)[key] = bad
+    with pytest.raises(ModelError) as exc:
+        description_from_dict(doc)
+    text = str(exc.value)
+    assert re.search(rf"(^|[.\s'(]){re.escape(key)}( =|\b)", text), (key, bad, text)
+    if path:  # the entry is named too
+        assert text.startswith(label), text
+
+
+@pytest.mark.parametrize(("path", "key", "value", "message"), [
+    (("vehicle",), "mass", "145", r"\[vehicle\]: vehicle 'vehicle'.mass = '145' is a string, "
+     r"not a number; give a number \(without quotes\)"),
+    (("vehicle",), "mass", True, r"vehicle 'vehicle'.mass = True is a boolean, not a number"),
+    (("thrusters", 1), "position", "12", r"\[\[thrusters\]\] #1: thruster 'thruster_2'.position"
+     r" = '12' is a string; pass a sequence of numbers"),
+    (("environment",), "gravity", -9.81, r"environment.gravity = -9.81 m/s\^2 must be >= 0 "
+     r"\(g acts along \+z, and z points down"),
+    (("arm", "links", 1), "inertia", 0.0, r"\[\[arm.links\]\] #1: link 'link_1'.inertia = 0.0 "
+     r"kg m\^2 must be positive \(the mass matrix must be invertible\)"),
+    (("arm", "links", 1), "inertia", -2.0, r"link 'link_1'.inertia = -2.0 kg m\^2 must be "
+     r"positive"),
+    (("arm", "links", 2), "mass", 0.0, r"link 'link_2'.mass = 0.0 kg must be positive"),
+    (("arm", "links", 0), "length", 0.0, r"link 'link_0'.length = 0.0 m must be positive"),
+    (("arm", "links", 0), "length", -0.3, r"link 'link_0'.length = -0.3 m must be positive"),
+    (("vehicle",), "volume", -1.0, r"vehicle 'vehicle'.volume = -1.0 m\^3 must be >= 0"),
+    (("environment",), "water_density", -1.0, r"water_density = -1.0 kg/m\^3 must be >= 0"),
+    (("thrusters", 0), "f_max", math.inf, r"thruster 'thruster_1'.f_max = inf is not finite"),
+    (("thrusters", 0), "f_max", math.nan, r"thruster 'thruster_1'.f_max = nan is not finite"),
+    (("vehicle",), "com", [math.nan, 0.0], r"vehicle 'vehicle'.com = .* contains NaN or inf"),
+    (("thrusters", 0), "f_min", 80.0, r"f_min/f_max: lower bound 80.0 is above upper bound 75"),
+    (("arm", "links", 1, "joint"), "torque_min", 200.0, r"torque_min/torque_max: lower bound"),
+    (("cables", 1), "f_min", -1.0, r"cable 'cable_2'.f_min = -1.0 N is negative; a cable can "
+     r"only pull"),
+    (("environment",), "current", [True, False], r"environment.current = \[True, False\] "
+     r"contains booleans"),
+])
+def test_wrong_or_impossible_value_refused_with_reason(path, key, value, message):
+    doc = copy.deepcopy(PAPER_TOML)
+    _at(doc, path)[key] = value
+    with pytest.raises(ModelError, match=message):
+        description_from_dict(doc)
+
+
+def test_zero_extent_without_inertia_refused():
+    d = models.paper_planar_description()
+    with pytest.raises(ModelError, match=r"length = width = 0 gives a zero default inertia"):
+        dataclasses.replace(d.vehicle, length=0.0, width=0.0)
+    assert dataclasses.replace(d.vehicle, length=0.0, width=0.0, inertia=3.0).inertia == 3.0
+    assert dataclasses.replace(d.vehicle, length=0.0).length == 0.0  # a vehicle may be flat
+
+
+def test_gravity_zero_is_allowed_as_an_idealisation():
+    assert Environment(gravity=0.0).gravity == 0.0
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"vehicle": "x"}, r"vehicle = 'x' is a str, not a Vehicle"),
+    ({"thrusters": (1,)}, r"thrusters\[0\] = 1 is an int, not a Thruster"),
+    ({"thrusters": "abc"}, r"thrusters = 'abc' is not a sequence"),
+    ({"arm": None}, r"arm = None is a NoneType, not an Arm"),
+    ({"environment": 3}, r"environment = 3 is an int, not an Environment"),
+    ({"name": 5}, r"name = 5 is an int; give a name in quotes"),
+    ({"notes": 5}, r"notes = 5 must be a string"),
+    ({"dimension": 3}, r"dimension = 3 is unknown"),
+])
+def test_python_api_refuses_wrong_types(change, message):
+    with pytest.raises(ModelError, match=message):
+        _paper(**change)
+
+
+def test_python_api_and_loader_give_the_same_error_class(tmp_path):
+    """The same bad value from a dataclass constructor, the loader and HCTSystem."""
+    d = models.paper_planar_description()
+    for make in (lambda: dataclasses.replace(d.vehicle, mass="145"),
+                 lambda: dataclasses.replace(d.arm.links[1], inertia=0.0),
+                 lambda: Environment(gravity=-9.81)):
+        with pytest.raises(ModelError):
+            make()
+    with pytest.raises(ModelError, match=r"description = 'x' is a str, not a SystemDescription"):
+        HCTSystem("x")
+    text = description_to_toml(d).replace("mass = 145.0", 'mass = "145"')
+    p = tmp_path / "m.toml"
+    p.write_text(text)
+    with pytest.raises(ModelError, match=r"m.toml: \[vehicle\]: vehicle 'vehicle'.mass = '145'"):
+        load_system(p)
+
+
+def _bad_files(tmp_path):
+    (tmp_path / "latin1.toml").write_bytes(b'name = "\xfcber"\n')  # Latin-1
+    (tmp_path / "deep.toml").write_text("x = " + "[" * 5000 + "]" * 5000 + "\n")
+    (tmp_path / "deep_table.toml").write_text("x = " + "{a = " * 5000 + "1" + "}" * 5000 + "\n")
+    (tmp_path / "bad.toml").write_text("name = \n")
+    (tmp_path / "a_dir").mkdir()
+    return {
+        "non-UTF-8": (tmp_path / "latin1.toml", r"is not UTF-8 text \(byte 0xfc at offset \d+, "
+                      r"line 1\); save it as UTF-8"),
+        "deep nesting": (tmp_path / "deep.toml", r"nests arrays or tables too deeply"),
+        "deep inline tables": (tmp_path / "deep_table.toml", r"nests arrays or tables too deeply"),
+        "directory": (tmp_path / "a_dir", r"is a directory; give the path of a .toml file"),
+        "missing": (tmp_path / "nope.toml", r"does not exist; give the path of a .toml file"),
+        "bad TOML": (tmp_path / "bad.toml", r"is not valid TOML"),
+        "device": (Path("/dev/null"), r"is not a regular file"),
+    }
+
+
+@pytest.mark.parametrize("case", ["non-UTF-8", "deep nesting", "deep inline tables", "directory",
+                                  "missing", "bad TOML", "device"])
+def test_unreadable_files_give_one_model_error(tmp_path, case):
+    path, message = _bad_files(tmp_path)[case]
+    with pytest.raises(ModelError, match=r"path = '.*' " + message) as exc:
+        load_system(path)
+    assert exc.value.__cause__ is None or isinstance(exc.value.__cause__, OSError)
+
+
+def test_oversized_file_and_non_path_refused(tmp_path, monkeypatch):
+    from hctctrl.model import toml_io
+
+    p = tmp_path / "big.toml"
+    p.write_text("# " + "x" * 100 + "\n")
+    monkeypatch.setattr(toml_io, "MAX_FILE_BYTES", 50)
+    with pytest.raises(ModelError, match=r"has 103 bytes; a system description is a few kB"):
+        load_system(p)
+    with pytest.raises(ModelError, match=r"path = None is a NoneType, not a file path"):
+        load_system(None)
