@@ -43,7 +43,8 @@ class InfeasibleMode(str, Enum):
 def vector(name: str, value: Any, n: int) -> FloatArray:
     """``value`` as a finite real float64 array of shape (n,) (a new array)."""
     if np.iscomplexobj(value):
-        raise AllocationError(f"{name} = {value!r} is complex; pass real numbers")
+        dtype = np.asarray(value).dtype
+        raise AllocationError(f"{name} is complex (dtype {dtype}); pass real numbers")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -4,10 +4,17 @@
 J_a^T fits it; the box rows are an identity block below it. ``P`` keeps its
 full upper triangle. Polishing is on, so the answer is an active-set solution
 as accurate as the other backends'. Verbose output is off from the set-up
-on, so the C library prints nothing from inside ``allocate()``.
+on and the set-up (where OSQP's C code prints its validation errors to the
+process's stdout, verbose or not) runs with file descriptor 1 silenced, so
+nothing is printed from inside ``allocate()``.
 """
 
 from __future__ import annotations
+
+import contextlib
+import os
+import sys
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -24,6 +31,24 @@ from hctctrl.allocation.backends.base import (
 EPS = 1e-9
 #: ADMM iteration cap when :class:`SolveLimits` leaves it to the backend.
 MAX_ITER = 4000
+
+
+@contextlib.contextmanager
+def _c_stdout_silenced() -> Iterator[None]:
+    """Send file descriptor 1 to /dev/null: OSQP's C code prints set-up errors there."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # no real stdout (captured, closed)
+        fd = 1
+    sys.stdout.flush()
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), fd)
+            yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
 
 
 class OsqpBackend(Backend):
@@ -68,12 +93,14 @@ class OsqpBackend(Backend):
             sp = self._sparse
             amat = sp.csc_matrix((ax.copy(), self._a_rows, self._a_indptr), shape=(ne + n, n))
             pmat = sp.csc_matrix((px, self._p_rows, self._p_indptr), shape=(n, n))
-            self._prob = self._osqp.OSQP()
+            prob = self._osqp.OSQP()
             lim = self.limits
             extra = {} if lim.time_limit is None else {"time_limit": lim.time_limit}
-            self._prob.setup(pmat, g, amat, self._l, self._u, verbose=False, eps_abs=EPS,
-                             eps_rel=EPS, polishing=True, warm_starting=True,
-                             max_iter=lim.max_iter or MAX_ITER, **extra)
+            with _c_stdout_silenced():  # verbose=False covers the solves, not set-up errors
+                prob.setup(pmat, g, amat, self._l, self._u, verbose=False, eps_abs=EPS,
+                           eps_rel=EPS, polishing=True, warm_starting=True,
+                           max_iter=lim.max_iter or MAX_ITER, **extra)
+            self._prob = prob  # kept only once set up
         elif hessian_changed:
             self._prob.update(Px=px, q=g, l=self._l, u=self._u, Ax=ax)
         else:

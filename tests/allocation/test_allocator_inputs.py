@@ -1,0 +1,116 @@
+"""Bad input to the allocator's public API: one clear AllocationError, before any work.
+
+Each case here was accepted (or crashed) before issue 13's pass; the messages
+name the argument and the fix.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from random_systems import random_q
+
+from hctctrl import AllocationError, models
+from hctctrl.allocation import AllocationStatus, Allocator, available_backends
+
+PAPER = models.paper_planar()
+Q0 = PAPER.default_configuration()
+
+
+@pytest.fixture(scope="module")
+def alloc():
+    return Allocator(PAPER)
+
+
+@pytest.mark.parametrize("mask", [["False"] * 8, ["True"] * 8, [np.nan] * 8, [0.5] * 8,
+                                  [1, 1, 1, 1, 1, 1, 1, 2], "TTTTTTTT"])
+def test_set_available_refuses_non_boolean_masks(alloc, mask):
+    """Strings, NaN, 0.5 and 2 used to mark everything available; now they are refused."""
+    with pytest.raises(AllocationError, match=r"mask .*(not boolean|shape)"):
+        alloc.set_available(mask)
+    assert alloc.available.all()  # nothing changed
+
+
+def test_set_available_takes_booleans_and_zero_one(alloc):
+    alloc.set_available(np.array([1, 0, 1, 1, 1, 1, 1, 1]))
+    assert list(alloc.available) == [True, False] + [True] * 6
+    alloc.set_available([True] * 8)
+    assert alloc.available.all()
+
+
+@pytest.mark.parametrize("which", ["q", "f_q"])
+def test_complex_input_is_refused(alloc, which):
+    """Complex q or f_q used to lose its imaginary part with only a warning."""
+    q, fq = Q0.astype(complex), np.zeros(5, dtype=complex)
+    args = {"q": (q + 1e-3j, np.zeros(5)), "f_q": (Q0, fq + 1j)}[which]
+    with pytest.raises(AllocationError, match=rf"{which} is complex \(dtype complex128\); pass real numbers"):
+        alloc.allocate(*args)
+
+
+def test_result_keeps_its_request_when_the_caller_reuses_the_buffer(alloc):
+    """A result's f_q and shortfall must not change when the caller overwrites its input."""
+    buf = PAPER.actuation_matrix(Q0) @ alloc.f_ref
+    res = alloc.allocate(Q0, buf)
+    f_q, shortfall = res.f_q.copy(), res.shortfall.copy()
+    buf[:] = 1e4
+    alloc.allocate(Q0, buf)
+    assert np.array_equal(res.f_q, f_q) and np.array_equal(res.shortfall, shortfall)
+
+
+@pytest.mark.parametrize(("option", "value", "message"), [
+    ("ls_weight", float("nan"), r"ls_weight = nan is not finite"),
+    ("ls_weight", -1.0, r"ls_weight = -1.0 must be > 0"),
+    ("ls_weight", 0.0, r"ls_weight = 0.0 must be > 0"),
+    ("priority", [1, 1, -10, 1, 1], r"priority = .* must be > 0 for every DOF"),
+    ("priority", [1, 1, np.nan, 1, 1], r"priority = .* contains NaN"),
+    ("feasibility_tol", float("nan"), r"feasibility_tol = nan is not finite"),
+    ("feasibility_tol", 0.0, r"feasibility_tol = 0.0 must be > 0"),
+    ("continuity", -1e-4, r"continuity = .* must be finite and >= 0"),
+    ("rate_limit", float("inf"), r"rate_limit = .* contains NaN or inf"),
+    ("fallback", "yes", r"fallback = 'yes' must be True, False or a list"),
+])
+def test_bad_options_are_refused_at_construction(option, value, message):
+    """Options that used to be accepted and silently broke every later request."""
+    with pytest.raises(AllocationError, match=message):
+        Allocator(PAPER, **{option: value})
+
+
+def test_piqp_through_qpsolvers_allocates():
+    """``qpsolvers:piqp`` hands back read-only arrays; this used to crash the constructor."""
+    if "qpsolvers:piqp" not in available_backends():  # pragma: no cover - optional extra
+        pytest.skip("piqp not installed (pip install 'hctctrl[benchmark]')")
+    alloc = Allocator(PAPER, "qpsolvers:piqp", fallback=False)
+    res = alloc.allocate(Q0, PAPER.actuation_matrix(Q0) @ alloc.f_ref)
+    assert res.status is AllocationStatus.OPTIMAL and res.solver == "qpsolvers:piqp"
+    res = alloc.allocate(Q0, np.array([0.0, -5000.0, 0.0, 0.0, 0.0]))
+    assert res.status is AllocationStatus.LEAST_SQUARES and res.solver == "qpsolvers:piqp"
+
+
+def test_osqp_prints_nothing_from_allocate(capfd, rng):
+    """OSQP's C library writes to the process's stdout: nothing may come out of allocate()."""
+    alloc = Allocator(PAPER, "osqp", fallback=False, rate_limit=5.0)
+    lo, hi = PAPER.actuator_bounds()
+    capfd.readouterr()
+    for k in range(60):
+        q = random_q(PAPER, rng)
+        fq = PAPER.actuation_matrix(q) @ rng.uniform(lo, hi) * rng.uniform(0.5, 4.0)
+        if k % 20 == 10:
+            mask = np.ones(8, dtype=bool)
+            mask[rng.integers(0, 8, 2)] = False
+            alloc.set_available(mask)
+        alloc.allocate(q, fq, infeasible="scale" if k % 2 else "least_squares")
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+
+
+def test_osqp_set_up_errors_are_not_printed(capfd):
+    """OSQP's C set-up prints validation errors to fd 1 even with verbose off: silenced."""
+    from hctctrl.allocation.backends import SolveLimits, make_backend
+
+    be = make_backend("osqp", 2, 1, SolveLimits(time_limit=-1.0))  # OSQP refuses it
+    capfd.readouterr()
+    with pytest.raises(Exception):  # noqa: B017 - osqp's own exception class
+        be.solve(np.eye(2), np.zeros(2), np.ones((1, 2)), np.ones(1), -np.ones(2), np.ones(2),
+                 True)
+    out, _ = capfd.readouterr()
+    assert out == ""
