@@ -43,7 +43,8 @@ def test_complex_input_is_refused(alloc, which):
     """Complex q or f_q used to lose its imaginary part with only a warning."""
     q, fq = Q0.astype(complex), np.zeros(5, dtype=complex)
     args = {"q": (q + 1e-3j, np.zeros(5)), "f_q": (Q0, fq + 1j)}[which]
-    with pytest.raises(AllocationError, match=rf"{which} is complex \(dtype complex128\); pass real numbers"):
+    message = rf"{which} is complex \(dtype complex128\); pass real numbers"
+    with pytest.raises(AllocationError, match=message):
         alloc.allocate(*args)
 
 
