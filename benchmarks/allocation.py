@@ -127,7 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     qs, fqs = requests(args.ticks, args.lap)
     clock = time.perf_counter
     rows = []
-    backends = [b for b in ("daqp", "proxsuite", "osqp") if b in available_backends()]
+    backends = [b for b in ("daqp", "dualnewton", "proxsuite", "osqp")
+                if b in available_backends()]
     for name in backends:
         alloc = Allocator(paper, name)
         times = _time_allocate(alloc, qs, fqs)
@@ -158,6 +159,18 @@ def main(argv: list[str] | None = None) -> int:
         model.update(f=p.g, A=p.A, bupper=bu, blower=bl)
         model.solve()
         t_bare[i] = clock() - t0
+    # --- dualnewton (issue 15): its backend call on the same QPs, warm, same run
+    from hctctrl.allocation.backends import make_backend
+
+    dn = make_backend("dualnewton", n, paper.n_q)
+    dn.solve(p0.H, p0.g, p0.A, p0.b, p0.lower, p0.upper, True)
+    t_dn = np.empty(len(probs))
+    for i, p in enumerate(probs):
+        t0 = clock()
+        dn.solve(p.H, p.g, p.A, p.b, p.lower, p.upper, False)
+        t_dn[i] = clock() - t0
+    dn_med, dn_p99 = _stats(t_dn)
+    # --- end dualnewton
     qps_med, qps_p99 = _stats(t_qps)
     bare_med, bare_p99 = _stats(t_bare)
     print(f"machine: {machine()}; {len(qs)} ticks at 1 kHz along the circle "
@@ -172,6 +185,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"| qpsolvers.solve_qp(proxqp) | {us(qps_med)} | {us(qps_p99)} | 1.0x | - | - | - |")
     print(f"| bare daqp.Model update+solve (floor) | {us(bare_med)} | {us(bare_p99)} | "
           f"{qps_med / bare_med:.1f}x faster | - | - | - |")
+    print(f"| dualnewton backend solve (warm, same QPs) | {us(dn_med)} | {us(dn_p99)} | "
+          f"{qps_med / dn_med:.1f}x faster | - | - | - |")
     # the spatial example (9 coordinates, 13 actuators), same measures for the default backend
     spatial = models.spatial_example()
     sq, sfq = spatial_requests(len(qs))
@@ -186,6 +201,11 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|")
     print(f"| Allocator('daqp').allocate | {us(s_med)} | {us(s_p99)} | "
           f"{b_med / s_med:.1f}x faster |")
+    # --- dualnewton (issue 15) on the same spatial sequence, same run
+    d_med, d_p99 = _stats(_time_allocate(Allocator(spatial, "dualnewton"), sq, sfq))
+    print(f"| Allocator('dualnewton').allocate | {us(d_med)} | {us(d_p99)} | "
+          f"{b_med / d_med:.1f}x faster |")
+    # --- end dualnewton
     print(f"| qpsolvers.solve_qp(proxqp) | {us(b_med)} | {us(b_p99)} | 1.0x |")
     print(f"| dynamics_evaluator().evaluate (M, C qd + D + Q, x_e, J_e, Jdot_e qd) | "
           f"{us(e_med)} | {us(e_p99)} | - |")

@@ -157,7 +157,7 @@ def contenders(n: int, n_eq: int, quick: bool) -> dict[str, Solve]:
     """Name -> solve function, for one problem dimension."""
     have = available_backends()
     out: dict[str, Solve] = {}
-    for name in PERSISTENT:
+    for name in (*PERSISTENT, *(["dualnewton"] if "dualnewton" not in PERSISTENT else [])):
         if name in have:
             out[f"hctctrl {name} (warm)"] = _persistent(name, n, n_eq)
             if not quick:

@@ -75,12 +75,14 @@ class DualNewtonBackend(Backend):
         self._empty_b = np.zeros(1)
 
     def _set_hessian(self, h: FloatArray) -> None:
-        d = np.diag(h)
-        self._diag_ok = bool(np.all(d > 0.0) and np.all(np.isfinite(d))
-                             and np.count_nonzero(h - np.diag(d)) == 0)
-        self._d[:] = d
+        n = self.n
+        # off-diagonal entries as a strided view (one reduction, no copy)
+        off = h.ravel()[1:].reshape(n - 1, n + 1)[:, :n] if n > 1 else h[:0]
+        d = h.diagonal()
+        self._diag_ok = not off.any() and bool(d.min() > 0.0) and bool(d.max() < np.inf)
         if self._diag_ok:
-            np.divide(1.0, d, out=self._work[: self.n])  # the kernel reads 1/D there
+            self._d[:] = d
+            np.divide(1.0, d, out=self._work[:n])  # the kernel reads 1/D there
         self._have_h = True
 
     def solve(
