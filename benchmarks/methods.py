@@ -34,8 +34,8 @@ numpy, ours has compiled kernels around a C solver: this column compares
 implementations as a user gets them).
 
 Closed loop (``--forces``, default 150, 600 and 800 N: the paper's task, and
-two near the HCT capability, alpha_M = 826 N at the posture the simulator
-chooses): the demo's task on the HCT system with each method
+two near the HCT capability: alpha_M along s at the posture the simulator
+chooses, 826 N on 2026-12-14, is in the table): the demo's task on the HCT system with each method
 (``hctctrl simulate --allocator METHOD``); force and path RMS error after the
 settling time, infeasible ticks (the request outside F_q) and ticks with a
 command at a limit, over the whole run.
@@ -266,7 +266,8 @@ def open_loop(sets: list[RequestSet]) -> list[dict[str, Any]]:
 
 CLOSED_KEYS = ["force_N", "method", "status", "force_rms_error_N", "position_rms_error_m",
                "max_force_error_N", "infeasible_ticks", "saturated_ticks", "ticks",
-               "real_time_factor", "allocation_median_us"]
+               "real_time_factor", "allocation_median_us", "alpha_max_start_N",
+               "alpha_max_min_along_path_N"]
 
 
 def closed_loop(forces: list[float], duration: float | None) -> list[dict[str, Any]]:
@@ -287,14 +288,15 @@ def render_closed(rows: list[dict[str, Any]]) -> str:
     """Markdown table of the closed-loop results."""
     lines = ["| task force [N] | method | force RMS error [N] | path RMS error [m] | "
              "max force error [N] | infeasible ticks | ticks with a command at a limit | "
-             "allocation median [us] | run |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "allocation median [us] | alpha_M at the start / min along the path [N] | run |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(
             f"| {r['force_N']:g} | {r['method']} | {r['force_rms_error_N']:.2f} | "
             f"{r['position_rms_error_m']:.4f} | {r['max_force_error_N']:.1f} | "
             f"{r['infeasible_ticks']} of {r['ticks']} | {r['saturated_ticks']} | "
-            f"{r['allocation_median_us']:.1f} | {r['status']} |")
+            f"{r['allocation_median_us']:.1f} | {r['alpha_max_start_N']:.0f} / "
+            f"{r['alpha_max_min_along_path_N']:.0f} | {r['status']} |")
     return "\n".join(lines) + "\n"
 
 
