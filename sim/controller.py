@@ -67,8 +67,15 @@ class MotionForceController:
         self.ev = system.dynamics_evaluator()
         self.p = params
         n = system.n_q
+        self.n_e = len(frame.s)
         w = np.ones(n)
-        w[: min(n, len(params.weights))] = params.weights[:n]
+        if self.n_e == 3 and len(params.weights) != n:
+            # spatial, no weights of its own: translation cheap, attitude and joints dear,
+            # as the planar default (1, 1, 10, 10, 10)
+            w[:] = 10.0
+            w[frame.position] = 1.0
+        else:
+            w[: min(n, len(params.weights))] = params.weights[:n]
         self.w_inv = 1.0 / w
         self.posture = posture.copy()
         self.posture_mask = np.ones(n)
@@ -82,9 +89,14 @@ class MotionForceController:
         self.nonlin = np.zeros(n)
         self.n = n
         self.gains = law_gains(params, force)
-        from sim import _compiled  # lazy: numba only when a loop runs
+        if self.n_e == 3:
+            from sim import _spatial_compiled  # lazy: numba only when a loop runs
 
-        self._law = _compiled.motion_force_law
+            self._law = _spatial_compiled.spatial_motion_force_law
+        else:
+            from sim import _compiled
+
+            self._law = _compiled.motion_force_law
         self._warm_up(posture)
 
     def _warm_up(self, q: np.ndarray) -> None:
@@ -92,7 +104,7 @@ class MotionForceController:
         q = np.array(q, dtype=float)
         qd = np.zeros(self.n)
         mm, nonlin, x_e, j_e, jd = self.ev.evaluate(q, qd)
-        ref = np.zeros((3, 2))
+        ref = np.zeros((3, self.n_e))
         ref[0] = x_e
         self._law(q, qd, float(self.force), ref, mm, nonlin, x_e, j_e, jd, self.gains, 1e-3,
                   self.w_inv, self.posture, self.kp_vec, 0.0, np.empty(self.n), np.empty(self.n))

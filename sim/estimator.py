@@ -92,7 +92,9 @@ class StateEstimator:
         self._stacked: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
         idx = np.arange(n)
         pos, pitch = params.pose_position_std, params.pose_pitch_std
-        self.register("pose", idx[frame.pose], [pos, pos, pitch])
+        n_pos = len(idx[frame.position])
+        self.register("pose", idx[frame.pose],
+                      [pos] * n_pos + [pitch] * (len(idx[frame.pose]) - n_pos))
         joints = idx[frame.joints]
         self.register("encoders", joints, [params.encoder_std] * len(joints))
         self.register("force", [nx - 1], [params.force_std])

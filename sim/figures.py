@@ -39,13 +39,18 @@ def make_figures(out: Path, results: list, config: Any) -> list[Path]:
         ref = log["x_ref"]  # each run starts the circle at the tip of its own posture
         ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1,
                 label="reference circles" if r is results[0] else None)
+    spatial = results[0].log["x_e"].shape[1] == 3  # spatial: the horizontal circle, top view
     ax.set_xlabel("x [m]")
-    ax.set_ylabel("z [m] (down)")
-    ax.invert_yaxis()
+    if spatial:
+        ax.set_ylabel("y [m]")
+    else:
+        ax.set_ylabel("z [m] (down)")
+        ax.invert_yaxis()
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title("path in the vertical plane")
+    ax.set_title("path in the horizontal plane (top view)" if spatial
+                 else "path in the vertical plane")
     written.append(_save(fig, out / "path.png", plt))
     # contact force
     fig, ax = plt.subplots(figsize=(8, 3.8))

@@ -40,6 +40,8 @@ class PlanarFrame:
     tangent_axis, normal_axis : int
         World axes of the tip: the one free along the task (x) and the one
         along ``s`` (z).
+    searched_attitude : int
+        The attitude entry of ``q`` the posture search varies (pitch).
     """
 
     n_v: int = 3
@@ -48,6 +50,7 @@ class PlanarFrame:
     s: np.ndarray = field(default_factory=_up)
     tangent_axis: int = 0
     normal_axis: int = 1
+    searched_attitude: int = 2
 
     @property
     def pose(self) -> slice:

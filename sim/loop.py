@@ -41,7 +41,7 @@ from sim.plants.base import Plant
 from sim.plants.lightweight import LightweightPlant
 from sim.sensors.base import Sensor, ticks_between_samples
 from sim.sensors.planar import planar_sensors
-from sim.task import CircleTask, capable_posture
+from sim.task import CircleTask, TaskParams, capable_posture
 
 #: Allocation status -> the small integer stored in the log's ``status`` channel.
 STATUS_CODES = {s: i for i, s in enumerate(AllocationStatus)}
@@ -49,6 +49,9 @@ STATUS_CODES = {s: i for i, s in enumerate(AllocationStatus)}
 PlantFactory = Callable[[HCTSystem, SimConfig, MovingContact, PlanarFrame], Plant]
 ActuatorFactory = Callable[[HCTSystem, SimConfig], ActuatorBank]
 SensorFactory = Callable[[HCTSystem, SimConfig, PlanarFrame], Sequence[Sensor]]
+TaskFactory = Callable[[np.ndarray, TaskParams, PlanarFrame], CircleTask]
+PostureFactory = Callable[[HCTSystem, np.ndarray, float, TaskParams, PlanarFrame],
+                          tuple[np.ndarray, float]]
 
 
 def lightweight_plant(system: HCTSystem, config: SimConfig, contact: MovingContact,
@@ -68,18 +71,27 @@ def default_sensors(system: HCTSystem, config: SimConfig, frame: PlanarFrame
     return planar_sensors(config.sensors, system.n_m, frame)
 
 
+def planar_posture(system: HCTSystem, q_start: np.ndarray, force: float, params: TaskParams,
+                   frame: PlanarFrame) -> tuple[np.ndarray, float]:
+    """The default posture search: :func:`sim.task.capable_posture`."""
+    return capable_posture(system, q_start, force, params, frame=frame)
+
+
 @dataclass(frozen=True)
 class Components:
-    """The place that selects a run's plant, actuators, sensors and frame.
+    """The place that selects a run's plant, actuators, sensors, frame, task and posture.
 
     Each field is a factory called by :func:`build`; pass another one to swap
     the component, e.g. ``build(system, config, Components(plant=my_plant))``.
+    :func:`sim.spatial_task.spatial_components` selects the spatial task.
     """
 
     plant: PlantFactory = lightweight_plant
     actuators: ActuatorFactory = lag_actuators
     sensors: SensorFactory = default_sensors
     frame: PlanarFrame = field(default_factory=lambda: PLANAR)
+    task: TaskFactory = CircleTask
+    posture: PostureFactory = planar_posture
 
 
 @dataclass
@@ -286,9 +298,9 @@ def build(system: HCTSystem, config: SimConfig, components: Components | None = 
     comp = components if components is not None else Components()
     cfg, frame = config, comp.frame
     force = cfg.contact.force
-    q0, alpha0 = capable_posture(system, system.default_configuration().copy(), force,
-                                 cfg.task, frame=frame)
-    task = CircleTask(system.end_effector_position(q0), cfg.task, frame)
+    q0, alpha0 = comp.posture(system, system.default_configuration().copy(), force, cfg.task,
+                              frame)
+    task = comp.task(system.end_effector_position(q0), cfg.task, frame)
     contact = MovingContact(cfg.contact, task.z_ref, frame)
     alloc = make_allocator(cfg.allocator, system, cfg.solver)
     f_static = system.bias(q0) + system.end_effector_jacobian(q0).T @ frame.force_vector(force)

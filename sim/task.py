@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,8 +137,13 @@ class PostureSearch:
         return "none"
 
 
+def _planar_collision_free(system: HCTSystem, q: np.ndarray) -> bool:
+    return check_collisions(system, q).free
+
+
 def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
-                   params: TaskParams, steps: int = 9, frame: PlanarFrame = PLANAR
+                   params: TaskParams, steps: int = 9, frame: PlanarFrame = PLANAR,
+                   collision_free: Callable[[HCTSystem, np.ndarray], bool] | None = None
                    ) -> PostureSearch:
     """Posture (pitch, joints) with the largest alpha_M along s = (0, -1) containing ``force``.
 
@@ -148,8 +154,12 @@ def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
     there (0 in F_e: the static bias is feasible with f_e = 0). Among those,
     postures whose range contains ``force`` win, then the largest alpha_M. If
     no grid point is collision-free and hovers, the collision-free one with the
-    largest alpha_M is returned with ``status == "none"``.
+    largest alpha_M is returned with ``status == "none"``. The attitude entry
+    searched is ``frame.searched_attitude``; ``collision_free(system, q)``
+    replaces the planar collision check (spatial systems,
+    :func:`sim.spatial_task.links_clear_of_vehicle`).
     """
+    clear = _planar_collision_free if collision_free is None else collision_free
     pitches = np.linspace(-params.pitch_limit, params.pitch_limit, steps)
     joints = [np.linspace(-params.joint_limit, params.joint_limit, steps)] * system.n_m
     s = frame.s
@@ -159,9 +169,9 @@ def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
     for combo in itertools.product(pitches, *joints):
         n_all += 1
         q = q_start.copy()
-        q[frame.attitude] = combo[0]
+        q[frame.searched_attitude] = combo[0]
         q[frame.joints] = combo[1:]
-        if not check_collisions(system, q).free:
+        if not clear(system, q):
             n_coll += 1
             continue
         fe = end_effector_force_set(system, q)

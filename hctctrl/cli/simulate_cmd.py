@@ -85,9 +85,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from sim.runner import run, write_outputs
 
     hct = system_from_args(args)
-    if not hct.planar:
-        where = f"--file {args.file}" if args.file else f"--model {args.model}"
-        raise HCTError(f"{where}: the simulator is planar; give a planar model")
+    components = None
+    if not hct.planar:  # the spatial task: a horizontal circle, pressing up
+        from sim.spatial_task import spatial_components
+
+        components = spatial_components()
     if args.solver is not None and args.allocator != "qp":
         raise HCTError(f"--solver {args.solver} applies to --allocator qp only; "
                        f"--allocator {args.allocator} solves no QP: drop --solver")
@@ -112,13 +114,15 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     try:
         for label, sysm in systems:
             with progress_bar(config.n_ticks(), f"simulate {label}", not args.no_progress) as bar:
-                results.append(run(sysm, config, label, bar, record=args.record is not None))
+                results.append(run(sysm, config, label, bar, record=args.record is not None,
+                                   components=components))
         written = write_outputs(out, results, config, not args.no_figures, args.record)
     except KeyboardInterrupt:
         print(f"hctctrl simulate: error: interrupted; nothing was written, the outputs in "
               f"{str(out)!r} are those of before", file=sys.stderr)
         return _INTERRUPTED
-    print(f"task: {config.contact.force:g} N along s = (0, -1) on a {config.task.radius:g} m "
+    s_dir = "(0, -1)" if hct.planar else "(0, 0, -1)"
+    print(f"task: {config.contact.force:g} N along s = {s_dir} on a {config.task.radius:g} m "
           f"circle ({config.task.period:g} s per lap), {config.total_time():.1f} s simulated, "
           f"metrics after {config.settle_time():.1f} s; allocator {config.allocator}")
     keys = ["status", "force_rms_error_N", "position_rms_error_m", "max_force_error_N",

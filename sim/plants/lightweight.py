@@ -90,7 +90,7 @@ class LightweightPlant:
         """Advance by ``dt`` [s] under the applied actuator forces (n_a,) [N, N m]."""
         if self.current_params.amplitude:
             cur = current_at(self.base_current, self.current_params, self.t)
-            self.ev.current = (cur[0], cur[1])
+            self.ev.current = tuple(cur)
             self._cache = None
         self.f_applied = applied
         self.q, self.qd = self.step_fn(self._acc, self.q, self.qd, dt)

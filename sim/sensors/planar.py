@@ -69,8 +69,10 @@ class ForceSensor:
 def planar_sensors(params: SensorParams, n_m: int, frame: PlanarFrame) -> list[Sensor]:
     """Pose at ``pose_rate``; encoders and force at ``fast_rate`` (in that order)."""
     pos, pitch = params.pose_position_std, params.pose_pitch_std
+    n_pos = frame.position.stop - frame.position.start
+    pose_std = [pos] * n_pos + [pitch] * (frame.n_pose - n_pos)
     return [
-        CoordinateSensor("pose", frame.pose, GaussianNoise([pos, pos, pitch]), params.pose_rate),
+        CoordinateSensor("pose", frame.pose, GaussianNoise(pose_std), params.pose_rate),
         CoordinateSensor("encoders", frame.joints, GaussianNoise([params.encoder_std] * n_m),
                          params.fast_rate),
         ForceSensor(frame, GaussianNoise([params.force_std]), params.fast_rate),

@@ -1,0 +1,154 @@
+"""The spatial force-contact task: frame, circle on a horizontal surface, capable posture.
+
+The spatial counterpart of :mod:`sim.frames` and :mod:`sim.task`, selected by
+:func:`spatial_components` (``sim.loop.Components``):
+
+* :class:`SpatialFrame`: ``q = (x, y, z, roll, pitch, yaw, q_m)``; the task
+  force along ``s = (0, 0, -1)`` (up, z points down): the tip presses up on a
+  horizontal surface above it (the pad of :mod:`sim.environment`, whose face
+  is the plane ``z = z_ref + F_d / k``), a *lifting* task, where the cables
+  (which pull up) matter;
+* :class:`SpatialCircleTask`: the tip goes once around a circle of radius
+  ``radius`` in that horizontal plane (x-y), starting at its initial position
+  with the centre ``radius`` behind it along -x, with the timing of
+  :class:`sim.task.CircleTask`; the reference rows are (x, y, z);
+* :func:`spatial_capable_posture`: the capability-aware posture search of
+  :func:`sim.task.search_posture` in 3-D: vehicle pitch and the joint angles
+  on a grid (roll and yaw held at the start), the largest alpha_M along s
+  whose range holds F_d among the postures where the system hovers and no
+  link passes through the vehicle box.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hctctrl.model.rotations import rpy_matrix
+from hctctrl.model.system import HCTSystem
+from sim.frames import PlanarFrame
+from sim.task import CircleTask, TaskParams, search_posture
+
+
+def _up3() -> np.ndarray:
+    s = np.array([0.0, 0.0, -1.0])
+    s.setflags(write=False)
+    return s
+
+
+@dataclass(frozen=True)
+class SpatialFrame(PlanarFrame):
+    """Index sets of ``q`` and task axes of the spatial task (module notes).
+
+    Same attributes as :class:`sim.frames.PlanarFrame`: ``position`` (x, y, z),
+    ``attitude`` (roll, pitch, yaw), ``s = (0, 0, -1)``; the circle's plane is
+    spanned by the world axes ``tangent_axis`` (x) and ``second_axis`` (y),
+    the force acts along ``normal_axis`` (z). ``searched_attitude`` is the
+    attitude entry of ``q`` the posture search varies (pitch).
+    """
+
+    n_v: int = 6
+    position: slice = field(default_factory=lambda: slice(0, 3))
+    attitude: slice = field(default_factory=lambda: slice(3, 6))
+    s: np.ndarray = field(default_factory=_up3)
+    tangent_axis: int = 0
+    normal_axis: int = 2
+    second_axis: int = 1
+    searched_attitude: int = 4
+
+    def along_s(self, wrench: np.ndarray) -> float:
+        """Component of a world force (3,) along ``s`` [N]."""
+        return float(wrench[0] * self.s[0] + wrench[1] * self.s[1] + wrench[2] * self.s[2])
+
+    def force_vector(self, force: float, out: np.ndarray | None = None) -> np.ndarray:
+        """World force (3,) of magnitude ``force`` [N] along ``s``."""
+        if out is None:
+            out = np.empty(3)
+        out[0] = force * self.s[0]
+        out[1] = force * self.s[1]
+        out[2] = force * self.s[2]
+        return out
+
+
+#: The frame of every spatial run.
+SPATIAL = SpatialFrame()
+
+
+class SpatialCircleTask(CircleTask):
+    """Reference position, velocity, acceleration on a horizontal circle, rows (x, y, z)."""
+
+    def __init__(self, start: np.ndarray, params: TaskParams, frame: PlanarFrame = SPATIAL
+                 ) -> None:
+        super().__init__(start, params, frame)
+
+    def _reference(self, t: float) -> np.ndarray:
+        a, w, al = self.angle(t)
+        r = self.p.radius
+        c, s = math.cos(a), math.sin(a)
+        return np.array([[self.centre[0] + r * c, self.centre[1] + r * s, self.centre[2]],
+                         [-r * w * s, r * w * c, 0.0],
+                         [-r * al * s - r * w * w * c, r * al * c - r * w * w * s, 0.0]])
+
+    def z_ref(self, t: float) -> tuple[float, float]:
+        """Height of the surface's reference (constant: a horizontal circle) and its rate."""
+        ref = self.reference(t)
+        return float(ref[0, 2]), float(ref[1, 2])
+
+
+def links_in_vehicle_box(system: HCTSystem, q: np.ndarray, samples: int = 12) -> list[str]:
+    """Links (after the first joint) with a point inside the vehicle's box at ``q``.
+
+    The box is ``length`` along the vehicle x axis and ``width`` across it in y
+    and z (the inertia's box), centred on the vehicle origin; each link is
+    sampled at ``samples`` points along its axis (a thin-segment check).
+    """
+    d = system.description
+    starts, ends = system.body_frames(q)
+    rot_t = rpy_matrix(q[3], q[4], q[5]).T
+    half = 0.5 * np.array([d.vehicle.length, d.vehicle.width, d.vehicle.width])
+    hits = []
+    jointed = False
+    for k, link in enumerate(d.arm.links):
+        jointed = jointed or link.joint is not None
+        if not jointed or link.length <= 0.0:
+            continue
+        u = np.linspace(0.0, 1.0, samples)[1:, None]  # the joint itself may touch the box
+        pts = starts[k + 1] + u * (ends[k + 1] - starts[k + 1])
+        local = (pts - q[:3]) @ rot_t.T
+        if np.any(np.all(np.abs(local) < half, axis=1)):
+            hits.append(link.name)
+    return hits
+
+
+def links_clear_of_vehicle(system: HCTSystem, q: np.ndarray) -> bool:
+    """No link passes through the vehicle box (:func:`links_in_vehicle_box`)."""
+    return not links_in_vehicle_box(system, q)
+
+
+def spatial_capable_posture(system: HCTSystem, q_start: np.ndarray, force: float,
+                            params: TaskParams, steps: int = 5, frame: PlanarFrame = SPATIAL
+                            ) -> tuple[np.ndarray, float]:
+    """``(q, alpha_M)`` of :func:`sim.task.search_posture` in 3-D (module notes).
+
+    Pitch and each joint on ``steps`` values (5: 625 postures for three
+    joints, about 2 s), roll and yaw held at ``q_start``.
+    """
+    found = search_posture(system, q_start, force, params, steps, frame,
+                           collision_free=links_clear_of_vehicle)
+    return found.q, found.alpha_max
+
+
+def spatial_components() -> Any:
+    """:class:`sim.loop.Components` of a spatial run: this frame, task and posture search."""
+    from sim.loop import Components  # the loop imports the task modules, not the reverse
+
+    return Components(frame=SPATIAL, task=SpatialCircleTask, posture=spatial_posture)
+
+
+def spatial_posture(system: HCTSystem, q_start: np.ndarray, force: float, params: TaskParams,
+                    frame: PlanarFrame) -> tuple[np.ndarray, float]:
+    """The posture factory of :func:`spatial_components` (:func:`spatial_capable_posture`)."""
+    return spatial_capable_posture(system, q_start, force, params, frame=frame)

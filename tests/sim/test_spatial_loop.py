@@ -1,0 +1,133 @@
+"""The spatial closed loop: frame, task, posture search, compiled law, a short run and the CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from hctctrl import models
+from hctctrl.capability import end_effector_force_set
+from hctctrl.cli import main
+from sim.config import SimConfig
+from sim.controller import law_gains
+from sim.runner import run
+from sim.spatial_task import (
+    SPATIAL,
+    SpatialCircleTask,
+    links_in_vehicle_box,
+    spatial_capable_posture,
+    spatial_components,
+)
+from sim.task import TaskParams
+
+
+def test_frame_and_circle_reference():
+    """The circle lies in the horizontal plane through the start.
+
+    Velocity and acceleration are the time derivatives of the position (central differences).
+    """
+    start = np.array([1.0, 2.0, 3.0])
+    task = SpatialCircleTask(start, TaskParams(radius=0.5, period=10.0, t_hold=0.5, t_ramp=1.0))
+    assert np.allclose(task.reference(0.0)[0], start)
+    h = 1e-5
+    for t in (0.7, 1.2, 3.0):
+        ref = task._reference(t)
+        d1 = (task._reference(t + h)[0] - task._reference(t - h)[0]) / (2 * h)
+        d2 = (task._reference(t + h)[1] - task._reference(t - h)[1]) / (2 * h)
+        assert np.allclose(ref[1], d1, atol=1e-6) and np.allclose(ref[2], d2, atol=1e-5)
+        assert ref[0, 2] == 3.0 and np.hypot(*(ref[0, :2] - [0.5, 2.0])) == pytest.approx(0.5)
+    assert SPATIAL.along_s(np.array([0.0, 0.0, -7.0])) == 7.0
+    assert np.array_equal(SPATIAL.force_vector(2.0), [0.0, 0.0, -2.0])
+
+
+def test_spatial_law_matches_its_formula(rng):
+    """The compiled 3-D law against its formula in numpy.
+
+    ``qdd = J# (a - Jdot qd) + (I - J# J) p`` and ``f_q = M qdd + n + J^T f_e^d``.
+    """
+    from sim import _spatial_compiled
+
+    n = 9
+    q, qd = rng.normal(size=n), rng.normal(size=n)
+    mm = rng.normal(size=(n, n))
+    mm = mm @ mm.T + n * np.eye(n)
+    nonlin, x_e, jd = rng.normal(size=n), rng.normal(size=3), rng.normal(size=3)
+    j_e = rng.normal(size=(3, n))
+    ref = rng.normal(size=(3, 3))
+    w_inv = rng.uniform(0.1, 1.0, n)
+    posture, kp_vec = rng.normal(size=n), rng.uniform(0.0, 4.0, n)
+    from sim.controller import ControllerParams
+
+    params = ControllerParams()
+    gains = law_gains(params, 150.0)
+    f_meas, integral, dt = 140.0, 3.0, 1e-3
+    qdd, f_q = np.empty(n), np.empty(n)
+    new_int = _spatial_compiled.spatial_motion_force_law(
+        q, qd, f_meas, ref, mm, nonlin, x_e, j_e, jd, gains, dt, w_inv, posture, kp_vec,
+        integral, qdd, f_q)
+    err = f_meas - 150.0
+    assert new_int == pytest.approx(integral + err * dt)
+    v = j_e @ qd
+    a = ref[2] + params.kd * (ref[1] - v)
+    a[:2] += params.kp * (ref[0, :2] - x_e[:2])
+    a[2] += params.kf * err + params.ki * new_int
+    p = kp_vec * (posture - q) - params.kd_posture * qd
+    w = np.diag(w_inv)
+    pinv = w @ j_e.T @ np.linalg.inv(j_e @ w @ j_e.T)
+    qdd_ref = pinv @ (a - jd) + (np.eye(n) - pinv @ j_e) @ p
+    assert np.allclose(qdd, qdd_ref, atol=1e-9)
+    assert np.allclose(f_q, mm @ qdd_ref + nonlin + j_e.T @ np.array([0.0, 0.0, -150.0]))
+
+
+def test_vehicle_box_check():
+    system = models.spatial_example()
+    q = system.default_configuration().copy()
+    assert links_in_vehicle_box(system, q) == []
+    q[7] = -2.9  # shoulder pitch folds the upper arm back over the vehicle
+    assert "upper_arm" in links_in_vehicle_box(system, q)
+
+
+def test_spatial_posture_holds_the_force_with_cables_only():
+    """The chosen posture's F_e (checked directly) holds 150 N up with cables, not without."""
+    system = models.spatial_example()
+    params = TaskParams()
+    q, alpha = spatial_capable_posture(system, system.default_configuration().copy(), 150.0,
+                                       params)
+    lo, hi = end_effector_force_set(system, q).ray_range(SPATIAL.s)
+    assert hi == pytest.approx(alpha) and lo <= 150.0 <= hi
+    assert end_effector_force_set(system, q).contains(np.zeros(3))
+    assert not links_in_vehicle_box(system, q)
+    free = system.without_cables()
+    q_f, alpha_f = spatial_capable_posture(free, free.default_configuration().copy(), 150.0,
+                                           params)
+    assert alpha_f < 150.0  # thrusters only cannot lift 150 N at any searched posture
+
+
+def test_short_spatial_run_hct_against_thrusters_only():
+    cfg = SimConfig(duration=5.0, settle=3.0, task=TaskParams(t_hold=1.0, t_ramp=1.5))
+    sysm = models.spatial_example()
+    hct = run(sysm, cfg, "hct", components=spatial_components())
+    s = hct.summary
+    assert s["status"] == "completed"
+    assert s["infeasible_ticks"] == 0
+    assert s["force_rms_error_N"] < 5.0 and s["position_rms_error_m"] < 0.03
+    assert hct.log["x_e"].shape == (5000, 3)
+    free = run(sysm.without_cables(), cfg, "cable_free", components=spatial_components())
+    # the capability says it cannot lift 150 N: every tick asks for the impossible
+    assert free.summary["alpha_max_start_N"] < 150.0
+    assert free.summary["infeasible_ticks"] > 0.9 * 5000
+
+
+def test_cli_simulate_spatial(tmp_path):
+    out = tmp_path / "spatial"
+    assert main(["simulate", "--model", "spatial_example", "--out", str(out), "--duration", "1.0",
+                 "--no-progress"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    planar_keys = {"force_rms_error_N", "position_rms_error_m", "infeasible_ticks",
+                   "real_time_factor", "allocation_median_us"}
+    for key in ("hct", "cable_free"):
+        assert planar_keys <= set(summary[key])
+    for name in ("path.png", "force.png", "capability.png", "log_hct.npz"):
+        assert (out / name).exists()
