@@ -146,8 +146,8 @@ def sensitivity_figure(
     arm = ", ".join(f"{x:g}" for x in grid.arms[arm_index])
     ax.set_title(f"arm fixed at q = ({arm}) rad, vehicle moves around the circle", fontsize=9)
     ax.invert_yaxis()
-    ax.text(0.98, 0.02, "white: F_e empty somewhere\non the path", transform=ax.transAxes,
-            ha="right", va="bottom", fontsize=7)
+    ax.text(0.99, 0.80, "white: F_e empty\nsomewhere on\nthe path", transform=ax.transAxes,
+            ha="right", va="center", fontsize=7)
     ax.legend(fontsize=7, loc="lower left")
     for depth in (d[0] + 0.25 * (d[-1] - d[0]), fit[0] if fit else d[d.size // 2],
                   d[0] + 0.75 * (d[-1] - d[0])):

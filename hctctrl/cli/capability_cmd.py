@@ -168,8 +168,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "capability", help="force capability along the case-study circle",
         description="alpha_min/alpha_max (eq. 18) along the paper's 1 m circle for a "
-        "system with cables and its cable-free version: CSV, figure (Fig. 9), summary with the "
-        "paper's three statements. Spatial models are refused (the circle and s are planar). "
+        "system with cables and its cable-free version: CSV, figure (Fig. 9), summary (with the "
+        "paper's three statements for paper_planar). Spatial models: the circle lies in the "
+        "x-z plane at the start's y, s defaults to 0 0 -1, --depth is z and --pitch q[4]. "
         + PAPER_REASONS.format(**PAPER_READING),
     )
     add_model_args(p)

@@ -129,5 +129,5 @@ def test_help_lists_defaults_and_the_preset_reasons(capsys):
     assert code == 0
     text = " ".join(out.split())
     for needle in ("(default 150)", "(default 1)", "(default 360)", "FITTED", "--arm 0,0",
-                   "0 0 -1 spatial"):
+                   "0 0 -1 spatial", "Spatial models: the circle lies in the x-z plane"):
         assert needle in text, needle
