@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from hctctrl._validation import FloatArray, as_mask, as_vector
-from hctctrl.capability.hyperplane_shifting import zonotope_hrep
+from hctctrl.capability.hyperplane_shifting import MAX_COMBINATIONS, shifting_size, zonotope_hrep
 from hctctrl.capability.polytope import HPolytope
 from hctctrl.capability.ray_batch import ray_range_batch
 from hctctrl.exceptions import CapabilityError
@@ -165,6 +165,10 @@ def capability_along_path(
     v = np.stack([system.end_effector_jacobian(q).T @ sv for q in qs]) if k else np.zeros(
         (0, system.n_q))
     h = np.stack([system.bias(q) for q in qs]) if k else np.zeros((0, system.n_q))
+    if k:  # the batch builds the same combinations as hyperplane shifting: same size guard
+        too_large = shifting_size(jat[0], lo, hi).refusal(MAX_COMBINATIONS)
+        if too_large is not None:
+            raise too_large
     amin, amax = ray_range_batch(jat, lo, hi, v, h)
     bmin: list[str] = []
     bmax: list[str] = []

@@ -111,3 +111,14 @@ def test_grid_statistics_equal_the_point_by_point_reading(paper):
                        g.alpha_min_gap[i, j, a])
                 assert _same(got, (r.hct_min_alpha_max, r.free_max_alpha_max, r.alpha_min_gap),
                              rel=1e-9), (d, p, arm, got, r)
+
+
+def test_capability_along_path_has_the_size_guard(monkeypatch, paper):
+    """The batch builds the same combinations as hyperplane shifting: refused the same way."""
+    from hctctrl.capability import capability_along_path, force_sets
+    from hctctrl.exceptions import CapabilityTooLarge
+
+    monkeypatch.setattr(force_sets, "MAX_COMBINATIONS", 10)  # paper_planar needs 15
+    with pytest.raises(CapabilityTooLarge, match="max_combinations = 10"):
+        capability_along_path(paper, paper.default_configuration()[None], [0.0, -1.0],
+                              explain=False)
