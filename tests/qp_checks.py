@@ -65,7 +65,13 @@ def least_squares_optimum(hessian, g, jat, f_q, lower, upper, priority, rho):
     sq = np.sqrt(hd)
     m = np.vstack([np.diag(sq), np.sqrt(rho * priority)[:, None] * jat])
     c = np.concatenate([-g / sq, np.sqrt(rho * priority) * f_q])
-    return lsq_linear(m, c, bounds=(lower, upper), method="bvls", tol=1e-14).x
+    fixed = upper - lower <= 0.0  # failed actuators (lower == upper): eliminated
+    x = np.where(fixed, lower, 0.0)
+    free = ~fixed
+    c = c - m[:, fixed] @ x[fixed]
+    x[free] = lsq_linear(m[:, free], c, bounds=(lower[free], upper[free]), method="bvls",
+                         tol=1e-14).x
+    return x
 
 
 def least_squares_cost(hessian, g, jat, f_q, priority, rho, f):
