@@ -330,7 +330,13 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--out {args.out}: cannot create the directory ({exc.strerror})")
     rng = np.random.default_rng(18)
     t0 = time.perf_counter()
-    sets = recorded_sets(n, args.record, duration)
+    try:
+        sets = recorded_sets(n, args.record, duration)
+    except (OSError, ValueError) as exc:
+        parser.error(f"--record {args.record}: cannot read it as an npz file ({exc})")
+    if args.record and not sets:
+        parser.error(f"--record {args.record}: no hct_q / hct_f_q arrays; write one with "
+                     "hctctrl simulate --out DIR --record DIR/record.npz")
     sets += [boundary_set("boundary_planar", models.paper_planar(), n, rng),
              boundary_set("boundary_spatial", models.spatial_example(), n, rng)]
     rows = open_loop(sets)

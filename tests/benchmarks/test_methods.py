@@ -29,11 +29,14 @@ def test_methods_benchmark_on_tiny_sets(tmp_path):
 
 
 def test_methods_benchmark_rejects_bad_sizes(tmp_path, capsys):
-    """Bad sizes, forces and durations end in a usage error, not a traceback."""
+    """Bad sizes, forces, durations and records end in a usage error, not a traceback."""
     from benchmarks import methods
 
+    (tmp_path / "empty.npz").write_bytes(b"not a zip")
     for bad, word in ((["--size", "0"], "--size 0"), (["--forces", "nan"], "--forces nan"),
-                      (["--duration", "-1"], "--duration -1")):
+                      (["--duration", "-1"], "--duration -1"),
+                      (["--record", str(tmp_path / "none.npz")], "cannot read"),
+                      (["--record", str(tmp_path / "empty.npz")], "cannot read")):
         with pytest.raises(SystemExit) as exc:
             methods.main([*bad, "--out", str(tmp_path)])
         assert exc.value.code == 2
