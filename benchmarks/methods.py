@@ -5,7 +5,7 @@ Run: ``python -m benchmarks.methods --out DIR [--quick] [--record FILE]``.
 Methods (:mod:`hctctrl.allocation.baselines`), all with the allocator's own
 weights W, preferred command f_ref and (WLS) priorities and penalty:
 
-* ``qp``: ours, :class:`hctctrl.Allocator` with its defaults (daqp, F_q pre-check);
+* ``qp``: ours, :class:`hctctrl.Allocator` with its defaults (dualnewton, F_q pre-check);
 * ``pinv-clip``: weighted pseudo-inverse, each actuator clipped on its own
   (ArduSub, uuv_simulator);
 * ``redistributed``: redistributed pseudo-inverse (Bordignon; PX4's sequential

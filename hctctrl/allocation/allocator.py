@@ -2,7 +2,7 @@
 
 Typical use, once per control tick::
 
-    alloc = hctctrl.Allocator(system)              # default backend: daqp
+    alloc = hctctrl.Allocator(system)              # default backend: dualnewton
     res = alloc.allocate(q, f_q)
     res.thrust, res.tension, res.torque            # commands [N, N, N m]
 
@@ -49,7 +49,7 @@ class Allocator(AllocatorState):
     ----------
     system : HCTSystem
     solver : str, optional
-        ``"daqp"`` (default), ``"proxsuite"``, ``"osqp"``, ``"qpsolvers:<name>"``
+        ``"dualnewton"`` (default), ``"daqp"``, ``"proxsuite"``, ``"osqp"``, ``"qpsolvers:<name>"``
         or a name given to :func:`~hctctrl.allocation.backends.register_backend`.
     weights, f_ref, continuity, rate_limit, infeasible, priority, ls_weight, feasibility_tol
         See :class:`~hctctrl.allocation.options.AllocatorOptions` (W, preferred

@@ -28,7 +28,11 @@ from hctctrl.exceptions import AllocationError, HCTError
 
 
 def default_backend() -> str:
-    """The fastest installed backend that meets the accuracy bar (daqp, see the README)."""
+    """The fastest installed backend that meets the accuracy bar (dualnewton, see the README).
+
+    ``dualnewton`` needs only numba; the least-squares mode, whose Hessian is
+    dense, skips it and starts with the next backend (DAQP).
+    """
     names = available_backends()
     for n in PERSISTENT:
         if n in names:

@@ -62,7 +62,9 @@ class LeastSquares:
         self.rho_p = rho * np.asarray(priority, dtype=float)
         self._h = np.empty((n, n))
         self._no_a, self._no_b = np.zeros((0, n)), np.zeros(0)
-        chain.get(chain.names[0], 0, LS_LIMITS)  # built before the loop
+        for _, be in chain.backends(0, LS_LIMITS):  # the first usable one built before the loop
+            if not _diagonal_only(be):
+                break
 
     def solve(self, qp: TickQP) -> Outcome | str:
         """The least-squares command, or a note listing the failures (then HOLD follows)."""
@@ -71,6 +73,8 @@ class LeastSquares:
         h, g = least_squares_qp(qp.hessian, qp.g, qp.jat, qp.f_q, self.rho_p, self._h)
         failures: list[str] = []
         for name, be in self.chain.backends(0, LS_LIMITS):
+            if _diagonal_only(be):
+                continue  # this dense Hessian is not for it (dualnewton)
             res = self.chain.solve(be, h, g, self._no_a, self._no_b, qp.lower, qp.upper, True)
             x = res.x
             if res.status is BackendStatus.SOLVED and np.isfinite(x @ x):
@@ -78,3 +82,8 @@ class LeastSquares:
                                res.iterations, 1.0, "; ".join(failures))
             failures.append(f"least squares with {name} failed ({res.detail or res.status})")
         return "; ".join(failures)
+
+
+def _diagonal_only(be: object) -> bool:
+    """The backend solves diagonal-Hessian QPs only (it declares ``diagonal_hessian_only``)."""
+    return bool(getattr(be, "diagonal_hessian_only", False))

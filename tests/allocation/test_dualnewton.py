@@ -362,3 +362,24 @@ def test_infeasible_verdict_carries_a_farkas_certificate():
         support = np.sum(np.maximum(c * p.lower, c * p.upper))
         assert dy @ p.b > support
     assert seen > 100
+
+
+def test_default_backend_and_least_squares_skip_it():
+    """The default is dualnewton; least squares starts with DAQP, with no failure note."""
+    from hctctrl.allocation import default_backend
+
+    assert default_backend() == "dualnewton"
+    alloc = Allocator(PAPER)
+    assert alloc.solver == "dualnewton"
+    rng = np.random.default_rng(163)
+    seen = 0
+    for _ in range(50):
+        q = random_q(PAPER, rng)
+        fq = PAPER.actuation_matrix(q) @ rng.uniform(*PAPER.actuator_bounds())
+        res = alloc.allocate(q, fq + rng.standard_normal(PAPER.n_q) * 2000.0)
+        if res.status is AllocationStatus.LEAST_SQUARES:
+            seen += 1
+            assert res.solver == "daqp" and res.note == ""
+        else:
+            assert res.solver == "dualnewton"
+    assert seen > 25

@@ -45,6 +45,8 @@ class DualNewtonBackend(Backend):
     """Persistent workspace (multipliers and scratch arrays) of the dual Newton solver."""
 
     name = "dualnewton"
+    #: The least-squares mode skips it (its box QP has the dense Hessian H + rho J^T P J).
+    diagonal_hessian_only = True
 
     def __init__(self, n: int, n_eq: int, limits: SolveLimits = DEFAULT_LIMITS) -> None:
         super().__init__(n, n_eq, limits)
