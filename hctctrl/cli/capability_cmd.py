@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -89,16 +92,26 @@ def cmd_capability(args: argparse.Namespace) -> int:
             results[label] = capability_along_path(sysm, path.q, s)
             bar(1)
     elapsed = time.perf_counter() - t0
-    csv_path = write_capability_csv(out / "capability.csv", path, results)
     reading = (f"{path_kind} path from q0 = ({', '.join(f'{v:g}' for v in q0)})"
                + (" [--paper: depth, pitch, arm fitted to the paper's statements]"
                   if args.paper else ""))
-    fig_path = None
+    # written into a staging directory, then moved into place: an interrupted or failed
+    # run leaves the previous capability.csv / .png untouched
+    stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=out))
     try:
-        fig_path = capability_figure(out / "capability.png", path, results, args.task,
-                                     subtitle=f"{hct.name}: {reading}", paper_lines=args.paper)
-    except ImportError as exc:
-        print(f"note: no figure ({exc})", file=sys.stderr)
+        staged = [write_capability_csv(stage / "capability.csv", path, results)]
+        try:
+            staged.append(capability_figure(stage / "capability.png", path, results, args.task,
+                                            subtitle=f"{hct.name}: {reading}",
+                                            paper_lines=args.paper))
+        except ImportError as exc:
+            print(f"note: no figure ({exc})", file=sys.stderr)
+        for f in staged:
+            os.replace(f, out / f.name)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+    csv_path = out / "capability.csv"
+    fig_path = out / "capability.png" if len(staged) > 1 else None
     print(f"system {hct.name}, direction s = {s.tolist()}, task level {args.task:g} N, "
           f"{k} points, radius {args.radius:g} m (max EE error {path.max_error:.1e} m)")
     print(f"  {reading}")

@@ -131,3 +131,18 @@ def test_help_lists_defaults_and_the_preset_reasons(capsys):
     for needle in ("(default 150)", "(default 1)", "(default 360)", "FITTED", "--arm 0,0",
                    "0 0 -1 spatial", "Spatial models: the circle lies in the x-z plane"):
         assert needle in text, needle
+
+
+def test_failed_run_leaves_previous_outputs(tmp_path, capsys, monkeypatch):
+    (tmp_path / "capability.csv").write_text("previous")
+    from hctctrl.capability import report
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("figure failed")
+
+    monkeypatch.setattr(report, "capability_figure", boom)
+    code, _, err = _run(["capability", "--points", "6", "--out", str(tmp_path), "--no-progress"],
+                        capsys)
+    assert code != 0 and "figure failed" in err
+    assert (tmp_path / "capability.csv").read_text() == "previous"
+    assert [p.name for p in tmp_path.iterdir()] == ["capability.csv"]  # no staging left
