@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from hctctrl import AllocationError, AllocationStatus, Allocator
 from hctctrl.allocation.baselines import (
@@ -296,3 +298,48 @@ def test_make_allocator_and_errors(paper):
         alloc.allocate(q[:3], np.zeros(5))
     with pytest.raises(AllocationError, match="mask must be"):
         alloc.set_available([True])
+
+
+# ------------------------------------------------------------ invariants on random systems
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), scale=st.sampled_from([0.5, 1.0, 3.0]))
+def test_baselines_against_the_qp_on_random_systems(seed, scale):
+    """On random planar systems, against our QP's answer to the same request.
+
+    Every baseline's command is finite and within the bounds. WLS minimises its
+    objective over the box, so its objective is never above the QP answer's (a
+    point of the same box). When the pseudo-inverse saturates nothing, f* is the
+    least-W-norm exact solution, so its W-norm about f_ref is never above that of
+    the QP's exact answer; redistribution then stops after one pass.
+    """
+    from random_systems import random_q, random_system
+
+    system = random_system(seed)
+    rng = np.random.default_rng(seed)
+    q = random_q(system, rng)
+    lo, hi = system.actuator_bounds()
+    jat = system.actuation_matrix(q)
+    f_q = jat @ rng.uniform(lo, hi) * scale
+    qp = Allocator(system, continuity=0.0).allocate(q, f_q)
+    ref = Allocator(system)
+    w, f_ref = ref.weights, ref.f_ref
+    for method, cls in BASELINES.items():
+        alloc = cls(system, precheck=False)
+        res = alloc.allocate(q, f_q)
+        assert np.all(np.isfinite(res.f_a)), method
+        assert np.all(res.f_a >= lo) and np.all(res.f_a <= hi), method
+        if method == "wls":
+            s = np.sqrt(alloc.ls_weight * alloc.priority)
+
+            def cost(f, s=s):
+                return float(w @ (f - f_ref) ** 2 + np.sum((s * (jat @ f - f_q)) ** 2))
+
+            assert cost(res.f_a) <= cost(qp.f_a) * (1 + 1e-9) + 1e-9
+    pinv = PseudoInverseClip(system, precheck=False)
+    pinv.allocate(q, f_q)
+    raw = pinv.unclipped
+    if np.all((raw >= lo) & (raw <= hi)) and qp.status is AllocationStatus.OPTIMAL:
+        assert w @ (raw - f_ref) ** 2 <= w @ (qp.f_a - f_ref) ** 2 * (1 + 1e-9) + 1e-9
+        res = RedistributedPseudoInverse(system, precheck=False).allocate(q, f_q)
+        assert res.iterations == 1 and res.status is AllocationStatus.OPTIMAL
+        np.testing.assert_allclose(res.f_a, raw, rtol=1e-12, atol=1e-12)
