@@ -5,8 +5,7 @@ from hctctrl.allocation.backends import available_backends, register_backend
 from hctctrl.allocation.chain import default_backend
 from hctctrl.allocation.precheck import PrecheckVerdict
 from hctctrl.allocation.problem import AllocationProblem
-from hctctrl.allocation.result import AllocationResult, AllocationStatus
-from hctctrl.allocation.state import AllocatorDiagnostics
+from hctctrl.allocation.result import AllocationResult, AllocationStatus, AllocatorDiagnostics
 
 __all__ = [
     "AllocationProblem",

@@ -30,8 +30,8 @@ from hctctrl.allocation.backends import BackendStatus
 from hctctrl.allocation.infeasible import TickQP, resolve
 from hctctrl.allocation.overrides import call_settings
 from hctctrl.allocation.precheck import EMPTY_F, EMPTY_I, PrecheckVerdict
-from hctctrl.allocation.result import AllocationResult, AllocationStatus
-from hctctrl.allocation.state import AllocatorDiagnostics, AllocatorState
+from hctctrl.allocation.result import AllocationResult, AllocationStatus, AllocatorDiagnostics
+from hctctrl.allocation.state import AllocatorState
 from hctctrl.exceptions import AllocationError
 
 _F64 = np.dtype(np.float64)

@@ -28,7 +28,10 @@ are decided by the old F_q however old it is, so a refresh (one hyperplane
 shifting, about 80 us) happens only near the boundary of F_q as the
 configuration drifts. The violated facets reported for an "outside" request
 are those of F_q at its last refresh.
-If F_q is flat (a fault left too few actuators) the check is ``off``.
+If F_q is flat (a fault left too few actuators), or too large to build (the
+size guard of :func:`~hctctrl.capability.hyperplane_shifting.shifting_size`
+refuses it at once), the check is ``off`` and :attr:`FqPrecheck.off_reason`
+says why.
 
 The verdicts are :class:`PrecheckVerdict` members. The allocator's compiled
 front computes ``delta`` and the slacks itself from the arrays this object
@@ -45,7 +48,7 @@ import numpy as np
 
 from hctctrl._validation import FloatArray
 from hctctrl.capability.hyperplane_shifting import zonotope_hrep
-from hctctrl.exceptions import CapabilityError
+from hctctrl.exceptions import CapabilityError, CapabilityTooLarge
 
 #: Shared read-only "no facet violated" answers.
 EMPTY_I = np.zeros(0, dtype=np.intp)
@@ -105,6 +108,8 @@ class FqPrecheck:
         #: ``d - C f_q`` of the last classified request (a buffer, overwritten).
         self.slack = np.zeros(0)
         self.flat = False
+        #: Why the check is off ("" while it runs): F_q flat, or too large to build.
+        self.off_reason = ""
         self.refresh_tol = 0.0
         #: Bound on the Hausdorff distance between F_q at J_ref and at the last J [N, N m].
         self.delta = 0.0
@@ -118,10 +123,16 @@ class FqPrecheck:
         self.delta = 0.0
         try:
             poly = zonotope_hrep(j, self.lower, self.upper)
+        except CapabilityTooLarge as exc:  # refused before any work (the size guard)
+            self.flat = True
+            self.off_reason = f"F_q too large to build ({exc})"
+            return
         except CapabilityError:
             self.flat = True
+            self.off_reason = "F_q is flat (too few independent actuators)"
             return
         self.flat = False
+        self.off_reason = ""
         self.normals = np.ascontiguousarray(poly.normals, dtype=float)
         self.offsets = np.ascontiguousarray(poly.offsets, dtype=float)
         self.slack = np.empty(self.offsets.shape[0])

@@ -119,4 +119,28 @@ class AllocationResult:
         return float(np.max(np.abs(self.f_q - self.achieved)))
 
 
+@dataclass(frozen=True)
+class AllocatorDiagnostics:
+    """What an allocator has done so far (see :meth:`Allocator.diagnostics`).
+
+    Attributes
+    ----------
+    ticks : int
+        ``allocate`` calls since construction (the warm-up not counted).
+    precheck : str
+        ``"on"``, or why the F_q pre-check is off (``precheck=False``; F_q too
+        large to build, then the allocator runs without it; F_q flat after a
+        fault).
+    precheck_refreshes : int
+        F_q recomputations so far.
+    backends : tuple of str
+        The backend chain, chosen one first.
+    """
+
+    ticks: int
+    precheck: str
+    precheck_refreshes: int
+    backends: tuple[str, ...]
+
+
 _FIELDS = tuple(f.name for f in fields(AllocationResult))

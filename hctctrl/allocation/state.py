@@ -7,7 +7,6 @@ whose one method of its own is the tick (:meth:`~hctctrl.allocation.Allocator.al
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -18,31 +17,9 @@ from hctctrl.allocation.chain import BackendChain, default_backend, fallback_nam
 from hctctrl.allocation.least_squares import LeastSquares, least_squares_qp
 from hctctrl.allocation.precheck import FqPrecheck
 from hctctrl.allocation.problem import AllocationProblem
-from hctctrl.allocation.result import AllocationResult
+from hctctrl.allocation.result import AllocationResult, AllocatorDiagnostics
 from hctctrl.exceptions import AllocationError
 from hctctrl.model.system import HCTSystem
-
-
-@dataclass(frozen=True)
-class AllocatorDiagnostics:
-    """What an allocator has done so far (see :meth:`Allocator.diagnostics`).
-
-    Attributes
-    ----------
-    ticks : int
-        ``allocate`` calls since construction (the warm-up not counted).
-    precheck : str
-        ``"on"``, or why the F_q pre-check is off.
-    precheck_refreshes : int
-        F_q recomputations so far.
-    backends : tuple of str
-        The backend chain, chosen one first.
-    """
-
-    ticks: int
-    precheck: str
-    precheck_refreshes: int
-    backends: tuple[str, ...]
 
 
 class AllocatorState:
@@ -122,7 +99,12 @@ class AllocatorState:
         f_q = self.actuation_matrix(q) @ np.clip(self.f_ref, self._lower, self._upper)
         for _ in range(2):
             self.allocate(q, f_q)
-        if self._pre is not None:
+        if self._pre is not None and self._pre.off_reason.startswith("F_q too large"):
+            # no F_q at all: every request goes to the QP (exact either way), and we say so
+            self._precheck_note = (f"off: {self._pre.off_reason}; the QP decides every "
+                                   "request (the scale mode falls back to least squares)")
+            self._pre = None
+        elif self._pre is not None:
             self._pre.set_bounds(self._lower, self._upper)
             self._pre.refreshes = 0
         self.reset()
@@ -130,8 +112,11 @@ class AllocatorState:
 
     def diagnostics(self) -> AllocatorDiagnostics:
         """Ticks, pre-check state and refreshes, backend chain."""
-        refreshes = 0 if self._pre is None else self._pre.refreshes
-        return AllocatorDiagnostics(self.ticks, self._precheck_note, refreshes,
+        pre = self._pre
+        note = self._precheck_note
+        if pre is not None and pre.flat:
+            note = f"off for now: {pre.off_reason}"
+        return AllocatorDiagnostics(self.ticks, note, 0 if pre is None else pre.refreshes,
                                     tuple(self._chain.names))
 
     # ------------------------------------------------------------- faults

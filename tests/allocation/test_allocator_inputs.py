@@ -115,3 +115,36 @@ def test_osqp_set_up_errors_are_not_printed(capfd):
                  True)
     out, _ = capfd.readouterr()
     assert out == ""
+
+
+def _spatial_with_extra_thrusters(extra, seed=0):
+    import dataclasses
+
+    from hctctrl.model.description import Thruster
+    from hctctrl.model.system import HCTSystem
+
+    desc = models.spatial_example().description
+    rng = np.random.default_rng(seed)
+    extra_thrusters = []
+    for i in range(extra):
+        v = rng.standard_normal(3)
+        extra_thrusters.append(Thruster(f"extra{i}", tuple(rng.uniform(-0.5, 0.5, 3)),
+                                        tuple(v / np.linalg.norm(v)), -50.0, 50.0))
+    return HCTSystem(dataclasses.replace(desc, thrusters=desc.thrusters + tuple(extra_thrusters)))
+
+
+def test_allocator_too_large_for_f_q_runs_without_the_precheck_and_says_so():
+    """spatial_example + 50 thrusters: F_q would need 5.5 million combinations (it used to die
+    with MemoryError after 21 s); the allocator now runs without the pre-check and says why."""
+    system = _spatial_with_extra_thrusters(50)
+    alloc = Allocator(system)
+    diag = alloc.diagnostics()
+    assert diag.precheck.startswith("off: F_q too large to build") and "C(60, 5)" in diag.precheck
+    assert not alloc.use_precheck
+    rng = np.random.default_rng(3)
+    lo, hi = system.actuator_bounds()
+    q = system.default_configuration()
+    res = alloc.allocate(q, system.actuation_matrix(q) @ rng.uniform(lo, hi))
+    assert res.status is AllocationStatus.OPTIMAL and res.precheck == "off"
+    res = alloc.allocate(q, np.full(system.n_q, 1e6), infeasible="scale")
+    assert res.status is AllocationStatus.LEAST_SQUARES and "needs the pre-check" in res.note
