@@ -134,8 +134,11 @@ def _spatial_with_extra_thrusters(extra, seed=0):
 
 
 def test_allocator_too_large_for_f_q_runs_without_the_precheck_and_says_so():
-    """spatial_example + 50 thrusters: F_q would need 5.5 million combinations (it used to die
-    with MemoryError after 21 s); the allocator now runs without the pre-check and says why."""
+    """spatial_example + 50 thrusters: too large for F_q, so no pre-check, and it says why.
+
+    F_q would need 5.5 million combinations (the allocator used to die with a
+    MemoryError after 21 s).
+    """
     system = _spatial_with_extra_thrusters(50)
     alloc = Allocator(system)
     diag = alloc.diagnostics()
