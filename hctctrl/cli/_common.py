@@ -188,6 +188,37 @@ def output_dir(text: str) -> Path:
     return path
 
 
+def output_file(*suffixes: str) -> Callable[[str], Path]:
+    """An argparse type: a file name ending in one of ``suffixes`` that can be created.
+
+    Its folder must exist and be writable; nothing is created (the folder is
+    probed with a temporary file, removed at once).
+    """
+    names = " or ".join(suffixes)
+
+    def check(text: str) -> Path:
+        path = Path(text).expanduser()
+        if path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(f"{text!r} does not end in {names}; give a "
+                                             f"{names} file name")
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"{text!r} is a directory; give a {names} file name")
+        folder = path.parent
+        if not folder.is_dir():
+            raise argparse.ArgumentTypeError(f"{text!r}: the folder {str(folder)!r} does not "
+                                             "exist; create it or give another path")
+        try:
+            with tempfile.TemporaryFile(dir=folder):
+                pass
+        except OSError as exc:
+            raise argparse.ArgumentTypeError(
+                f"{text!r}: the folder {str(folder)!r} is not writable "
+                f"({exc.strerror or exc}); give a path you can write to") from None
+        return path
+
+    return check
+
+
 def input_file(text: str) -> Path:
     """An argparse type: an existing, readable regular file."""
     path = Path(text).expanduser()

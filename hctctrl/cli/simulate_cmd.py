@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +24,7 @@ from hctctrl.cli._common import (
     non_negative_float,
     non_negative_int,
     output_dir,
+    output_file,
     progress_bar,
     system_from_args,
 )
@@ -35,27 +35,8 @@ _INTERRUPTED = 130
 
 
 def record_file(text: str) -> Path:
-    """An argparse type: a ``.npz`` file that can be created (its folder exists and is writable).
-
-    Nothing is created: the folder is probed with a temporary file (removed at once).
-    """
-    path = Path(text).expanduser()
-    if path.suffix != ".npz":
-        raise argparse.ArgumentTypeError(f"{text!r} does not end in .npz; give a .npz file name")
-    if path.is_dir():
-        raise argparse.ArgumentTypeError(f"{text!r} is a directory; give a .npz file name")
-    folder = path.parent
-    if not folder.is_dir():
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: the folder {str(folder)!r} does not exist; create it or give another path")
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as exc:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: the folder {str(folder)!r} is not writable ({exc.strerror or exc}); "
-            "give a path you can write to") from None
-    return path
+    """An argparse type: a ``.npz`` file that can be created (``output_file``)."""
+    return output_file(".npz")(text)
 
 
 def _config(args: argparse.Namespace) -> Any:

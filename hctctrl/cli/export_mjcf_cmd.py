@@ -1,0 +1,47 @@
+"""``hctctrl export-mjcf``: a system as a MuJoCo model file (MJCF), see :mod:`sim.mjcf`."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from hctctrl.cli._common import add_model_args, output_file, system_from_args
+
+
+def cmd_export_mjcf(args: argparse.Namespace) -> int:
+    """Write the MJCF of the chosen system (no MuJoCo needed to write it)."""
+    from sim.environment import ContactParams
+    from sim.mjcf import Pad, to_mjcf
+
+    system = system_from_args(args)
+    pad = None
+    if not args.no_pad:
+        # the task's pad above the tip at the default configuration, at its design penetration
+        c = ContactParams()
+        x_e = system.end_effector_position(system.default_configuration())
+        pad = Pad(x=float(x_e[0]), rest=float(x_e[-1]) + c.force / c.stiffness,
+                  stiffness=c.stiffness, damping=c.damping)
+    text = to_mjcf(system, fluid=args.fluid, pad=pad)
+    out = Path(args.out)
+    out.write_text(text)
+    n_a = system.n_a
+    print(f"wrote {out}: {system.name}, {n_a} actuators ({system.n_t} thrusters, {system.n_c} "
+          f"cables as tendons, {system.n_m} joints), fluid {'on' if args.fluid else 'off'}, "
+          f"pad {'off' if pad is None else 'on'}; MuJoCo's world is z up (hctctrl's z down "
+          "turned 180 degrees about x)")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``export-mjcf`` subcommand."""
+    p = sub.add_parser("export-mjcf", help="write a system as a MuJoCo model (MJCF)",
+                       description="Write the system as an MJCF file that MuJoCo loads "
+                       "(python -m mujoco.viewer --mjcf FILE): bodies, thrusters as site "
+                       "actuators, cables as tendons, buoyancy; see sim.mjcf.")
+    add_model_args(p)
+    p.add_argument("--out", required=True, type=output_file(".xml"), metavar="FILE",
+                   help="the .xml file to write")
+    p.add_argument("--fluid", action="store_true",
+                   help="turn MuJoCo's fluid model on (water density, viscosity, the current)")
+    p.add_argument("--no-pad", action="store_true", help="leave the force task's pad out")
+    p.set_defaults(func=cmd_export_mjcf)

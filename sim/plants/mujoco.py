@@ -1,0 +1,241 @@
+"""The MuJoCo plant: the loop closed on an engine nobody here wrote (``[mujoco]`` extra).
+
+The system becomes an MJCF model (:func:`sim.mjcf.to_mjcf`): the same rigid
+bodies and buoyancy as hctctrl's model, with MuJoCo's own fluid model
+(``fluid=True``, the default of the plant: ellipsoid drag and lift, the
+current as ``wind``) instead of hctctrl's added mass and drag, and a real
+contact: the tip's sphere presses a plate on a spring (:class:`sim.mjcf.Pad`)
+whose rest point follows the task reference like
+:class:`sim.environment.MovingContact`. The applied actuator forces go to
+``ctrl`` (MuJoCo clips them to each actuator's ``ctrlrange``: a cable only
+pulls).
+
+:class:`MujocoModel` holds the compiled model and the conversions between
+hctctrl's ``(q, qd)`` (z down, roll-pitch-yaw rates) and MuJoCo's ``(qpos,
+qvel)`` (z up; a free joint's quaternion, world linear and body angular
+velocity), for the plant and the cross-check tests.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from hctctrl.exceptions import SimulationError, SolverNotAvailable
+from hctctrl.model.rotations import euler_rate_matrix
+from hctctrl.model.system import HCTSystem
+from sim.environment import CurrentParams, MovingContact, current_at
+from sim.frames import PLANAR, PlanarFrame
+from sim.mjcf import FLIP, TIP_RADIUS, Pad, qpos_of, to_mjcf, to_world
+from sim.plants.base import PlantState
+
+#: MuJoCo integrator of each :data:`sim.integrator.INTEGRATORS` key (fluid forces want
+#: MuJoCo's implicit-in-velocity scheme).
+MUJOCO_INTEGRATOR = {"semi_implicit_euler": "implicitfast", "rk4": "RK4"}
+
+
+def import_mujoco() -> Any:
+    """The ``mujoco`` module, or :class:`SolverNotAvailable` saying how to install it."""
+    try:
+        import mujoco
+    except ImportError as exc:
+        raise SolverNotAvailable(
+            "MuJoCo is not installed: pip install -e \".[mujoco]\" (the mujoco extra; or "
+            f"pip install mujoco) ({exc})") from exc
+    return mujoco
+
+
+def rpy_of(r: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw [rad] of ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
+    return np.array([np.arctan2(r[2, 1], r[2, 2]), -np.arcsin(np.clip(r[2, 0], -1.0, 1.0)),
+                     np.arctan2(r[1, 0], r[0, 0])])
+
+
+class MujocoModel:
+    """A compiled MuJoCo model of ``system`` and the state conversions.
+
+    Parameters
+    ----------
+    system : HCTSystem
+        Planar or spatial.
+    fluid : bool
+        MuJoCo's fluid model on (see :func:`sim.mjcf.to_mjcf`).
+    pad : Pad, optional
+        The force task's pad.
+    timestep : float
+        Step [s].
+    integrator : str
+        MuJoCo's integrator name.
+    """
+
+    def __init__(self, system: HCTSystem, *, fluid: bool = False, pad: Pad | None = None,
+                 timestep: float = 1e-3, integrator: str = "Euler") -> None:
+        self.mj = import_mujoco()
+        self.system = system
+        self.xml = to_mjcf(system, fluid=fluid, pad=pad, timestep=timestep,
+                           integrator=integrator)
+        self.model = self.mj.MjModel.from_xml_string(self.xml)
+        self.data = self.mj.MjData(self.model)
+        self.planar = system.planar
+        self.n_q = system.n_q
+        self.nq_robot = system.n_q if self.planar else system.n_q + 1
+        self.nv_robot = system.n_q
+        self.tip_site = self.model.site("tip").id
+        self.tip_geom = self.model.geom("tip").id
+        self.pad_geom = self.model.geom("pad").id if pad is not None else -1
+
+    # ------------------------------------------------------------ conversions
+    def velocity_map(self, q: np.ndarray) -> np.ndarray:
+        """``G`` (n_q, n_q) with ``qvel = G qd`` (identity for planar systems)."""
+        g = np.eye(self.n_q)
+        if not self.planar:
+            g[:3, :3] = FLIP
+            g[3:6, 3:6] = FLIP @ euler_rate_matrix(q[3], q[4])
+        return g
+
+    def set_state(self, q: np.ndarray, qd: np.ndarray) -> None:
+        """Write hctctrl's ``(q, qd)`` into the robot's ``qpos, qvel``."""
+        d = self.data
+        d.qpos[: self.nq_robot] = qpos_of(self.system, q)
+        d.qvel[: self.nv_robot] = self.velocity_map(q) @ qd
+
+    def get_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The ``(q, qd)`` of hctctrl from the robot's ``qpos, qvel``."""
+        d = self.data
+        if self.planar:
+            return d.qpos[: self.n_q].copy(), d.qvel[: self.n_q].copy()
+        qp, qv = d.qpos, d.qvel
+        rot = np.empty(9)
+        self.mj.mju_quat2Mat(rot, qp[3:7])
+        r = FLIP @ rot.reshape(3, 3) @ FLIP
+        q = np.concatenate([FLIP @ qp[:3], rpy_of(r), qp[7 : self.nq_robot]])
+        qd = np.linalg.solve(self.velocity_map(q), qv[: self.nv_robot])
+        return q, qd
+
+    def generalized_force(self, f_mj: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """The generalized force of hctctrl, ``G^T f_mj`` of a MuJoCo one (same power)."""
+        return self.velocity_map(q).T @ f_mj[: self.nv_robot]
+
+    def tip(self) -> tuple[np.ndarray, np.ndarray]:
+        """Tip position [m] and velocity [m/s] in hctctrl's world (n_e,) each."""
+        m, d = self.model, self.data
+        res = np.empty(6)
+        self.mj.mj_objectVelocity(m, d, self.mj.mjtObj.mjOBJ_SITE, self.tip_site, res, 0)
+        p, v = FLIP @ d.site_xpos[self.tip_site], FLIP @ res[3:]
+        if self.planar:
+            return p[[0, 2]], v[[0, 2]]
+        return p, v
+
+    def contact_force(self) -> np.ndarray:
+        """World force the tip applies to the pad, hctctrl's frame (n_e,) [N]."""
+        m, d = self.model, self.data
+        total = np.zeros(3)
+        f6 = np.empty(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            pair = (c.geom1, c.geom2)
+            if self.tip_geom not in pair or self.pad_geom not in pair:
+                continue
+            self.mj.mj_contactForce(m, d, i, f6)
+            # f6 is in the contact frame (rows of c.frame), the force geom1 exerts on geom2
+            f_w = c.frame.reshape(3, 3).T @ f6[:3]
+            total += f_w if c.geom1 == self.tip_geom else -f_w
+        f = FLIP @ total
+        return f[[0, 2]] if self.planar else f
+
+
+class MujocoPlant:
+    """The planar task's plant on MuJoCo (implements :class:`sim.plants.base.Plant`).
+
+    Parameters
+    ----------
+    system : HCTSystem
+        A planar system (its bodies, buoyancy and actuators).
+    contact : MovingContact
+        The pad the tip presses (stiffness, damping, reference motion).
+    current : CurrentParams
+        Optional slow variation of the description's sea current (``wind``).
+    integrator : str
+        A key of :data:`MUJOCO_INTEGRATOR`.
+    frame : PlanarFrame
+        Task direction of the contact force.
+    fluid : bool
+        MuJoCo's fluid model on (default) or off (rigid bodies and buoyancy only).
+    dt : float
+        MuJoCo's timestep [s] (a step of another length sets it).
+    """
+
+    name = "mujoco"
+
+    def __init__(self, system: HCTSystem, contact: MovingContact, current: CurrentParams,
+                 integrator: str = "semi_implicit_euler", frame: PlanarFrame = PLANAR,
+                 fluid: bool = True, dt: float = 1e-3) -> None:
+        if integrator not in MUJOCO_INTEGRATOR:
+            raise SimulationError(f"integrator = {integrator!r} is unknown; use "
+                                  f"{sorted(MUJOCO_INTEGRATOR)}")
+        self.system, self.contact, self.frame = system, contact, frame
+        self.current_params = current
+        self.fluid = fluid
+        self.base_current = np.array(system.description.environment.current, dtype=float)
+        z0, _ = contact.z_ref(0.0)
+        x_c = float(system.end_effector_position(system.default_configuration())[0])
+        pad = Pad(x=x_c, rest=z0 + contact.offset, stiffness=contact.p.stiffness,
+                  damping=contact.p.damping)
+        self.mm = MujocoModel(system, fluid=fluid, pad=pad, timestep=dt,
+                              integrator=MUJOCO_INTEGRATOR[integrator])
+        m = self.mm.model
+        self._pad_q = int(m.jnt_qposadr[m.joint("pad_z").id])
+        self._pad_v = int(m.jnt_dofadr[m.joint("pad_z").id])
+        self._tip_radius = TIP_RADIUS
+        self.reset(system.default_configuration())
+
+    def _move_pad(self, t: float) -> None:
+        """Spring rest point at the task's pad face; damping relative to its motion."""
+        z, zd = self.contact.z_ref(t)
+        self.mm.model.qpos_spring[self._pad_q] = z + self.contact.offset
+        self.mm.data.qfrc_applied[self._pad_v] = self.contact.p.damping * zd
+
+    def reset(self, q: np.ndarray, qd: np.ndarray | None = None, t: float = 0.0) -> None:
+        """Start from ``q`` [m, rad] and ``qd`` (default zero) at time ``t`` [s].
+
+        The pad starts at rest where the tip presses it with the force of the
+        spring (at the tip, or at its rest point if the tip is below it).
+        """
+        mj, m, d = self.mm.mj, self.mm.model, self.mm.data
+        mj.mj_resetData(m, d)
+        qd = np.zeros(self.system.n_q) if qd is None else np.asarray(qd, dtype=float)
+        self.mm.set_state(np.asarray(q, dtype=float), qd)
+        self._t0, self._steps, self.t = float(t), 0, float(t)
+        self._move_pad(self.t)
+        z_tip = float(self.system.end_effector_position(q)[self.frame.normal_axis])
+        d.qpos[self._pad_q] = min(float(m.qpos_spring[self._pad_q]), z_tip)
+        d.time = self.t
+        mj.mj_forward(m, d)
+        self._state: PlantState | None = None
+
+    def state(self) -> PlantState:
+        """Configuration, tip and the force the tip applies to the pad, now."""
+        if self._state is None:
+            q, qd = self.mm.get_state()
+            x_e, v_e = self.mm.tip()
+            self._state = PlantState(self.t, q, qd, x_e, v_e, self.mm.contact_force())
+        return self._state
+
+    def step(self, applied: np.ndarray, dt: float) -> None:
+        """Advance by ``dt`` [s] under the applied actuator forces (n_a,) [N, N m]."""
+        mj, m, d = self.mm.mj, self.mm.model, self.mm.data
+        if m.opt.timestep != dt:
+            m.opt.timestep = dt
+        if self.fluid and self.current_params.amplitude:
+            cur = current_at(self.base_current, self.current_params, self.t)
+            m.opt.wind[:] = to_world(self.system, cur)
+        self._move_pad(self.t)
+        d.ctrl[:] = applied
+        mj.mj_step(m, d)
+        if d.warning[mj.mjtWarning.mjWARN_BADQACC].number:
+            raise SimulationError(f"MuJoCo's accelerations became non-finite at t = "
+                                  f"{self.t:.4g} s (the model diverged)")
+        self._steps += 1
+        self.t = self._t0 + self._steps * dt
+        self._state = None
