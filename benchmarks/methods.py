@@ -38,7 +38,8 @@ two near the HCT capability: alpha_M along s at the posture the simulator
 chooses, 826 N on 2026-12-14, is in the table): the demo's task on the HCT system with each method
 (``hctctrl simulate --allocator METHOD``); force and path RMS error after the
 settling time, infeasible ticks (the request outside F_q) and ticks with a
-command at a limit, over the whole run.
+command at a limit, over the whole run; and the cable-free system at
+``--cable-free-forces`` (default 150 N, at the edge of its capability).
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ import argparse
 import csv
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -264,35 +266,39 @@ def open_loop(sets: list[RequestSet]) -> list[dict[str, Any]]:
     return [evaluate(m, rs) for rs in sets for m in OPEN_METHODS]
 
 
-CLOSED_KEYS = ["force_N", "method", "status", "force_rms_error_N", "position_rms_error_m",
+CLOSED_KEYS = ["system", "force_N", "method", "status", "force_rms_error_N", "position_rms_error_m",
                "max_force_error_N", "infeasible_ticks", "saturated_ticks", "ticks",
                "real_time_factor", "allocation_median_us", "alpha_max_start_N",
                "alpha_max_min_along_path_N"]
 
 
-def closed_loop(forces: list[float], duration: float | None) -> list[dict[str, Any]]:
-    """The demo's task on the HCT system with each method, at each task force [N]."""
+def closed_loop(forces: Sequence[float], duration: float | None,
+                cable_free_forces: Sequence[float] = ()) -> list[dict[str, Any]]:
+    """The demo's task with each method: HCT at ``forces``, cable-free at the others [N]."""
     from sim.environment import ContactParams
     from sim.runner import SimConfig, run
 
     rows = []
-    for force in forces:
-        for m in METHODS:
-            cfg = SimConfig(duration=duration, contact=ContactParams(force=force), allocator=m)
-            summary = run(models.paper_planar(), cfg, m).summary
-            rows.append({"force_N": force, "method": m, **{k: summary[k] for k in CLOSED_KEYS[2:]}})
+    for label, cables, fs in (("hct", True, forces), ("cable_free", False, cable_free_forces)):
+        for force in fs:
+            for m in METHODS:
+                cfg = SimConfig(duration=duration, contact=ContactParams(force=force),
+                                allocator=m)
+                summary = run(models.paper_planar(cables=cables), cfg, m).summary
+                rows.append({"system": label, "force_N": force, "method": m,
+                             **{k: summary[k] for k in CLOSED_KEYS[3:]}})
     return rows
 
 
 def render_closed(rows: list[dict[str, Any]]) -> str:
     """Markdown table of the closed-loop results."""
-    lines = ["| task force [N] | method | force RMS error [N] | path RMS error [m] | "
+    lines = ["| system | task force [N] | method | force RMS error [N] | path RMS error [m] | "
              "max force error [N] | infeasible ticks | ticks with a command at a limit | "
              "allocation median [us] | alpha_M at the start / min along the path [N] | run |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(
-            f"| {r['force_N']:g} | {r['method']} | {r['force_rms_error_N']:.2f} | "
+            f"| {r['system']} | {r['force_N']:g} | {r['method']} | {r['force_rms_error_N']:.2f} | "
             f"{r['position_rms_error_m']:.4f} | {r['max_force_error_N']:.1f} | "
             f"{r['infeasible_ticks']} of {r['ticks']} | {r['saturated_ticks']} | "
             f"{r['allocation_median_us']:.1f} | {r['alpha_max_start_N']:.0f} / "
@@ -313,10 +319,13 @@ def main(argv: list[str] | None = None) -> int:
                         "one lap; --quick: 9 s)")
     parser.add_argument("--forces", type=float, nargs="*", default=[150.0, 600.0, 800.0],
                         help="closed-loop task forces [N] (default 150 600 800; none: skip)")
+    parser.add_argument("--cable-free-forces", type=float, nargs="*", default=[150.0],
+                        help="the same for the cable-free system (default 150; none: skip)")
     args = parser.parse_args(argv)
-    bad = [f for f in args.forces if not (math.isfinite(f) and f > 0)]
-    if bad:
-        parser.error(f"--forces {bad[0]}: give positive, finite forces [N]")
+    for opt, vals in (("--forces", args.forces), ("--cable-free-forces", args.cable_free_forces)):
+        bad = [f for f in vals if not (math.isfinite(f) and f > 0)]
+        if bad:
+            parser.error(f"{opt} {bad[0]}: give positive, finite forces [N]")
     if args.size is not None and args.size < 2:
         parser.error(f"--size {args.size}: give at least 2 requests per set")
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
@@ -341,12 +350,12 @@ def main(argv: list[str] | None = None) -> int:
              boundary_set("boundary_spatial", models.spatial_example(), n, rng)]
     rows = open_loop(sets)
     t_open = time.perf_counter() - t0
-    closed = closed_loop(args.forces, duration)
+    closed = closed_loop(args.forces, duration, args.cable_free_forces)
     head = (f"Allocation methods, {machine()}; exact: relative wrench error <= {TOL:g}; "
             f"open loop {t_open:.0f} s, closed loop {time.perf_counter() - t0 - t_open:.0f} s\n\n")
     table = render_open(rows)
     if closed:
-        table += "\nClosed loop, HCT system (metrics after the settling time)\n\n"
+        table += "\nClosed loop (errors after the settling time, ticks over the whole run)\n\n"
         table += render_closed(closed)
     (out / "table.md").write_text(head + table, encoding="utf-8")
     for name, keys, data in (("results.csv", OPEN_KEYS, rows),
@@ -411,20 +420,20 @@ def figure(path: Path, rows: list[dict[str, Any]], closed: list[dict[str, Any]])
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(alpha=0.3)
     ax = axes[3]
-    forces = list(dict.fromkeys(r["force_N"] for r in closed))
+    cases = list(dict.fromkeys((r["system"], r["force_N"]) for r in closed))
     for j, m in enumerate(METHODS):
         vals = [next(r["force_rms_error_N"] for r in closed
-                     if r["force_N"] == f and r["method"] == m) for f in forces]
-        ax.bar(np.arange(len(forces)) + (j - 1.5) * width, vals, width, color=colors[m], label=m)
-    ax.set_xticks(np.arange(len(forces)))
-    ax.set_xticklabels([f"{f:g} N task" for f in forces])
+                     if (r["system"], r["force_N"]) == c and r["method"] == m) for c in cases]
+        ax.bar(np.arange(len(cases)) + (j - 1.5) * width, vals, width, color=colors[m], label=m)
+    ax.set_xticks(np.arange(len(cases)))
+    ax.set_xticklabels([f"{sy.replace('_', '-')}\n{f:g} N task" for sy, f in cases])
     if any(r["force_rms_error_N"] > 0 for r in closed):  # NaN: runs shorter than the settling
         ax.set_yscale("log")
     else:
         ax.text(0.5, 0.5, "no closed-loop metrics (runs shorter than the settling time)",
                 ha="center", transform=ax.transAxes)
     ax.set_ylabel("contact force RMS error after settling [N]")
-    ax.set_title("closed loop, HCT system")
+    ax.set_title("closed loop")
     ax.grid(alpha=0.3, axis="y", which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()

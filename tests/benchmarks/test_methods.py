@@ -13,8 +13,8 @@ def test_methods_benchmark_on_tiny_sets(tmp_path):
     """--quick on 4 requests per set writes the table, the CSV and the figure."""
     from benchmarks import methods
 
-    args = ["--quick", "--size", "4", "--duration", "0.3", "--forces", "150", "--out",
-            str(tmp_path)]
+    args = ["--quick", "--size", "4", "--duration", "0.3", "--forces", "150",
+            "--cable-free-forces", "--out", str(tmp_path)]
     assert methods.main(args) == 0
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
     assert {r["method"] for r in rows} == set(methods.OPEN_METHODS)
