@@ -1,9 +1,12 @@
-"""Compiled (numba) kernel of the controller's per-tick law (see :mod:`sim.controller`).
+"""Compiled (numba) kernels of the simulator's per-tick paths.
 
-The law is the planar one of :class:`sim.frames.PlanarFrame`: a 2-D task, the
-tip's x under position control, its z (along s) under force control.
+* :func:`motion_force_law`: the controller's law (see :mod:`sim.controller`),
+  the planar one of :class:`sim.frames.PlanarFrame`: a 2-D task, the tip's x
+  under position control, its z (along s) under force control;
+* :func:`first_order_lag`: the actuator lag of :mod:`sim.actuators.lag`.
 
-Imported when the first controller is built; cached on disk by numba.
+Imported when the first controller or lag is built (not by ``import sim``);
+cached on disk by numba.
 """
 
 from __future__ import annotations

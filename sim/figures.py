@@ -7,24 +7,15 @@ from typing import Any
 
 import numpy as np
 
+from hctctrl.plotting import pyplot
+
 COLORS = {"hct": "tab:blue", "cable_free": "tab:red"}
 LABELS = {"hct": "HCT (with cables)", "cable_free": "cable-free"}
 
 
-def _plt() -> Any:
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError as exc:  # pragma: no cover - depends on the extra
-        raise ImportError("figures need matplotlib: pip install 'hctctrl[plot]'") from exc
-    return plt
-
-
 def make_figures(out: Path, results: list, config: Any) -> list[Path]:
     """Write path.png, force.png, actuators_<label>.png and capability.png to ``out``."""
-    plt = _plt()
+    plt = pyplot("the simulation figures")
     written = []
     settle = config.settle_time()
     force = config.contact.force

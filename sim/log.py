@@ -40,9 +40,6 @@ class TickLog:
             raise ValueError(f"log channel {name!r} exists already; choose another name")
         self.constants[name] = np.asarray(value)
 
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.channels[name]
-
     def trim(self, n_rows: int) -> dict[str, np.ndarray]:
         """The first ``n_rows`` rows of every channel, as a dict (views, no copy)."""
         return {key: val[:n_rows] for key, val in self.channels.items()}

@@ -11,6 +11,7 @@ import numpy as np
 from hctctrl.capability.force_sets import PathCapability
 from hctctrl.capability.paper_reading import PAPER_STATEMENTS, GridStatistics
 from hctctrl.capability.paths import CirclePath
+from hctctrl.plotting import pyplot
 
 #: Per system label (``"hct"``, ``"cable_free"``), its capability along the path.
 Results = dict[str, PathCapability]
@@ -48,17 +49,6 @@ def write_capability_csv(path: str | Path, circle: CirclePath, results: Results)
     return p
 
 
-def _pyplot() -> Any:
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError as exc:  # pragma: no cover - depends on the extra
-        raise ImportError("the figure needs matplotlib: pip install 'hctctrl[plot]'") from exc
-    return plt
-
-
 def _shade(ax: Any, deg: np.ndarray, where: np.ndarray, color: str, label: str) -> None:
     if where.any():
         ax.fill_between(deg, 0, 1, where=where, transform=ax.get_xaxis_transform(),
@@ -77,7 +67,7 @@ def capability_figure(
     ``paper_lines`` the paper's statements (980 N with cables, 57 N without)
     are drawn as dotted lines. Needs matplotlib (``pip install hctctrl[plot]``).
     """
-    plt = _pyplot()
+    plt = pyplot("the figure")
     deg = np.degrees(circle.angle)
     order: list[str] = [k for k in ("cable_free", "hct") if k in results] or list(results)
     fig, axes = plt.subplots(1, len(order), figsize=(5.5 * len(order), 4.2), squeeze=False)
@@ -124,7 +114,7 @@ def sensitivity_figure(
     within 8 N of 57 N (it does not depend on depth) and the fitted reading.
     Right: sections through the map at three depths, to read how sharp the match is.
     """
-    plt = _pyplot()
+    plt = pyplot("the figure")
     hmin = grid.hct_min_alpha_max[:, :, arm_index]
     free = grid.free_max_alpha_max[0, :, arm_index]
     d, p = grid.depths, grid.pitches
