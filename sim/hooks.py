@@ -48,31 +48,31 @@ class DivergenceGuard:
     def __init__(self, max_speed: float, max_excursion: float) -> None:
         self.max_speed2 = max_speed**2
         self.max_exc2 = max_excursion**2
-        self.origin = (0.0, 0.0)
-        self.position = slice(0, 2)
+        self.origin: list[tuple[int, float]] = []
 
     def on_start(self, loop: Loop) -> None:
         """Remember the vehicle's start position."""
         q = loop.plant.state().q
-        self.position = loop.frame.position
-        p = q[self.position]
-        self.origin = (float(p[0]), float(p[1]))
+        index = range(*loop.frame.position.indices(len(q)))
+        self.origin = [(i, float(q[i])) for i in index]  # (index in q, start value [m])
 
     def on_tick(self, loop: Loop, k: int, t: float) -> None:
         """Raise :class:`SimulationError` if the new state diverged."""
         st = loop.plant.state()
         q, qd = st.q, st.qd
         speed2 = float(qd @ qd)
-        p = q[self.position]
-        dx, dz = float(p[0]) - self.origin[0], float(p[1]) - self.origin[1]
-        if not math.isfinite(speed2 + dx + float(q @ q)):
+        moved2 = 0.0
+        for i, start in self.origin:
+            d = float(q[i]) - start
+            moved2 += d * d
+        if not math.isfinite(speed2 + moved2 + float(q @ q)):
             raise SimulationError(f"non-finite state at t = {st.t:.3f} s")
         if speed2 > self.max_speed2:
             raise SimulationError(
                 f"runaway velocity |qd| = {math.sqrt(speed2):.1f} at t = {st.t:.3f} s")
-        if dx * dx + dz * dz > self.max_exc2:
+        if moved2 > self.max_exc2:
             raise SimulationError(
-                f"runaway position (moved {math.hypot(dx, dz):.1f} m) at t = {st.t:.3f} s")
+                f"runaway position (moved {math.sqrt(moved2):.1f} m) at t = {st.t:.3f} s")
 
     def on_end(self, loop: Loop) -> None:
         """Nothing to do."""
