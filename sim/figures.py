@@ -74,7 +74,20 @@ def make_figures(out: Path, results: list, config: Any) -> list[Path]:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     written.append(_save(fig, out / "capability.png", plt))
+    if spatial:  # the 3-D F_e at each run's start posture, drawn as two sections
+        written.append(_force_sets(out, results, force))
     return written
+
+
+def _force_sets(out: Path, results: list, force: float) -> Path:
+    """``force_sets.png``: sections of F_e at each run's start posture (spatial runs)."""
+    from hctctrl.capability import end_effector_force_set
+    from hctctrl.capability.sections import force_set_sections_figure
+
+    sets = {f"{LABELS.get(r.label, r.label)}, start posture":
+            end_effector_force_set(r.system, np.array(r.summary["posture"])) for r in results}
+    return force_set_sections_figure(out / "force_sets.png", sets, force,
+                                     title="F_e (static, with the current), sections")
 
 
 def _actuators(plt: Any, out: Path, r: Any) -> Path:

@@ -270,3 +270,29 @@ def test_binding_limits_are_named(paper):
             assert all(part.split(":")[0] in paper.actuator_names for part in b.split())
         else:
             assert b == "infeasible"
+
+
+def test_section_polygon_support_equals_lp(spatial, rng):
+    """Sections of a spatial F_e: the polygon's support function equals the LP over F_e ∩ plane.
+
+    Also: every vertex lies in F_e, and a plane beyond the set gives no polygon.
+    """
+    from hctctrl.capability.sections import section_polygon
+
+    fe = end_effector_force_set(spatial, spatial.default_configuration())
+    cases = [(np.zeros(3), np.eye(3)[0], -np.eye(3)[2]),
+             (np.array([0.0, 0.0, -5.0]), np.eye(3)[0], np.eye(3)[1])]
+    for origin, u, v in cases:
+        pts = section_polygon(fe, origin, u, v)
+        assert len(pts) >= 3
+        world = origin + pts[:, :1] * u + pts[:, 1:] * v
+        assert np.all(fe.normals @ world.T <= fe.offsets[:, None] + 1e-6)
+        a_ub = np.stack([fe.normals @ u, fe.normals @ v], axis=1)
+        b_ub = fe.offsets - fe.normals @ origin
+        for _ in range(12):
+            d = rng.standard_normal(2)
+            r = linprog(-d, A_ub=a_ub, b_ub=b_ub, bounds=[(None, None)] * 2, method="highs")
+            assert r.status == 0
+            assert np.max(pts @ d) == pytest.approx(-r.fun, rel=1e-6, abs=1e-6)
+    far = section_polygon(fe, np.array([0.0, 0.0, -1e5]), np.eye(3)[0], np.eye(3)[1])
+    assert far.shape == (0, 2)

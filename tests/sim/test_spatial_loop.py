@@ -129,5 +129,5 @@ def test_cli_simulate_spatial(tmp_path):
                    "real_time_factor", "allocation_median_us"}
     for key in ("hct", "cable_free"):
         assert planar_keys <= set(summary[key])
-    for name in ("path.png", "force.png", "capability.png", "log_hct.npz"):
+    for name in ("path.png", "force.png", "capability.png", "force_sets.png", "log_hct.npz"):
         assert (out / name).exists()
