@@ -117,11 +117,64 @@ def _time_model_and_allocate(system: HCTSystem, qs: np.ndarray, fqs: np.ndarray
     return t_ev, t_tick
 
 
+def infeasible_requests(system: HCTSystem, n: int, seed: int = 13
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` random configurations and requests outside F_q (1.5-4x a point of the box image).
+
+    A few may be feasible by chance; the table counts what each backend said.
+    """
+    rng = np.random.default_rng(seed)
+    lo, hi = system.actuator_bounds()
+    q0 = system.default_configuration()
+    qs = q0 + rng.uniform(-0.3, 0.3, (n, system.n_q))
+    fqs = np.array([system.actuation_matrix(q) @ rng.uniform(lo, hi) for q in qs])
+    fqs *= rng.uniform(1.5, 4.0, (n, 1))
+    fqs += rng.standard_normal((n, system.n_q)) * 200.0
+    return qs, fqs
+
+
+def infeasible_table(n: int) -> str:
+    """p50, p99 and max of ``allocate()`` on ``n`` infeasible requests, per built-in backend.
+
+    Each backend alone (``fallback=False``), in both infeasible modes, on the
+    paper system and the spatial example; the status counts say how the
+    requests ended (LS = least squares, S = scaled, H = hold, O = optimal).
+    Times are the calling thread's CPU time (``time.thread_time``): on a shared
+    machine the wall time's tail is the scheduler's (a preempted call waits
+    for a time slice); the wall-time maximum is printed beside it.
+    """
+    clock, wall = time.thread_time, time.perf_counter
+    lines = ["| system | backend | mode | median [us] | p99 [us] | max [us] | max wall [us] | "
+             "statuses (O/S/LS/H) |", "|---|---|---|---|---|---|---|---|"]
+    backends = [b for b in ("dualnewton", "daqp", "proxsuite", "osqp")
+                if b in available_backends()]
+    for system in (models.paper_planar(), models.spatial_example()):
+        qs, fqs = infeasible_requests(system, n)
+        for name in backends:
+            for mode in ("least_squares", "scale"):
+                alloc = Allocator(system, name, infeasible=mode, fallback=False)
+                times, walls = np.empty(n), np.empty(n)
+                count = {s: 0 for s in ("optimal", "scaled", "least_squares", "hold")}
+                for i, (q, fq) in enumerate(zip(qs, fqs)):
+                    t0, w0 = clock(), wall()
+                    res = alloc.allocate(q, fq)
+                    times[i], walls[i] = clock() - t0, wall() - w0
+                    count[res.status.value] = count.get(res.status.value, 0) + 1
+                med, p99 = _stats(times)
+                lines.append(
+                    f"| {system.name} | {name} | {mode} | {us(med)} | {us(p99)} | "
+                    f"{us(float(times.max()))} | {us(float(walls.max()))} | "
+                    f"{'/'.join(str(v) for v in count.values())} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run and print the Markdown table."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--ticks", type=int, default=4000, help="ticks timed along the path")
     parser.add_argument("--lap", type=float, default=20.0, help="seconds per lap of the circle")
+    parser.add_argument("--infeasible", type=int, default=1000,
+                        help="infeasible requests per backend and mode (0: skip that table)")
     args = parser.parse_args(argv)
     paper = models.paper_planar()
     qs, fqs = requests(args.ticks, args.lap)
@@ -211,6 +264,11 @@ def main(argv: list[str] | None = None) -> int:
           f"{us(e_med)} | {us(e_p99)} | - |")
     print(f"| evaluate + Allocator('daqp').allocate (one controller tick's model work) | "
           f"{us(k_med)} | {us(k_p99)} | {b_med / k_med:.1f}x faster |")
+    if args.infeasible > 0:
+        print(f"\ninfeasible requests: {args.infeasible} per system, random configurations "
+              "(+-0.3 around the default), requests 1.5-4x a point of the box image plus noise; "
+              "each backend alone (fallback=False)\n")
+        print(infeasible_table(args.infeasible))
     return 0
 
 

@@ -29,8 +29,32 @@ from hctctrl.allocation.result import AllocationStatus
 if TYPE_CHECKING:
     from hctctrl.allocation.infeasible import Outcome, TickQP
 
-#: Caps and tolerances of the least-squares backends (ProxQP: 1e-10 relative, 200 iterations).
-LS_LIMITS = SolveLimits(max_iter=200, eps_rel=1e-10)
+#: Caps and tolerances of the least-squares backends (ProxQP: 1e-8 relative, 200 iterations:
+#: no failure on 400 paper requests, p99 0.29 ms CPU; 1e-10 failed 2-4 % at its cap).
+LS_LIMITS = SolveLimits(eps_rel=1e-8)
+#: Relative KKT residual at which a backend's uncertified answer is accepted (see certified()).
+KKT_TOL = 1e-8
+
+
+def certified(hessian: FloatArray, g: FloatArray, x: FloatArray, lower: FloatArray,
+              upper: FloatArray) -> bool:
+    """Whether ``x`` (clipped) is a KKT point of the box-only QP to :data:`KKT_TOL` relative.
+
+    The gradient ``H x + g`` must vanish on the free variables and point
+    outwards at active bounds. Used when a backend stops at its cap or says
+    "inaccurate": an iterative solver's answer is often exact before its own
+    test (on gradients of size ``rho |f_q|``) says so.
+    """
+    if not np.isfinite(x @ x):
+        return False
+    xc = np.minimum(np.maximum(x, lower), upper)
+    grad = hessian @ xc + g
+    span = 1e-9 * np.maximum(1.0, upper - lower)
+    at_lo, at_hi = xc <= lower + span, xc >= upper - span
+    viol = np.where(at_lo & at_hi, 0.0, np.where(
+        at_lo, np.maximum(0.0, -grad), np.where(at_hi, np.maximum(0.0, grad), np.abs(grad))))
+    scale = max(1.0, float(np.max(np.abs(g))), float(np.max(np.abs(hessian @ xc))))
+    return float(np.max(viol)) <= KKT_TOL * scale
 
 
 def least_squares_qp(hessian: FloatArray, g: FloatArray, jat: FloatArray, f_q: FloatArray,
@@ -62,9 +86,10 @@ class LeastSquares:
         self.rho_p = rho * np.asarray(priority, dtype=float)
         self._h = np.empty((n, n))
         self._no_a, self._no_b = np.zeros((0, n)), np.zeros(0)
-        for _, be in chain.backends(0, LS_LIMITS):  # the first usable one built before the loop
-            if not _diagonal_only(be):
-                break
+        self._backends = [(nm, be) for nm, be in chain.backends(0, LS_LIMITS)
+                          if not _diagonal_only(be)]  # built before the loop
+        if not self._backends:  # e.g. dualnewton alone: DAQP (a core dependency) takes this QP
+            self._backends = [("daqp", chain.get("daqp", 0, LS_LIMITS))]
 
     def solve(self, qp: TickQP) -> Outcome | str:
         """The least-squares command, or a note listing the failures (then HOLD follows)."""
@@ -72,12 +97,12 @@ class LeastSquares:
 
         h, g = least_squares_qp(qp.hessian, qp.g, qp.jat, qp.f_q, self.rho_p, self._h)
         failures: list[str] = []
-        for name, be in self.chain.backends(0, LS_LIMITS):
-            if _diagonal_only(be):
-                continue  # this dense Hessian is not for it (dualnewton)
+        for name, be in self._backends:  # those that take a dense Hessian (not dualnewton)
             res = self.chain.solve(be, h, g, self._no_a, self._no_b, qp.lower, qp.upper, True)
             x = res.x
-            if res.status is BackendStatus.SOLVED and np.isfinite(x @ x):
+            if (res.status is BackendStatus.SOLVED and np.isfinite(x @ x)) or (
+                    res.status is BackendStatus.FAILED and x.shape == (self.chain.n_a,)
+                    and certified(h, g, x, qp.lower, qp.upper)):
                 return Outcome(np.array(x, dtype=float), AllocationStatus.LEAST_SQUARES, name,
                                res.iterations, 1.0, "; ".join(failures))
             failures.append(f"least squares with {name} failed ({res.detail or res.status})")

@@ -25,7 +25,7 @@ def test_solver_benchmark_on_a_tiny_problem_set(tmp_path):
 def test_allocation_benchmark_runs():
     from benchmarks import allocation
 
-    assert allocation.main(["--ticks", "50", "--lap", "1"]) == 0
+    assert allocation.main(["--ticks", "50", "--lap", "1", "--infeasible", "5"]) == 0
 
 
 def test_capability_benchmark_runs():

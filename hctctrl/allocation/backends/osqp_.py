@@ -30,7 +30,7 @@ from hctctrl.allocation.backends.base import (
 #: Tolerances handed to OSQP (absolute and relative).
 EPS = 1e-9
 #: ADMM iteration cap when :class:`SolveLimits` leaves it to the backend.
-MAX_ITER = 4000
+MAX_ITER = 1000
 
 
 @contextlib.contextmanager
