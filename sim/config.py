@@ -15,6 +15,9 @@ from sim.integrator import INTEGRATORS
 from sim.sensors.planar import SensorParams
 from sim.task import TaskParams
 
+#: Plants a run can use (``SimConfig.plant``): see :func:`sim.loop.lightweight_plant`.
+PLANTS = ("lightweight", "mujoco")
+
 #: Most control ticks of one run (the log takes about 0.5 kB per tick: 0.5 GB).
 MAX_TICKS = 1_000_000
 
@@ -35,6 +38,7 @@ class SimConfig:
     dt: float = 1e-3  # control period [s]
     substeps: int = 1  # plant steps per control tick
     integrator: str = "semi_implicit_euler"
+    plant: str = "lightweight"  # one of PLANTS
     seed: int = 0
     solver: str | None = None  # QP backend of the "qp" allocator
     allocator: str = "qp"  # allocation method: hctctrl.allocation.baselines.METHODS
@@ -65,6 +69,8 @@ class SimConfig:
             raise bad("substeps", self.substeps, "give an integer >= 1")
         if self.integrator not in INTEGRATORS:
             raise bad("integrator", self.integrator, f"use one of {sorted(INTEGRATORS)}")
+        if self.plant not in PLANTS:
+            raise bad("plant", self.plant, f"use one of {list(PLANTS)}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral) \
                 or self.seed < 0:
             raise bad("seed", self.seed, "give an integer >= 0")

@@ -56,7 +56,17 @@ PostureFactory = Callable[[HCTSystem, np.ndarray, float, TaskParams, PlanarFrame
 
 def lightweight_plant(system: HCTSystem, config: SimConfig, contact: MovingContact,
                       frame: PlanarFrame) -> Plant:
-    """The default plant: :class:`sim.plants.lightweight.LightweightPlant`."""
+    """The default plant: ``config.plant`` names it (:data:`sim.config.PLANTS`).
+
+    ``"lightweight"``: :class:`sim.plants.lightweight.LightweightPlant`;
+    ``"mujoco"``: :class:`sim.plants.mujoco.MujocoPlant` (imported here: the
+    ``[mujoco]`` extra).
+    """
+    if config.plant == "mujoco":
+        from sim.plants.mujoco import MujocoPlant
+
+        return MujocoPlant(system, contact, config.current, config.integrator, frame,
+                           dt=config.dt / config.substeps)
     return LightweightPlant(system, contact, config.current, config.integrator, frame)
 
 
@@ -241,6 +251,7 @@ class Loop:
         reason = str(error) if error is not None else ""
         summary = summarize(sys_, data, cfg, wall, n_done, reason, self.alpha0, self.frame)
         summary["posture"] = self.q0.tolist()
+        summary["plant"] = getattr(self.plant, "name", type(self.plant).__name__)
         record = next((h.record for h in hooks if isinstance(h, ProblemRecorder)), None)
         return RunResult(self.label, data, summary, record, sys_, error, dict(log.constants))
 

@@ -287,7 +287,10 @@ def to_mjcf(system: HCTSystem, *, fluid: bool = False, pad: Pad | None = None,
         ET.SubElement(pb, "geom", name="pad", type="box",
                       size=_fmt([pad.half_size, pad.half_size, thick / 2]),
                       pos=_fmt([0.0, 0.0, TIP_RADIUS + thick / 2]), contype="0",
-                      conaffinity="1", rgba="0.3 0.8 0.4 0.6")
+                      conaffinity="1", rgba="0.3 0.8 0.4 0.6",
+                      # in the ellipsoid fluid model with every coefficient zero: the plate
+                      # stands for the environment, not a body in the water
+                      fluidshape="ellipsoid", fluidcoef="0 0 0 0 0")
     if d.cables:
         tendons = ET.SubElement(root, "tendon")
         for c in d.cables:

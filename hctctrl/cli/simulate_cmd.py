@@ -11,6 +11,7 @@ exits with status 130 and a one-line "interrupted" message.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -47,7 +48,7 @@ def _config(args: argparse.Namespace) -> Any:
     overrides: dict[str, Any] = {
         "seed": args.seed, "solver": args.solver, "allocator": args.allocator,
         "dt": 1.0 / args.control_rate,
-        "substeps": args.plant_substeps, "integrator": args.integrator,
+        "substeps": args.plant_substeps, "integrator": args.integrator, "plant": args.plant,
         "current": CurrentParams(amplitude=args.current_variation), "settle": args.settle,
         "duration": args.duration,
     }
@@ -75,6 +76,17 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise HCTError(f"--solver {args.solver} applies to --allocator qp only; "
                        f"--allocator {args.allocator} solves no QP: drop --solver")
     config = _config(args)
+    if config.plant == "mujoco":
+        from sim.plants.mujoco import import_mujoco
+
+        if args.video is not None:  # MuJoCo picks its GL backend when first imported
+            os.environ.setdefault("MUJOCO_GL", "egl")
+        import_mujoco()  # missing: one line saying what to install, before any run
+        if not hct.planar:
+            raise HCTError("--plant mujoco runs the planar task only for now; give a planar "
+                           "model (the spatial cross-checks are in tests/sim)")
+    elif args.video is not None:
+        raise HCTError(f"--video {args.video} renders MuJoCo's scene: add --plant mujoco")
     make_allocator(config.allocator, hct, config.solver)  # a bad solver fails now, not later
     out = Path(args.out)
     if (out / "summary.json").exists():
@@ -93,10 +105,19 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         systems.append(("cable_free", hct.without_cables()))
     results = []
     try:
+        video = None
         for label, sysm in systems:
+            hooks = []
+            if args.video is not None and video is None:  # the first system's run
+                from sim.render import VideoRecorder
+
+                video = VideoRecorder(args.video, frames_dir=args.frames)
+                hooks.append(video)
             with progress_bar(config.n_ticks(), f"simulate {label}", not args.no_progress) as bar:
                 results.append(run(sysm, config, label, bar, record=args.record is not None,
-                                   components=components))
+                                   hooks=hooks, components=components))
+            if video is not None and hooks:
+                print(f"video ({label}): {video.message}", file=sys.stderr)
         written = write_outputs(out, results, config, not args.no_figures, args.record)
     except KeyboardInterrupt:
         print(f"hctctrl simulate: error: interrupted; nothing was written, the outputs in "
@@ -105,7 +126,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     s_dir = "(0, -1)" if hct.planar else "(0, 0, -1)"
     print(f"task: {config.contact.force:g} N along s = {s_dir} on a {config.task.radius:g} m "
           f"circle ({config.task.period:g} s per lap), {config.total_time():.1f} s simulated, "
-          f"metrics after {config.settle_time():.1f} s; allocator {config.allocator}")
+          f"metrics after {config.settle_time():.1f} s; allocator {config.allocator}; "
+          f"plant {config.plant}")
     keys = ["status", "force_rms_error_N", "position_rms_error_m", "max_force_error_N",
             "infeasible_ticks", "saturated_ticks", "thruster_saturated_ticks",
             "real_time_factor", "allocation_median_us", "alpha_max_min_along_path_N"]
@@ -157,6 +179,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    default=1000.0, metavar="HZ", help="control rate [Hz]")
     p.add_argument("--plant-substeps", type=int_in(1, 1000), default=1, metavar="N",
                    help="plant integration steps per control tick")
+    p.add_argument("--plant", choices=["lightweight", "mujoco"], default="lightweight",
+                   help="plant: lightweight (our equations, default) or mujoco (MuJoCo with "
+                   "its fluid model and a real contact; the [mujoco] extra)")
+    p.add_argument("--video", type=output_file(".mp4", ".gif"), default=None, metavar="FILE",
+                   help="render the first run offscreen to FILE.mp4 or .gif (--plant mujoco; "
+                   "needs an OpenGL backend, MUJOCO_GL=egl or osmesa)")
+    p.add_argument("--frames", type=output_dir, default=None, metavar="DIR",
+                   help="with --video: also save a few frames as PNG in DIR")
     p.add_argument("--integrator", choices=["semi_implicit_euler", "rk4"],
                    default="semi_implicit_euler", help="plant integrator")
     p.add_argument("--current-variation", type=finite_float, default=0.0, metavar="M_S",

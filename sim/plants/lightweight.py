@@ -34,6 +34,8 @@ class LightweightPlant:
         Task direction of the contact force.
     """
 
+    name = "lightweight"
+
     def __init__(self, system: HCTSystem, contact: MovingContact, current: CurrentParams,
                  integrator: str = "semi_implicit_euler", frame: PlanarFrame = PLANAR) -> None:
         if integrator not in INTEGRATORS:
