@@ -159,10 +159,11 @@ class HCTSystem:
     def actuation_matrix_into(self, q: FloatArray, out: FloatArray) -> None:
         """Refresh the configuration-dependent entries of J_a^T(q) in ``out``, in place.
 
-        The control-loop path: one compiled call, no validation, no allocation.
-        ``out`` must be a float64 (n_q, n_a) array that :meth:`actuation_matrix`
-        has filled once (``actuation_matrix(q0, out)``): the entries that do not
-        depend on ``q`` are not rewritten.
+        The control-loop path: one compiled call, no validation, no allocation
+        (``self.actuation.fill(q, out)``, see :attr:`actuation`). ``out`` must be
+        a float64 (n_q, n_a) array that :meth:`actuation_matrix` has filled once
+        (``actuation_matrix(q0, out)``): the entries that do not depend on ``q``
+        are not rewritten.
 
         Parameters
         ----------

@@ -48,7 +48,10 @@ class LightweightPlant:
         self.base_current = np.array(system.description.environment.current, dtype=float)
         self.step_fn = INTEGRATORS[integrator]
         # J_a^T: the constant entries once; also compiles the kernel before the loop
-        self._jat = system.actuation_matrix(system.default_configuration())
+        self._actuation = system.actuation  # the public per-tick J_a^T interface
+        self._jat = np.empty((system.n_q, system.n_a))
+        self._actuation.fill_constant(self._jat)
+        self._actuation.fill(system.default_configuration(), self._jat)
         self.f_applied = np.zeros(system.n_a)
         self.reset(system.default_configuration())
 
@@ -85,7 +88,7 @@ class LightweightPlant:
         else:
             terms = self.ev.evaluate(q, qd)
             f_e = self.frame.force_vector(self.contact.force(self.t, terms[2], terms[3] @ qd))
-        self.system.actuation_matrix_into(q, self._jat)
+        self._actuation.fill(q, self._jat)
         return self.ev.acceleration(terms, self._jat, self.f_applied, f_e)
 
     def step(self, applied: np.ndarray, dt: float) -> None:
