@@ -127,6 +127,14 @@ class AllocatorState:
         out.setflags(write=False)
         return out
 
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The box after faults, ``(lower, upper)`` (n_a,) each [N, N m]; read-only copies."""
+        out = (self._lower.copy(), self._upper.copy())
+        for a in out:
+            a.setflags(write=False)
+        return out
+
     def set_available(self, mask: Any) -> None:
         """Mark actuators available (True) or failed (False) from now on.
 

@@ -151,3 +151,17 @@ def test_allocator_too_large_for_f_q_runs_without_the_precheck_and_says_so():
     assert res.status is AllocationStatus.OPTIMAL and res.precheck == "off"
     res = alloc.allocate(q, np.full(system.n_q, 1e6), infeasible="scale")
     assert res.status is AllocationStatus.LEAST_SQUARES and "needs the pre-check" in res.note
+
+
+def test_bounds_follow_faults():
+    """``Allocator.bounds``: the box after faults (a failed actuator at [0, 0]), read-only."""
+    alloc = Allocator(PAPER)
+    lo0, hi0 = PAPER.actuator_bounds()
+    mask = np.ones(8, dtype=bool)
+    mask[4] = False
+    alloc.set_available(mask)
+    lo, hi = alloc.bounds
+    assert lo[4] == hi[4] == 0.0 and np.array_equal(np.delete(lo, 4), np.delete(lo0, 4))
+    assert np.array_equal(np.delete(hi, 4), np.delete(hi0, 4))
+    with pytest.raises(ValueError):
+        lo[0] = 1.0

@@ -72,7 +72,7 @@ class SolveLimits:
     ----------
     max_iter : int, optional
         Iteration cap; None: the backend's own default (1000 active-set
-        iterations for DAQP, 1000 ADMM iterations for OSQP, 1000 outer and
+        iterations for DAQP, 1000 ADMM iterations for OSQP, 100 outer and
         1500 inner iterations for ProxQP), each well under a millisecond on
         the built-in problems (README, allocation benchmark).
     time_limit : float, optional

@@ -23,8 +23,9 @@ from hctctrl.allocation.backends.base import (
 
 #: Absolute tolerance handed to ProxQP (primal and dual).
 EPS_ABS = 1e-9
-#: Outer iteration cap when :class:`SolveLimits` leaves it to the backend.
-MAX_ITER = 1000
+#: Outer iteration cap when :class:`SolveLimits` leaves it to the backend: feasible QPs take
+#: 2-3; 1000 let a failing boundary QP (scale mode, spatial) run 6.8 ms before giving up.
+MAX_ITER = 100
 #: Inner iteration cap per outer iteration (ProxQP's own default).
 MAX_ITER_IN = 1500
 
