@@ -7,13 +7,26 @@ import numbers
 from dataclasses import dataclass, field
 
 from hctctrl.exceptions import SimulationError
+from sim.actuators.joint_motor import JointMotorParams
 from sim.actuators.lag import ActuatorParams
+from sim.actuators.thruster import ThrusterParams
+from sim.actuators.winch import WinchParams
 from sim.controller import ControllerParams
+from sim.disturbance_estimator import DisturbanceEstimatorParams
 from sim.environment import ContactParams, CurrentParams
 from sim.estimator import EstimatorParams
-from sim.integrator import INTEGRATORS
+from sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
+from sim.sensors.navigation import NavigationParams
 from sim.sensors.planar import SensorParams
 from sim.task import TaskParams
+from sim.truth import Dispersion
+
+#: ``SimConfig.truth``: the plant is the nominal model, or drawn from ``dispersion``.
+TRUTHS = ("nominal", "perturbed")
+#: ``SimConfig.actuator_model``: first-order lags, or thrusters/winches/joint motors.
+ACTUATOR_MODELS = ("lag", "real")
+#: ``SimConfig.sensor_model``: pose/encoders/force, or USBL/DVL/IMU/depth/encoders/force.
+SENSOR_MODELS = ("ideal", "navigation")
 
 #: Plants a run can use (``SimConfig.plant``): see :func:`sim.loop.lightweight_plant`.
 PLANTS = ("lightweight", "mujoco")
@@ -32,12 +45,19 @@ class SimConfig:
     a negative seed, an unknown integrator, more than :data:`MAX_TICKS`
     ticks...) it raises :class:`hctctrl.exceptions.SimulationError` naming
     the field, the value and the fix, before anything runs.
+
+    The defaults are the idealised loop (nominal truth, lags, ideal sensors);
+    ``hctctrl simulate`` runs the honest one by default: ``truth="perturbed"``
+    (drawn from ``dispersion`` with the seed, :mod:`sim.truth`),
+    ``actuator_model="real"`` (``thruster``, ``winch``, ``joint_motor``) and
+    ``sensor_model="navigation"`` (``navigation``, fused by the disturbance
+    filter with its own noise model ``disturbance``).
     """
 
     duration: float | None = None  # [s]; default: hold + ramp + one lap + 2 s
     dt: float = 1e-3  # control period [s]
     substeps: int = 1  # plant steps per control tick
-    integrator: str = "semi_implicit_euler"
+    integrator: str = DEFAULT_INTEGRATOR  # rk4: passes the energy test (sim/integrator.py)
     plant: str = "lightweight"  # one of PLANTS
     seed: int = 0
     solver: str | None = None  # QP backend of the "qp" allocator
@@ -50,6 +70,16 @@ class SimConfig:
     estimator: EstimatorParams = field(default_factory=EstimatorParams)
     controller: ControllerParams = field(default_factory=ControllerParams)
     current: CurrentParams = field(default_factory=CurrentParams)
+    truth: str = "nominal"
+    dispersion: Dispersion = field(default_factory=Dispersion)
+    actuator_model: str = "lag"
+    thruster: ThrusterParams = field(default_factory=ThrusterParams)
+    winch: WinchParams = field(default_factory=WinchParams)
+    joint_motor: JointMotorParams = field(default_factory=JointMotorParams)
+    sensor_model: str = "ideal"
+    navigation: NavigationParams = field(default_factory=NavigationParams)
+    disturbance: DisturbanceEstimatorParams = field(
+        default_factory=DisturbanceEstimatorParams)
     max_speed: float = 20.0  # [m/s or rad/s] above this the run is declared diverged
     max_excursion: float = 30.0  # [m] from the start
 
@@ -76,6 +106,12 @@ class SimConfig:
             raise bad("seed", self.seed, "give an integer >= 0")
         if self.settle is not None and not (finite(self.settle) and self.settle >= 0):
             raise bad("settle", self.settle, "give a finite time >= 0 [s] (or None)")
+        for name, allowed in (("truth", TRUTHS), ("actuator_model", ACTUATOR_MODELS),
+                              ("sensor_model", SENSOR_MODELS)):
+            value = getattr(self, name)
+            if value not in allowed:
+                raise SimulationError(f"SimConfig.{name} = {value!r} is unknown; use one of "
+                                      f"{list(allowed)}")
         if not (finite(self.contact.force) and self.contact.force >= 0):
             raise bad("contact.force", self.contact.force, "give a finite force >= 0 [N]")
         if not finite(self.current.amplitude):

@@ -89,6 +89,9 @@ class MotionForceController:
         self.nonlin = np.zeros(n)
         self.n = n
         self.gains = law_gains(params, force)
+        self.s = np.array(frame.s, dtype=float)
+        self.refreshed = False
+        self.contact_gain = np.zeros(n)
         if self.n_e == 3:
             from sim import _spatial_compiled  # lazy: numba only when a loop runs
 
@@ -109,16 +112,24 @@ class MotionForceController:
         self._law(q, qd, float(self.force), ref, mm, nonlin, x_e, j_e, jd, self.gains, 1e-3,
                   self.w_inv, self.posture, self.kp_vec, 0.0, np.empty(self.n), np.empty(self.n))
 
-    def step(self, q: np.ndarray, qd: np.ndarray, f_meas: float, ref: np.ndarray, dt: float
-             ) -> tuple[np.ndarray, AllocationResult]:
+    def step(self, q: np.ndarray, qd: np.ndarray, f_meas: float, ref: np.ndarray, dt: float,
+             disturbance: np.ndarray | None = None) -> tuple[np.ndarray, AllocationResult]:
         """``(f_q, allocation)`` for the estimated state and the (3, 2) task reference.
 
         Steps 1-3 of the module notes run in one compiled call
-        (:func:`sim._compiled.motion_force_law`).
+        (:func:`sim._compiled.motion_force_law`). With an estimated lumped
+        disturbance acceleration ``a_d`` (:mod:`sim.disturbance_estimator`),
+        ``-M a_d`` is fed forward (step 3b): the commanded acceleration is
+        ``qdd - a_d``, so that with the disturbance the vehicle moves as the
+        law asks; the predicted acceleration handed to the filter is then
+        ``qdd - a_d`` too (the filter adds its own ``a_d``).
         """
         p = self.p
-        if self.ticks % p.model_every == 0:
+        self.refreshed = self.ticks % p.model_every == 0
+        if self.refreshed:
             self.mm, self.nonlin, x_e, j_e, jdqd = self.ev.evaluate(q, qd)
+            # acceleration per newton of contact force along s: -M^-1 J_e^T s
+            self.contact_gain = -np.linalg.solve(self.mm, j_e.T @ self.s)
         else:
             x_e, j_e, jdqd = self.ev.end_effector(q, qd)
         self.ticks += 1
@@ -126,6 +137,9 @@ class MotionForceController:
         self.integral = self._law(q, qd, f_meas, ref, self.mm, self.nonlin, x_e, j_e, jdqd,
                                   self.gains, dt, self.w_inv, self.posture, self.kp_vec,
                                   self.integral, qdd, f_q)
+        if disturbance is not None:
+            f_q -= self.mm @ disturbance
+            qdd -= disturbance
         res = self.alloc.allocate(q, f_q)
         self.last_acc = qdd
         return f_q, res

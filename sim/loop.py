@@ -29,8 +29,10 @@ from hctctrl.exceptions import SimulationError
 from hctctrl.model.system import HCTSystem
 from sim.actuators.base import ActuatorBank
 from sim.actuators.lag import lag_bank
+from sim.actuators.real import apply_thruster_gains, real_bank
 from sim.config import SimConfig
 from sim.controller import MotionForceController
+from sim.disturbance_estimator import DisturbanceEstimator
 from sim.environment import MovingContact
 from sim.estimator import StateEstimator
 from sim.frames import PLANAR, PlanarFrame
@@ -40,8 +42,10 @@ from sim.metrics import summarize
 from sim.plants.base import Plant
 from sim.plants.lightweight import LightweightPlant
 from sim.sensors.base import Sensor, ticks_between_samples
+from sim.sensors.navigation import navigation_sensors
 from sim.sensors.planar import planar_sensors
 from sim.task import CircleTask, TaskParams, capable_posture
+from sim.truth import Truth, nominal_truth, perturbed_truth, truth_rng
 
 #: Allocation status -> the small integer stored in the log's ``status`` channel.
 STATUS_CODES = {s: i for i, s in enumerate(AllocationStatus)}
@@ -71,13 +75,28 @@ def lightweight_plant(system: HCTSystem, config: SimConfig, contact: MovingConta
 
 
 def lag_actuators(system: HCTSystem, config: SimConfig) -> ActuatorBank:
-    """The default actuators: first-order lags (:func:`sim.actuators.lag.lag_bank`)."""
+    """The default actuators (``config.actuator_model``): first-order lags or the real models.
+
+    ``"lag"``: :func:`sim.actuators.lag.lag_bank`; ``"real"``:
+    :func:`sim.actuators.real.real_bank` (thrust map, winches with elastic
+    cables, joint motors).
+    """
+    if config.actuator_model == "real":
+        return real_bank(system, config.thruster, config.winch, config.joint_motor)
     return lag_bank(system, config.actuators)
 
 
 def default_sensors(system: HCTSystem, config: SimConfig, frame: PlanarFrame
                     ) -> Sequence[Sensor]:
-    """The default sensors: pose, encoders, force (:func:`sim.sensors.planar.planar_sensors`)."""
+    """The default sensors (``config.sensor_model``).
+
+    ``"ideal"``: pose, encoders, force (:func:`sim.sensors.planar.planar_sensors`);
+    ``"navigation"``: USBL, DVL, IMU, depth, encoders, biased force sensor
+    (:func:`sim.sensors.navigation.navigation_sensors`).
+    """
+    if config.sensor_model == "navigation":
+        bias_rng = np.random.default_rng(np.random.SeedSequence(config.seed, spawn_key=(11,)))
+        return navigation_sensors(config.navigation, system.n_m, frame, bias_rng)
     return planar_sensors(config.sensors, system.n_m, frame)
 
 
@@ -133,7 +152,8 @@ class Loop:
     """
 
     def __init__(self, system: HCTSystem, config: SimConfig, frame: PlanarFrame, plant: Plant,
-                 actuators: ActuatorBank, sensors: Sequence[Sensor], estimator: StateEstimator,
+                 actuators: ActuatorBank, sensors: Sequence[Sensor],
+                 estimator: StateEstimator | DisturbanceEstimator,
                  controller: MotionForceController, allocator: AnyAllocator, task: CircleTask,
                  sensor_rngs: Sequence[np.random.Generator], q0: np.ndarray, alpha0: float,
                  label: str) -> None:
@@ -149,6 +169,7 @@ class Loop:
         self.guard = DivergenceGuard(config.max_speed, config.max_excursion)
         self.f_q = np.zeros(system.n_q)
         self.allocation: Any = None
+        self.truth: Truth = nominal_truth(system)  # build() sets the plant's truth
 
     def run(self, hooks: Iterable[TickHook] = (), progress: Callable[[int], Any] | None = None
             ) -> RunResult:
@@ -190,6 +211,8 @@ class Loop:
                 lane[:] = np.nan
             sched.append((sensor, rng, every, sensor.name, lane))
         dt, substeps = cfg.dt, cfg.substeps
+        # a filter with a lumped disturbance: fed forward by the controller
+        dist = est if isinstance(est, DisturbanceEstimator) else None
         sub_dt = dt / substeps
         l_t, l_q, l_qd, l_qe, l_qde = ch["t"], ch["q"], ch["qd"], ch["q_est"], ch["qd_est"]
         l_xe, l_xr, l_f, l_fe = ch["x_e"], ch["x_ref"], ch["force"], ch["force_est"]
@@ -215,7 +238,10 @@ class Loop:
                 if names:
                     est.update(tuple(names), np.concatenate(zs))
                 ref = task.reference(t)
-                f_q, res = ctrl.step(est.q, est.qd, est.force, ref, dt)
+                f_q, res = ctrl.step(est.q, est.qd, est.force, ref, dt,
+                                     dist.disturbance if dist is not None else None)
+                if dist is not None and ctrl.refreshed:
+                    dist.set_contact_gain(ctrl.contact_gain)
                 self.f_q, self.allocation = f_q, res
                 l_t[k] = t
                 l_q[k] = st.q
@@ -252,6 +278,9 @@ class Loop:
         summary = summarize(sys_, data, cfg, wall, n_done, reason, self.alpha0, self.frame)
         summary["posture"] = self.q0.tolist()
         summary["plant"] = getattr(self.plant, "name", type(self.plant).__name__)
+        summary["truth"] = self.truth.summary()
+        summary["models"] = {"actuators": cfg.actuator_model, "sensors": cfg.sensor_model,
+                             "integrator": cfg.integrator}
         record = next((h.record for h in hooks if isinstance(h, ProblemRecorder)), None)
         return RunResult(self.label, data, summary, record, sys_, error, dict(log.constants))
 
@@ -308,6 +337,8 @@ def build(system: HCTSystem, config: SimConfig, components: Components | None = 
     """
     comp = components if components is not None else Components()
     cfg, frame = config, comp.frame
+    truth = (perturbed_truth(system, cfg.dispersion, truth_rng(cfg.seed))
+             if cfg.truth == "perturbed" else nominal_truth(system))
     force = cfg.contact.force
     q0, alpha0 = comp.posture(system, system.default_configuration().copy(), force, cfg.task,
                               frame)
@@ -315,17 +346,30 @@ def build(system: HCTSystem, config: SimConfig, components: Components | None = 
     contact = MovingContact(cfg.contact, task.z_ref, frame)
     alloc = make_allocator(cfg.allocator, system, cfg.solver)
     f_static = system.bias(q0) + system.end_effector_jacobian(q0).T @ frame.force_vector(force)
-    bank = comp.actuators(system, cfg)
+    # the plant and the actuators are the truth's; the controller, the allocator and
+    # the filter keep the nominal system
+    true_sys = truth.system
+    bank = comp.actuators(true_sys, cfg)
+    if truth.kind != "nominal":
+        apply_thruster_gains(bank, true_sys, truth.thruster_gain)
     bank.reset(alloc.allocate(q0, f_static).f_a)  # start holding the task force
-    plant = comp.plant(system, cfg, contact, frame)
+    plant = comp.plant(true_sys, cfg, contact, frame)
+    if isinstance(plant, LightweightPlant) and truth.current.varies:
+        plant.current_schedule = truth.current.at
     plant.reset(q0)
     sensors = list(comp.sensors(system, cfg, frame))
     # one generator per sensor: adding a sensor leaves the others' noise unchanged
     rngs = [np.random.default_rng(c) for c in np.random.SeedSequence(cfg.seed).spawn(len(sensors))]
     st = plant.state()
-    est = StateEstimator(system.n_q, cfg.dt, q0, force, cfg.estimator, frame)
+    est: StateEstimator | DisturbanceEstimator
+    if cfg.sensor_model == "navigation":
+        est = DisturbanceEstimator(system.n_q, cfg.dt, q0, force, cfg.disturbance, frame)
+    else:
+        est = StateEstimator(system.n_q, cfg.dt, q0, force, cfg.estimator, frame)
     est.initialise({s.name: s.measure(st, r) for s, r in zip(sensors, rngs)
                     if s.name in est.initial_names})
     ctrl = MotionForceController(system, alloc, q0, force, cfg.controller, frame)
-    return Loop(system, cfg, frame, plant, bank, sensors, est, ctrl, alloc, task, rngs, q0,
+    loop = Loop(system, cfg, frame, plant, bank, sensors, est, ctrl, alloc, task, rngs, q0,
                 alpha0, label)
+    loop.truth = truth
+    return loop

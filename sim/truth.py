@@ -25,10 +25,13 @@ added mass                 20 % (rel.)   analytical estimates (ellipsoid, strip
 drag coefficients          20 % (rel.)   empirical quadratic drag: 10-30 %
 cable anchor positions     5 cm / axis   surveyed winch exit and sheave geometry
 thruster gains             5 % (rel.)    unit-to-unit spread and inflow losses
-current offset             0.1 m/s /axis what a current meter or a model misses
+current offset, x          0.1 m/s       what a current meter or a model misses
+current offset, z          0.02 m/s      vertical currents are an order of magnitude
+                                         below horizontal ones away from structures
 current magnitude swing    20 % (rel.)   tidal / turbulent variation, period
                                          U(60, 180) s
-current direction swing    10 deg        period U(120, 300) s
+current heading swing      10 deg        period U(120, 300) s; the x-z plane sees
+                                         the projection of the horizontal current
 =========================  ============  ==========================================
 
 :func:`nominal_truth` gives the truth equal to the nominal model (``--truth
@@ -62,6 +65,7 @@ class Dispersion:
     anchor: float = 0.05
     thruster_gain: float = 0.05
     current_offset: float = 0.1
+    current_offset_vertical: float = 0.02
     current_swing: float = 0.20
     current_turn_deg: float = 10.0
     swing_period: tuple[float, float] = (60.0, 180.0)
@@ -71,9 +75,12 @@ class Dispersion:
 
 @dataclass(frozen=True)
 class SlowCurrent:
-    """A current varying slowly in magnitude and direction around ``mean`` (world, planar).
+    """A current varying slowly in magnitude and heading around ``mean`` (world, planar).
 
-    ``zeta(t) = (1 + swing sin(2 pi t / T_s + p_s)) R(turn sin(2 pi t / T_t + p_t)) mean``.
+    The horizontal current's speed swings and its heading turns out of the
+    x-z plane, which sees its projection; the vertical part stays:
+    ``zeta_x(t) = mean_x (1 + swing sin(2 pi t / T_s + p_s)) cos(turn sin(2 pi t / T_t + p_t))``,
+    ``zeta_z(t) = mean_z``.
     """
 
     mean: tuple[float, float]
@@ -95,9 +102,8 @@ class SlowCurrent:
             return self.mean
         gain = 1.0 + self.swing * math.sin(2 * math.pi * t / self.swing_period + self.swing_phase)
         ang = self.turn * math.sin(2 * math.pi * t / self.turn_period + self.turn_phase)
-        c, s = math.cos(ang), math.sin(ang)
         x, z = self.mean
-        return gain * (c * x - s * z), gain * (s * x + c * z)
+        return x * gain * math.cos(ang), z
 
 
 @dataclass(frozen=True)
@@ -133,6 +139,11 @@ class Truth:
                 "dispersion": None if self.dispersion is None
                 else dataclasses.asdict(self.dispersion),
                 "parameters": dict(self.parameters)}
+
+
+def truth_rng(seed: int) -> np.random.Generator:
+    """The generator of a run's truth draw (independent of the sensors' generators)."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(7,)))
 
 
 def nominal_truth(system: HCTSystem) -> Truth:
@@ -206,14 +217,14 @@ def perturbed_truth(system: HCTSystem, dispersion: Dispersion,
     planar = desc.dimension == "planar"
     vehicle = _body(d, desc.vehicle, rho, planar, disp)
     links = tuple(_body(d, lk, rho, planar, disp) for lk in desc.arm.links)
-    cables = tuple(
-        dataclasses.replace(c, anchor=d.offsets(f"{c.name}.anchor", c.anchor, disp.anchor))
-        for c in desc.cables
-    )
     gains = np.array([d.relative(f"{t.name}.gain", 1.0, disp.thruster_gain)
                       for t in desc.thrusters])
     nominal_cur = desc.environment.current
-    mean = d.offsets("current.mean", nominal_cur, disp.current_offset)
+    off = d.normal(1.0, len(nominal_cur)) * disp.current_offset
+    off[-1] *= disp.current_offset_vertical / disp.current_offset if disp.current_offset else 0.0
+    mean = tuple(float(v) for v in np.asarray(nominal_cur) + off)
+    for i, v in enumerate(mean):
+        d.record[f"current.mean[{i}]"] = v
     swing = abs(float(d.normal(disp.current_swing)))
     turn = math.radians(float(d.normal(disp.current_turn_deg)))
     current = SlowCurrent(
@@ -228,6 +239,12 @@ def perturbed_truth(system: HCTSystem, dispersion: Dispersion,
     d.record.update({"current.swing": swing, "current.turn_rad": turn,
                      "current.swing_period_s": current.swing_period,
                      "current.turn_period_s": current.turn_period})
+    # cables last: a system and its cable-free version drawn with the same seed share
+    # every other parameter
+    cables = tuple(
+        dataclasses.replace(c, anchor=d.offsets(f"{c.name}.anchor", c.anchor, disp.anchor))
+        for c in desc.cables
+    )
     env = dataclasses.replace(desc.environment, current=mean)
     true_desc = dataclasses.replace(
         desc, name=f"{desc.name} (truth)", vehicle=vehicle,

@@ -40,17 +40,38 @@ def record_file(text: str) -> Path:
     return output_file(".npz")(text)
 
 
-def _config(args: argparse.Namespace) -> Any:
+#: The honest models (perturbed truth, real actuators, navigation sensors) are planar;
+#: a spatial run defaults to the idealised ones.
+_HONEST = {"truth": "perturbed", "actuators": "real", "sensors": "navigation"}
+_IDEAL = {"truth": "nominal", "actuators": "lag", "sensors": "ideal"}
+
+
+def _models(args: argparse.Namespace, planar: bool) -> dict[str, str]:
+    """``--truth/--actuators/--sensors`` resolved: honest for planar, ideal for spatial."""
+    chosen = {k: getattr(args, k) for k in _HONEST}
+    if planar:
+        return {k: v if v is not None else _HONEST[k] for k, v in chosen.items()}
+    for k, v in chosen.items():
+        if v is not None and v != _IDEAL[k]:
+            raise HCTError(f"--{k} {v}: the {_HONEST[k]} model is planar only; a spatial "
+                           f"system runs with --{k} {_IDEAL[k]}")
+    return dict(_IDEAL)
+
+
+def _config(args: argparse.Namespace, planar: bool = True) -> Any:
     """The run's :class:`sim.config.SimConfig` (raises SimulationError on a bad combination)."""
     from sim.config import SimConfig
     from sim.environment import ContactParams, CurrentParams
+
+    models = _models(args, planar)
 
     overrides: dict[str, Any] = {
         "seed": args.seed, "solver": args.solver, "allocator": args.allocator,
         "dt": 1.0 / args.control_rate,
         "substeps": args.plant_substeps, "integrator": args.integrator, "plant": args.plant,
         "current": CurrentParams(amplitude=args.current_variation), "settle": args.settle,
-        "duration": args.duration,
+        "duration": args.duration, "truth": models["truth"],
+        "actuator_model": models["actuators"], "sensor_model": models["sensors"],
     }
     if args.force is not None:
         overrides["contact"] = ContactParams(force=args.force)
@@ -75,7 +96,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.solver is not None and args.allocator != "qp":
         raise HCTError(f"--solver {args.solver} applies to --allocator qp only; "
                        f"--allocator {args.allocator} solves no QP: drop --solver")
-    config = _config(args)
+    config = _config(args, hct.planar)
     if config.plant == "mujoco":
         from sim.plants.mujoco import import_mujoco
 
@@ -187,10 +208,22 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "needs an OpenGL backend, MUJOCO_GL=egl or osmesa)")
     p.add_argument("--frames", type=output_dir, default=None, metavar="DIR",
                    help="with --video: also save a few frames as PNG in DIR")
-    p.add_argument("--integrator", choices=["semi_implicit_euler", "rk4"],
-                   default="semi_implicit_euler", help="plant integrator")
+    p.add_argument("--integrator", choices=["rk4", "semi_implicit_euler"],
+                   default="rk4", help="plant integrator (rk4: compiled, keeps the energy of "
+                   "the conservative system; semi_implicit_euler gains about 7 %% in 100 s)")
     p.add_argument("--current-variation", type=finite_float, default=0.0, metavar="M_S",
                    help="amplitude of a slow (60 s) sinusoidal current variation [m/s]")
+    p.add_argument("--truth", choices=["perturbed", "nominal"], default=None,
+                   help="the plant's system: drawn from the documented dispersions with "
+                   "--seed, or the controller's nominal model (default: perturbed; nominal "
+                   "for a spatial system)")
+    p.add_argument("--actuators", choices=["real", "lag"], default=None,
+                   help="thrust map, winches with elastic cables and joint motors (real), "
+                   "or first-order lags (default: real; lag for a spatial system)")
+    p.add_argument("--sensors", choices=["navigation", "ideal"], default=None,
+                   help="USBL, DVL, IMU, depth, encoders and a biased force sensor with a "
+                   "disturbance-estimating filter (navigation), or the ideal pose/encoders/force "
+                   "(default: navigation; ideal for a spatial system)")
     p.add_argument("--record", type=record_file, default=None, metavar="FILE",
                    help="save every allocation problem to this .npz file")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

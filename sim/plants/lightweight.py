@@ -8,12 +8,15 @@ The model is the controller's own (:meth:`hctctrl.HCTSystem.dynamics_evaluator`)
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
+from hctctrl.model.dynamics import PlanarTermsEvaluator
 from hctctrl.model.system import HCTSystem
 from sim.environment import CurrentParams, MovingContact, current_at
 from sim.frames import PLANAR, PlanarFrame
-from sim.integrator import INTEGRATORS
+from sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
 from sim.plants.base import PlantState
 
 
@@ -29,15 +32,23 @@ class LightweightPlant:
     current : CurrentParams
         Optional slow variation of the description's sea current.
     integrator : str
-        A key of :data:`sim.integrator.INTEGRATORS`.
+        A key of :data:`sim.integrator.INTEGRATORS`. ``"rk4"`` runs the four
+        stages in one compiled call (:meth:`hctctrl.model.dynamics.PlanarTermsEvaluator.rk4_step`),
+        with the actuator and contact forces held over the step (a zero-order
+        hold, like the commands); the others call the model once per stage.
     frame : PlanarFrame
         Task direction of the contact force.
+    current_schedule : callable, optional
+        ``t -> (x, z)`` water current [m/s] (e.g. :meth:`sim.truth.SlowCurrent.at`);
+        replaces ``current``'s variation.
     """
 
     name = "lightweight"
 
     def __init__(self, system: HCTSystem, contact: MovingContact, current: CurrentParams,
-                 integrator: str = "semi_implicit_euler", frame: PlanarFrame = PLANAR) -> None:
+                 integrator: str = DEFAULT_INTEGRATOR, frame: PlanarFrame = PLANAR,
+                 current_schedule: Callable[[float], tuple[float, float]] | None = None
+                 ) -> None:
         if integrator not in INTEGRATORS:
             raise ValueError(f"integrator = {integrator!r} is unknown; use {sorted(INTEGRATORS)}")
         self.system = system
@@ -47,6 +58,10 @@ class LightweightPlant:
         self.current_params = current
         self.base_current = np.array(system.description.environment.current, dtype=float)
         self.step_fn = INTEGRATORS[integrator]
+        # planar: RK4 in one compiled call; spatial: the Python RK4 on the model
+        self.compiled_rk4 = integrator == "rk4" and isinstance(self.ev, PlanarTermsEvaluator)
+        self.current_schedule = current_schedule
+        self._tau = np.zeros(system.n_q)
         # J_a^T: the constant entries once; also compiles the kernel before the loop
         self._actuation = system.actuation  # the public per-tick J_a^T interface
         self._jat = np.empty((system.n_q, system.n_a))
@@ -64,6 +79,8 @@ class LightweightPlant:
         self.t = self._t0
         self._cache: tuple | None = None
         self._state: PlantState | None = None
+        if self.current_schedule is not None:
+            self.ev.current = self.current_schedule(self.t)
 
     def state(self) -> PlantState:
         """Tip position, velocity and contact force at the current state and time.
@@ -93,13 +110,24 @@ class LightweightPlant:
 
     def step(self, applied: np.ndarray, dt: float) -> None:
         """Advance by ``dt`` [s] under the applied actuator forces (n_a,) [N, N m]."""
-        if self.current_params.amplitude:
+        if self.current_schedule is None and self.current_params.amplitude:
             cur = current_at(self.base_current, self.current_params, self.t)
             self.ev.current = tuple(cur)
             self._cache = None
+            self._state = None
         self.f_applied = applied
-        self.q, self.qd = self.step_fn(self._acc, self.q, self.qd, dt)
+        if self.compiled_rk4 and isinstance(self.ev, PlanarTermsEvaluator):
+            st = self.state()  # contact force at the start of the step
+            j_e = self._cache[2][3]  # type: ignore[index]
+            self.system.actuation_matrix_into(self.q, self._jat)
+            np.dot(self._jat, applied, out=self._tau)
+            self._tau -= j_e.T @ st.contact  # tau = J_a^T f_a - J_e^T f_e
+            self.q, self.qd = self.ev.rk4_step(self.q, self.qd, self._tau, dt)
+        else:
+            self.q, self.qd = self.step_fn(self._acc, self.q, self.qd, dt)
         self._cache = None
         self._state = None
         self._steps += 1
         self.t = self._t0 + self._steps * dt  # exact multiples: the task reference is cached
+        if self.current_schedule is not None:  # the water of the next step
+            self.ev.current = self.current_schedule(self.t)

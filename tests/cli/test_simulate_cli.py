@@ -100,7 +100,7 @@ def test_help_shows_the_defaults(capsys):
     text = " ".join(capsys.readouterr().out.split())
     for piece in ("control rate [Hz] (default: 1000.0)", "random seed (default: 0)",
                   "(default: hold + ramp + 1 s = 7 s)", "one lap + 2 s = 50 s",
-                  "per control tick (default: 1)", "(default: semi_implicit_euler)",
+                  "per control tick (default: 1)", "(default: rk4)", "(default: perturbed;",
                   "(default 150)"):
         assert piece in text, piece
 

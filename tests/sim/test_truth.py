@@ -13,7 +13,7 @@ from sim.truth import Dispersion, SlowCurrent, nominal_truth, perturbed_truth
 
 def _zero() -> Dispersion:
     names = ("volume", "mass", "com", "cob", "added_mass", "drag", "anchor", "thruster_gain",
-             "current_offset", "current_swing", "current_turn_deg")
+             "current_offset", "current_offset_vertical", "current_swing", "current_turn_deg")
     return dataclasses.replace(Dispersion(), **{n: 0.0 for n in names})
 
 
@@ -56,22 +56,33 @@ def test_dispersions_have_the_documented_spread(paper):
         assert np.max(np.abs(x)) <= disp.clip * sigma + 1e-12
     cur = np.array([t.current.mean for t in draws]) - np.array(d.environment.current)
     assert np.std(cur[:, 0]) == pytest.approx(disp.current_offset, rel=0.15)
+    assert np.std(cur[:, 1]) == pytest.approx(disp.current_offset_vertical, rel=0.15)
 
 
-def test_slow_current_varies_in_magnitude_and_direction():
-    cur = SlowCurrent((0.3, 0.0), swing=0.2, swing_period=100.0, turn=math.radians(10),
+def test_slow_current_varies_in_magnitude_and_heading():
+    cur = SlowCurrent((0.3, 0.01), swing=0.2, swing_period=100.0, turn=math.radians(40),
                       turn_period=200.0, turn_phase=0.5)
     t = np.linspace(0, 400, 4001)
     v = np.array([cur.at(x) for x in t])
-    speed = np.linalg.norm(v, axis=1)
-    ang = np.degrees(np.arctan2(v[:, 1], v[:, 0]))
-    assert speed.min() == pytest.approx(0.24, abs=1e-3)
-    assert speed.max() == pytest.approx(0.36, abs=1e-3)
-    assert np.max(np.abs(ang)) == pytest.approx(10.0, abs=0.05)
-    assert np.max(np.abs(np.diff(speed))) < 2e-3  # slowly: under 2 mm/s per 0.1 s
+    assert v[:, 0].max() <= 0.36 + 1e-12
+    assert v[:, 0].min() >= 0.24 * math.cos(math.radians(40)) - 1e-12
+    assert v[:, 0].max() - v[:, 0].min() > 0.05
+    assert np.all(v[:, 1] == 0.01)  # the vertical part does not swing
+    assert np.max(np.abs(np.diff(v[:, 0]))) < 2e-3  # slowly: under 2 mm/s per 0.1 s
 
 
 def test_nominal_truth_is_the_model(paper):
     truth = nominal_truth(paper)
     assert truth.system is paper and truth.kind == "nominal"
     assert truth.current.at(12.0) == tuple(paper.description.environment.current)
+
+
+def test_cable_free_draw_shares_everything_but_the_cables(paper):
+    """Same seed: the HCT truth and its cable-free truth have the same bodies, gains, current."""
+    from sim.truth import truth_rng
+
+    a = perturbed_truth(paper, Dispersion(), truth_rng(3))
+    b = perturbed_truth(paper.without_cables(), Dispersion(), truth_rng(3))
+    shared = {k: v for k, v in a.parameters.items() if not k.startswith("cable")}
+    assert shared == b.parameters
+    assert np.array_equal(a.thruster_gain, b.thruster_gain) and a.current == b.current

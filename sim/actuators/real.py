@@ -1,0 +1,66 @@
+"""The realistic actuator bank: thrusters, winches with elastic cables, joint motors.
+
+:func:`real_bank` groups :class:`sim.actuators.thruster.ThrusterModel`,
+:class:`sim.actuators.winch.WinchModel` and a joint torque lag
+(:mod:`sim.actuators.joint_motor`); :class:`Gained` applies the true
+thrusters' gains (:mod:`sim.truth`) to any thruster model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hctctrl.model.system import HCTSystem
+from sim.actuators.base import ActuatorBank, ActuatorModel
+from sim.actuators.joint_motor import JointMotorParams
+from sim.actuators.lag import FirstOrderLag
+from sim.actuators.thruster import ThrusterModel, ThrusterParams
+from sim.actuators.winch import WinchModel, WinchParams
+from sim.plants.base import PlantState
+
+
+class Gained:
+    """``gain * model``: what a true actuator with an unknown gain delivers.
+
+    Parameters
+    ----------
+    model : ActuatorModel
+        The actuator model of one kind.
+    gain : numpy.ndarray
+        Gain per actuator of that kind [-].
+    """
+
+    def __init__(self, model: ActuatorModel, gain: np.ndarray) -> None:
+        self.model = model
+        self.gain = np.array(gain, dtype=float)
+        self._out = np.zeros(self.gain.shape)
+
+    def reset(self, applied0: np.ndarray) -> np.ndarray:
+        """Reset the model; the gained forces."""
+        np.multiply(self.gain, self.model.reset(applied0), out=self._out)
+        return self._out
+
+    def step(self, command: np.ndarray, dt: float, state: PlantState) -> np.ndarray:
+        """Step the model; the gained forces."""
+        np.multiply(self.gain, self.model.step(command, dt, state), out=self._out)
+        return self._out
+
+
+def real_bank(system: HCTSystem, thruster: ThrusterParams, winch: WinchParams,
+              joint: JointMotorParams) -> ActuatorBank:
+    """Thrusters, winches (on the cable geometry of ``system``, the true one) and joint motors."""
+    lo, hi = system.actuator_bounds()
+    th, jo = system.thrusters, system.joints
+    models: dict[str, ActuatorModel] = {
+        "thruster": ThrusterModel(lo[th], hi[th], thruster),
+        "joint": FirstOrderLag(joint.tau, lo[jo], hi[jo]),
+    }
+    if system.n_c:
+        models["cable"] = WinchModel(system, winch)
+    return ActuatorBank(system, models)
+
+
+def apply_thruster_gains(bank: ActuatorBank, system: HCTSystem, gain: np.ndarray) -> None:
+    """Wrap the bank's thruster model in :class:`Gained` (the truth's thruster gains)."""
+    th = system.thrusters
+    bank.parts = [(sl, Gained(model, gain) if sl == th else model) for sl, model in bank.parts]

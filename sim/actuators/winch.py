@@ -1,0 +1,140 @@
+"""Winch model: a tension loop of finite bandwidth on a winch with inertia and an elastic cable.
+
+Per cable (``sim.actuators._kernels.winch_step``, ``substeps`` semi-implicit
+Euler steps per control tick):
+
+* **cable**: a linear spring of axial stiffness ``EA / L0`` on the unstretched
+  free length ``L0`` paid out; tension ``T = EA (L - L0) / L0`` when taut,
+  0 when slack, with ``L`` the geometric length from the winch exit A_j to
+  the attachment B_j of the *true* system (linear in time over a tick, from
+  the plant's state);
+* **winch**: drum radius ``r``, inertia ``J`` (drum, gearbox and motor
+  reflected to the drum), viscous friction ``b``:
+  ``J omega_dot = r T - tau_m - b omega``, ``L0_dot = r omega`` (positive
+  omega pays out);
+* **tension loop**: ``tau_m = r (T_d + K_p e + K_i int e + K_d de/dt)``,
+  ``e = T_d - T`` on the measured tension (a load cell at the exit), with the
+  motor torque limited to ``torque_factor * r * f_max`` (the integral stops
+  while the torque is saturated); ``T_d`` is the command clipped to
+  ``[0, f_max]``.
+
+For a fixed vehicle the loop is a second-order system with natural
+frequency ``sqrt(EA r^2 (1 + K_p) / (L0 J))``: about 45 rad/s (7 Hz) for the
+paper's 27 m cables with the defaults, damping ratio about 0.7.
+
+Defaults (a 1 kN electric winch; values typical, not one product's):
+
+* ``EA = 1.4 MN``: 6 mm steel wire rope, metallic area about 0.4 d^2 =
+  14.4 mm^2 and a rope modulus of about 100 GPa (Feyrer, *Wire Ropes*,
+  Springer 2007, ch. 1); 1.9 cm of stretch at 1 kN on 27 m;
+* drum radius 0.1 m, reflected inertia 0.5 kg m^2 (a geared motor: rotor
+  2e-4 kg m^2 through a 50:1 gearbox), friction 1 N m s;
+* motor torque up to 1.2 times what the rated tension needs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hctctrl.model.system import HCTSystem
+from sim.plants.base import PlantState
+
+
+@dataclass(frozen=True)
+class WinchParams:
+    """Winch and cable parameters (module notes) [N, m, kg m^2, N m s, -, 1/s, s]."""
+
+    ea: float = 1.4e6
+    radius: float = 0.1
+    inertia: float = 0.5
+    friction: float = 1.0
+    kp: float = 1.0
+    ki: float = 5.0
+    kd: float = 0.06
+    torque_factor: float = 1.2
+    substeps: int = 4
+
+
+class WinchModel:
+    """The cables' slice of ``f_a`` (implements :class:`sim.actuators.base.ActuatorModel`).
+
+    Parameters
+    ----------
+    system : HCTSystem
+        The *true* planar system (its cable anchors and attachments).
+    params : WinchParams
+    """
+
+    def __init__(self, system: HCTSystem, params: WinchParams) -> None:
+        self.p = params
+        cables = system.description.cables
+        n = len(cables)
+        self.anchor = np.array([c.anchor for c in cables], dtype=float).reshape(n, 2)
+        self.attach = np.array([c.attachment for c in cables], dtype=float).reshape(n, 2)
+        self.upper = np.array([c.f_max for c in cables], dtype=float)
+        self.ea = np.full(n, params.ea)
+        self.radius = np.full(n, params.radius)
+        self.inertia = np.full(n, params.inertia)
+        self.friction = np.full(n, params.friction)
+        self.kp = np.full(n, params.kp)
+        self.ki = np.full(n, params.ki)
+        self.kd = np.full(n, params.kd)
+        self.torque_max = params.torque_factor * params.radius * self.upper
+        self.free = np.zeros(n)
+        self.omega = np.zeros(n)
+        self.integ = np.zeros(n)
+        self.tension = np.zeros(n)
+        self.f = np.zeros(n)
+        from sim.actuators._kernels import winch_step  # lazy: numba only when a loop runs
+
+        self._kernel = winch_step
+        self._pending = True  # the free lengths are set at the first step, from the state
+        ro = np.zeros(n)
+        ro.setflags(write=False)
+        for cmd in (np.zeros(n), ro):  # compile now for both kinds of command arrays
+            self._kernel(cmd, 1e-3, params.substeps, np.ones(n), np.zeros(n), self.upper,
+                         self.ea, self.radius, self.inertia, self.friction, self.kp, self.ki,
+                         self.kd, self.torque_max, np.ones(n), np.zeros(n), np.zeros(n),
+                         np.zeros(n), np.zeros(n))
+
+    def lengths(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Geometric cable lengths [m] and their rates [m/s] at ``(q, qd)`` (vehicle pose)."""
+        c, s = math.cos(q[2]), math.sin(q[2])
+        bx, bz = self.attach[:, 0], self.attach[:, 1]
+        # world attachment point p + R b, R = [[c, s], [-s, c]]; its velocity
+        px = q[0] + c * bx + s * bz
+        pz = q[1] - s * bx + c * bz
+        vx = qd[0] + qd[2] * (-s * bx + c * bz)
+        vz = qd[1] + qd[2] * (-c * bx - s * bz)
+        dx, dz = self.anchor[:, 0] - px, self.anchor[:, 1] - pz
+        length = np.sqrt(dx * dx + dz * dz)
+        rate = -(dx * vx + dz * vz) / length
+        return length, rate
+
+    def reset(self, applied0: np.ndarray) -> np.ndarray:
+        """Unreachable without a state: call :meth:`reset_at`; here the tension is only stored."""
+        self.tension = np.clip(np.asarray(applied0, dtype=float), 0.0, self.upper)
+        self._pending = True
+        self.f = self.tension.copy()
+        return self.f
+
+    def _settle(self, q: np.ndarray) -> None:
+        length, _ = self.lengths(q, np.zeros(3))
+        # L0 with EA (L - L0) / L0 = T  ->  L0 = EA L / (EA + T)
+        self.free = self.ea * length / (self.ea + self.tension)
+        self.omega[:] = 0.0
+        self.integ[:] = 0.0
+        self._pending = False
+
+    def step(self, command: np.ndarray, dt: float, state: PlantState) -> np.ndarray:
+        """Advance by ``dt`` [s] towards the commanded tensions [N]; the applied tensions [N]."""
+        if self._pending:
+            self._settle(state.q)
+        length, rate = self.lengths(state.q, state.qd)
+        self._kernel(command, dt, self.p.substeps, length, rate, self.upper, self.ea,
+                     self.radius, self.inertia, self.friction, self.kp, self.ki, self.kd,
+                     self.torque_max, self.free, self.omega, self.integ, self.tension, self.f)
+        return self.f

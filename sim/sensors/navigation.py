@@ -1,0 +1,180 @@
+"""Realistic planar navigation and wrist sensors: USBL, DVL, IMU, depth, encoders, force.
+
+Each sensor measures the *true* state (:class:`sim.plants.base.PlantState`) at
+its own rate with its own noise; drifting biases are random walks advanced by
+the time since the sensor's previous sample. The estimator never reads these
+noise levels: it has its own model (:class:`sim.estimator.EstimatorParams`).
+
+==========  =======  ==================================================  =====================
+sensor      rate     true noise                                          basis (typical)
+==========  =======  ==================================================  =====================
+usbl        5 Hz     position (x, z), ``sqrt(2 cm^2 + (0.2 % range)^2)``  USBL 0.1-0.5 % of slant
+                     per axis, range from the transceiver (platform,       range (e.g. Sonardyne
+                     x = 25 m, z = 0)                                      Mini-Ranger 2, Evologics
+                                                                           S2CR USBL), 1-10 Hz
+dvl         8 Hz     velocity (x, z) in the world (a DVL with AHRS),      Nortek DVL1000: +-0.1 %
+                     5 mm/s                                               +-0.1 cm/s long term,
+                                                                          mm/s single ping
+imu         100 Hz   pitch 3.5 mrad (0.2 deg) + bias random walk          Xsens MTi-630 AHRS: 0.2
+                     1e-4 rad/s^0.5; pitch rate 1.2 mrad/s + bias          deg pitch, 0.007 deg/s
+                     random walk 2e-5 rad/s/s^0.5                          /sqrt(Hz), 8 deg/h
+depth       10 Hz    z, 5 mm                                              pressure sensor, 2 mm
+                                                                          resolution (MS5837-30BA)
+encoders    250 Hz   joint angles, 1.1e-4 rad                             14-bit absolute encoder
+                                                                          (quantisation/sqrt 12)
+force       250 Hz   force along s, 0.5 N + bias: N(0, 0.5 N) left after  sealed 6-axis wrist
+                     the tare, random walk 0.02 N/s^0.5                   sensor (assumption)
+==========  =======  ==================================================  =====================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.frames import PlanarFrame
+from sim.plants.base import PlantState
+from sim.sensors.base import GaussianNoise, Sensor
+from sim.sensors.planar import CoordinateSensor
+
+
+@dataclass(frozen=True)
+class NavigationParams:
+    """True rates [Hz] and noise levels [SI] of :func:`navigation_sensors` (module table)."""
+
+    usbl_rate: float = 5.0
+    usbl_floor: float = 0.02
+    usbl_fraction: float = 0.002
+    usbl_origin: tuple[float, float] = (25.0, 0.0)
+    dvl_rate: float = 8.0
+    dvl_std: float = 0.005
+    imu_rate: float = 100.0
+    pitch_std: float = 3.5e-3
+    pitch_bias_walk: float = 1e-4
+    rate_std: float = 1.2e-3
+    rate_bias_walk: float = 2e-5
+    depth_rate: float = 10.0
+    depth_std: float = 0.005
+    encoder_rate: float = 250.0
+    encoder_std: float = 1.1e-4
+    force_rate: float = 250.0
+    force_std: float = 0.5
+    force_bias: float = 0.5
+    force_bias_walk: float = 0.02
+
+
+class _Walk:
+    """A random-walk bias ``b += sigma sqrt(dt) N(0, 1)`` advanced at each sample."""
+
+    def __init__(self, sigma: np.ndarray, initial: np.ndarray | None = None) -> None:
+        self.sigma = np.asarray(sigma, dtype=float)
+        self.value = np.zeros(self.sigma.shape) if initial is None else np.array(initial)
+        self.t = -math.inf
+
+    def advance(self, t: float, rng: np.random.Generator) -> np.ndarray:
+        if math.isfinite(self.t) and t > self.t:
+            self.value = self.value + self.sigma * math.sqrt(t - self.t) * rng.standard_normal(
+                self.sigma.shape)
+        self.t = t
+        return self.value
+
+
+class UsblSensor:
+    """Vehicle position (x, z) [m], noise growing with the slant range (``name = "usbl"``)."""
+
+    name = "usbl"
+
+    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+        self.frame, self.p, self.rate = frame, params, float(params.usbl_rate)
+        self.origin = np.array(params.usbl_origin, dtype=float)
+
+    def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
+        """Position plus range-dependent noise."""
+        pos = state.q[self.frame.position]
+        rng_m = float(np.linalg.norm(pos - self.origin))
+        std = math.hypot(self.p.usbl_floor, self.p.usbl_fraction * rng_m)
+        return pos + std * rng.standard_normal(2)
+
+
+class DvlSensor:
+    """Vehicle velocity (x, z) in the world [m/s] (``name = "dvl"``)."""
+
+    name = "dvl"
+
+    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+        self.frame, self.rate = frame, float(params.dvl_rate)
+        self.noise = GaussianNoise([params.dvl_std] * 2)
+
+    def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
+        """Velocity plus noise."""
+        return state.qd[self.frame.position] + self.noise.sample(rng)
+
+
+class ImuSensor:
+    """Pitch [rad] and pitch rate [rad/s] with drifting biases (``name = "imu"``)."""
+
+    name = "imu"
+
+    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+        self.frame, self.rate = frame, float(params.imu_rate)
+        self.noise = GaussianNoise([params.pitch_std, params.rate_std])
+        self.bias = _Walk(np.array([params.pitch_bias_walk, params.rate_bias_walk]))
+        self.index = frame.pose.start + 2  # pitch within (x, z, theta)
+
+    def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
+        """Pitch and rate plus bias plus noise."""
+        b = self.bias.advance(state.t, rng)
+        i = self.index
+        return np.array([state.q[i], state.qd[i]]) + b + self.noise.sample(rng)
+
+
+class DepthSensor:
+    """Vehicle depth z [m] (``name = "depth"``)."""
+
+    name = "depth"
+
+    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+        self.rate = float(params.depth_rate)
+        self.index = frame.position.start + 1
+        self.noise = GaussianNoise([params.depth_std])
+
+    def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
+        """Depth plus noise, shape (1,)."""
+        return state.q[self.index : self.index + 1] + self.noise.sample(rng)
+
+
+class BiasedForceSensor:
+    """Contact force along s [N] with noise and a drifting bias (``name = "force"``)."""
+
+    name = "force"
+
+    def __init__(self, frame: PlanarFrame, params: NavigationParams,
+                 rng: np.random.Generator) -> None:
+        self.frame, self.rate = frame, float(params.force_rate)
+        self.noise = GaussianNoise([params.force_std])
+        self.bias = _Walk(np.array([params.force_bias_walk]),
+                          np.array([params.force_bias * float(rng.standard_normal())]))
+
+    def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
+        """Force along s plus bias plus noise, shape (1,)."""
+        b = self.bias.advance(state.t, rng)
+        return self.frame.along_s(state.contact) + b + self.noise.sample(rng)
+
+
+def navigation_sensors(params: NavigationParams, n_m: int, frame: PlanarFrame,
+                       rng: np.random.Generator) -> list[Sensor]:
+    """USBL, DVL, IMU, depth, encoders and the biased force sensor (module table).
+
+    ``rng`` draws the force sensor's initial bias (the run's seed).
+    """
+    return [
+        UsblSensor(frame, params),
+        DvlSensor(frame, params),
+        ImuSensor(frame, params),
+        DepthSensor(frame, params),
+        CoordinateSensor("encoders", frame.joints, GaussianNoise([params.encoder_std] * n_m),
+                         params.encoder_rate),
+        BiasedForceSensor(frame, params, rng),
+    ]

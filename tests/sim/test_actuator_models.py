@@ -1,0 +1,135 @@
+"""Realistic actuator models: thrust map, dead band, slew, lag; winch tension loop; gains."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from hctctrl import models
+from sim.actuators.joint_motor import JointMotorParams
+from sim.actuators.real import Gained, real_bank
+from sim.actuators.thruster import ThrusterModel, ThrusterParams
+from sim.actuators.winch import WinchModel, WinchParams
+from sim.plants.base import PlantState
+
+
+def _state(q, qd=None, t=0.0):
+    q = np.asarray(q, dtype=float)
+    qd = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
+    return PlantState(t, q, qd, np.zeros(2), np.zeros(2), np.zeros(2))
+
+
+def _run(model, command, seconds, dt=1e-3, state=None):
+    state = state if state is not None else _state(np.zeros(5))
+    out = []
+    for _k in range(int(round(seconds / dt))):
+        out.append(model.step(np.asarray(command, dtype=float), dt, state).copy())
+    return np.array(out)
+
+
+def test_thruster_static_map_is_asymmetric_and_inverted_by_the_driver():
+    """Full reverse gives -75 N, forward 75 N needs only sqrt(0.8) of full speed."""
+    lo, hi = np.full(2, -75.0), np.full(2, 75.0)
+    th = ThrusterModel(lo, hi, ThrusterParams())
+    assert th.k_rev == pytest.approx([75.0, 75.0]) and th.k_fwd == pytest.approx([93.75] * 2)
+    assert th.speed_for(np.array([75.0, -75.0])) == pytest.approx([math.sqrt(0.8), -1.0])
+    th.reset(np.zeros(2))
+    out = _run(th, [40.0, -40.0], 2.0)
+    assert out[-1] == pytest.approx([40.0, -40.0], rel=1e-6)  # settled: the map is exact
+
+
+def test_thruster_dead_band_slew_and_lag():
+    p = ThrusterParams()
+    lo, hi = np.full(1, -75.0), np.full(1, 75.0)
+    th = ThrusterModel(lo, hi, p)
+    th.reset(np.zeros(1))
+    # dead band: 6.25 % of the command is (0.0625)^2 * 93.75 = 0.366 N of thrust
+    assert _run(th, [0.3], 1.0)[-1, 0] == 0.0
+    assert _run(th, [0.5], 2.0)[-1, 0] == pytest.approx(0.5, rel=1e-6)
+    # slew: from rest to full forward, the speed command moves at most 4 per second
+    th.reset(np.zeros(1))
+    _run(th, [75.0], 0.1)
+    assert th.u_slew[0] == pytest.approx(0.4, abs=1e-9)
+    # lag: with the slew limit out of the way, 63 % of the speed step after tau
+    fast = ThrusterModel(lo, hi, dataclasses.replace(p, slew=1e9))
+    fast.reset(np.zeros(1))
+    _run(fast, [75.0], p.tau)
+    assert fast.speed[0] / math.sqrt(0.8) == pytest.approx(1 - math.exp(-1), abs=2e-3)
+
+
+def test_gained_model_scales_the_thrust():
+    th = ThrusterModel(np.full(2, -75.0), np.full(2, 75.0), ThrusterParams())
+    g = Gained(th, np.array([1.1, 0.9]))
+    assert g.reset(np.array([50.0, -50.0])) == pytest.approx([55.0, -45.0])
+
+
+def _winch(ea=1.4e6, **kw):
+    system = models.paper_planar()
+    return system, WinchModel(system, dataclasses.replace(WinchParams(ea=ea), **kw))
+
+
+def test_winch_starts_at_the_commanded_tension_and_tracks_a_step():
+    system, w = _winch()
+    q = np.array([25.0, 10.0, -0.175, 0.25, 0.0])
+    st = _state(q)
+    w.reset(np.array([200.0, 200.0]))
+    first = w.step(np.array([200.0, 200.0]), 1e-3, st)
+    assert first == pytest.approx([200.0, 200.0], abs=1e-6)
+    out = _run(w, [600.0, 300.0], 1.0, state=st)
+    assert out[-1] == pytest.approx([600.0, 300.0], rel=0.01)
+    # finite bandwidth: not there after 10 ms; within 2 % for good after about 0.3 s
+    assert abs(out[9, 0] - 600.0) > 100.0
+    outside = np.nonzero(np.abs(out[:, 0] - 600.0) > 12.0)[0]
+    assert 0.05 < (outside[-1] + 1) * 1e-3 < 0.5
+    assert np.all(out >= 0.0)
+
+
+def test_winch_natural_frequency_matches_the_hand_formula():
+    """P-only loop (no D, no I, no friction): omega_n = sqrt(EA r^2 (1 + K_p) / (L0 J))."""
+    system, w = _winch(kd=0.0, ki=0.0, friction=0.0, substeps=20)
+    q = np.array([25.0, 10.0, -0.175, 0.25, 0.0])
+    st = _state(q)
+    w.reset(np.array([300.0, 300.0]))
+    w.step(np.array([300.0, 300.0]), 1e-4, st)
+    l0 = w.free[0]
+    out = _run(w, [350.0, 300.0], 0.5, dt=1e-4, state=st)[:, 0] - 350.0
+    crossings = np.where(np.diff(np.sign(out)) != 0)[0]
+    period = 2 * np.mean(np.diff(crossings)) * 1e-4
+    p = w.p
+    expect = math.sqrt(p.ea * p.radius**2 * (1 + p.kp) / (l0 * p.inertia))
+    assert 2 * math.pi / period == pytest.approx(expect, rel=0.02)
+
+
+def test_winch_pays_out_as_the_vehicle_moves_away_and_never_pushes():
+    system, w = _winch()
+    q = np.array([25.0, 10.0, -0.175, 0.25, 0.0])
+    w.reset(np.array([300.0, 300.0]))
+    dt = 1e-3
+    errs = []
+    for k in range(2000):  # the vehicle moves +x at 0.2 m/s: cable 1 lengthens, cable 2 shortens
+        qk = q + np.array([0.2 * k * dt, 0, 0, 0, 0])
+        out = w.step(np.array([300.0, 300.0]), dt, _state(qk, [0.2, 0, 0, 0, 0]))
+        errs.append(out.copy() - 300.0)
+    errs = np.array(errs)
+    assert np.max(np.abs(errs[1000:])) < 5.0  # tracks once the winch has caught up
+    w2 = _winch()[1]
+    w2.reset(np.array([50.0, 50.0]))
+    out = _run(w2, [-500.0, 0.0], 1.0, state=_state(q))
+    assert np.all(out >= 0.0)
+
+
+def test_real_bank_on_the_paper_system():
+    system = models.paper_planar()
+    bank = real_bank(system, ThrusterParams(), WinchParams(), JointMotorParams())
+    lo, hi = system.actuator_bounds()
+    f0 = np.clip(np.zeros(system.n_a) + 30.0, lo, hi)
+    bank.reset(f0)
+    st = _state(np.array([25.0, 10.0, -0.175, 0.25, 0.0]))
+    for _ in range(3000):
+        out = bank.step(f0, 1e-3, st)
+    assert out == pytest.approx(f0, rel=1e-3)
+    free = real_bank(system.without_cables(), ThrusterParams(), WinchParams(), JointMotorParams())
+    assert len(free.parts) == 2

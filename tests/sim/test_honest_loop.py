@@ -1,0 +1,43 @@
+"""The honest closed loop: perturbed truth, real actuators and sensors, disturbance filter."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hctctrl import models
+from hctctrl.exceptions import SimulationError
+from sim.config import SimConfig
+from sim.runner import run
+
+HONEST = {"truth": "perturbed", "actuator_model": "real", "sensor_model": "navigation"}
+
+
+@pytest.fixture(scope="module")
+def honest_run():
+    cfg = SimConfig(duration=12.0, seed=3, **HONEST)
+    return run(models.paper_planar(), cfg, "hct")
+
+
+def test_honest_run_holds_the_task(honest_run):
+    s = honest_run.summary
+    assert s["status"] == "completed"
+    assert s["force_rms_error_N"] < 5.0 and s["position_rms_error_m"] < 0.03
+    assert s["truth"]["kind"] == "perturbed" and s["truth"]["parameters"]
+    assert s["models"] == {"actuators": "real", "sensors": "navigation", "integrator": "rk4"}
+
+
+def test_the_plant_is_not_the_controllers_model(honest_run):
+    """The controller's estimate is not the truth, and the truth differs from the nominal model."""
+    log = honest_run.log
+    err = np.abs(log["q_est"][:, :2] - log["q"][:, :2])
+    assert np.max(err) > 1e-3  # the USBL is centimetric
+    params = honest_run.summary["truth"]["parameters"]
+    assert params["vehicle.volume"] != models.paper_planar().description.vehicle.volume
+
+
+def test_unknown_model_names_are_refused():
+    with pytest.raises(SimulationError, match="truth = 'exact' is unknown"):
+        SimConfig(truth="exact")
+    with pytest.raises(SimulationError, match="actuator_model"):
+        SimConfig(actuator_model="ideal")
