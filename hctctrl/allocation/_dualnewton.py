@@ -63,6 +63,9 @@ SOLVED, INFEASIBLE, MAX_ITER, STALLED, BAD_DATA, UNCERTIFIED = 0, 1, 2, 3, 4, 5
 PIVOT_REL = 1e-13
 #: Relative equality residual at which the iteration stops.
 STOP_REL = 1e-13
+#: After this many iterations the loop also stops once the residual is within CERT_REL
+#: (degenerate requests can creep at rounding level; the KKT check still decides).
+LATE_ITER = 15
 #: Relative KKT tolerance of the certificate (equality, stationarity, multiplier signs).
 CERT_REL = 1e-9
 #: Relative rounding allowed in a sum of products (a few thousand eps).
@@ -562,6 +565,8 @@ def solve(d, g, a, b, lower, upper, y, x, work, info, max_iter):  # pragma: no c
         if rn != rn:
             info[0] = math.nan
             return BAD_DATA, iters
+        if iters >= LATE_ITER and rn <= CERT_REL * scale_x:
+            break  # slow (degenerate) progress already within the certificate's tolerance
         if rn < 0.5 * best:
             best = rn
             stall = 0
