@@ -90,10 +90,13 @@ def circle_path(
     n_points: int = 360,
     substeps: int = 10,
     tol: float = 1e-9,
+    plane: tuple[int, int] | None = None,
 ) -> CirclePath:
     """The paper's circular end-effector path turned into configurations (Section V).
 
-    The circle lies in the x-z plane (spatial systems: at the start's y), starts
+    The circle lies in the x-z plane (spatial systems: at the start's y; or in
+    the plane of the world axes ``plane``, e.g. ``(0, 1)`` for the horizontal
+    x-y circle of the spatial closed-loop task), starts
     at the end-effector position of
     ``q0`` (default: the system's default configuration) and has its centre
     ``radius`` behind it along -x, so ``x_e(a) = centre + radius (cos a, sin a)``
@@ -106,19 +109,25 @@ def circle_path(
     substeps = as_int("substeps", substeps, CapabilityError, low=1)
     tol = as_float("tol", tol, CapabilityError, low=0.0, low_open=True, unit="m")
     start = system.end_effector_position(q)
-    plane = [0, system.n_e - 1]  # x and z (spatial: y stays at its start value)
-    centre = start[plane] - np.array([r, 0.0])
+    if plane is None:
+        axes = [0, system.n_e - 1]  # x and z (spatial: y stays at its start value)
+    else:
+        axes = [int(a) for a in plane]
+        if len(axes) != 2 or axes[0] == axes[1] or not all(0 <= a < system.n_e for a in axes):
+            raise CapabilityError(f"plane = {plane!r} must be two different world axes in "
+                                  f"0..{system.n_e - 1} (e.g. (0, 1) for x-y)")
+    centre = start[axes] - np.array([r, 0.0])
     qs = np.empty((angles.size, system.n_q))
     targets = circle_point(centre, r, angles)
     full = np.repeat(start[None, :], angles.size, axis=0)
-    full[:, plane] = targets
+    full[:, axes] = targets
     qs[0] = q
     worst = 0.0
     tangent = np.zeros(system.n_e)
     for i in range(1, angles.size):
         for a in np.linspace(angles[i - 1], angles[i], substeps + 1)[1:]:
             _, je = system.end_effector(q)
-            tangent[plane] = r * np.array([-np.sin(a), np.cos(a)])
+            tangent[axes] = r * np.array([-np.sin(a), np.cos(a)])
             q = q + np.linalg.pinv(je) @ (tangent * (angles[i] - angles[i - 1]) / substeps)
         q = _correct(system, q, full[i], tol)
         qs[i] = q

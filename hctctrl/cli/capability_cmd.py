@@ -80,10 +80,14 @@ def cmd_capability(args: argparse.Namespace) -> int:
     free = hct.without_cables()
     t0 = time.perf_counter()
     q0 = posture(hct, args.depth, args.pitch, args.arm)
+    if args.plane == "xy" and (hct.planar or path_kind == "vehicle"):
+        raise HCTError("--plane xy (the horizontal circle of the spatial task) needs a spatial "
+                       "model and --path min-norm; drop --plane or change the model/path")
     if path_kind == "vehicle":
         path = vehicle_circle_path(hct, q0, radius=args.radius, n_points=args.points)
     else:
-        path = circle_path(hct, q0, radius=args.radius, n_points=args.points)
+        path = circle_path(hct, q0, radius=args.radius, n_points=args.points,
+                           plane=(0, 1) if args.plane == "xy" else None)
     results = {}
     k = path.q.shape[0]
     for label, sysm in (("hct", hct), ("cable_free", free)):
@@ -104,6 +108,15 @@ def cmd_capability(args: argparse.Namespace) -> int:
             staged.append(capability_figure(stage / "capability.png", path, results, args.task,
                                             subtitle=f"{hct.name}: {reading}",
                                             paper_lines=args.paper))
+            if hct.n_e == 3:  # the 3-D F_e at the path start, drawn as two sections
+                from hctctrl.capability import end_effector_force_set
+                from hctctrl.capability.sections import force_set_sections_figure
+
+                sets = {label: end_effector_force_set(sysm, path.q[0])
+                        for label, sysm in (("HCT (with cables)", hct), ("cable-free", free))}
+                staged.append(force_set_sections_figure(
+                    stage / "force_sets.png", sets, args.task,
+                    title=f"{hct.name}: F_e at the path start (static, with the current)"))
         except ImportError as exc:
             print(f"note: no figure ({exc})", file=sys.stderr)
         for f in staged:
@@ -112,6 +125,8 @@ def cmd_capability(args: argparse.Namespace) -> int:
         shutil.rmtree(stage, ignore_errors=True)
     csv_path = out / "capability.csv"
     fig_path = out / "capability.png" if len(staged) > 1 else None
+    if len(staged) > 2:
+        print(f"wrote {out / 'force_sets.png'} (F_e sections at the path start)")
     print(f"system {hct.name}, direction s = {s.tolist()}, task level {args.task:g} N, "
           f"{k} points, radius {args.radius:g} m (max EE error {path.max_error:.1e} m)")
     print(f"  {reading}")
@@ -209,6 +224,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "spatial; z points down)")
     p.add_argument("--task", type=finite_float, default=150.0,
                    help="task force level alpha_0 [N] (default 150)")
+    p.add_argument("--plane", choices=("xz", "xy"), default="xz",
+                   help="plane of the circle: xz (vertical, the paper's; default) or xy "
+                   "(horizontal, the spatial closed-loop task's; spatial models, min-norm path)")
     p.add_argument("--radius", type=positive_float, default=1.0,
                    help="circle radius [m] (default 1)")
     p.add_argument("--points", type=int_in(2, 100_000), default=360,

@@ -40,3 +40,11 @@ def test_spatial_dynamics_benchmark_runs(capsys):
 
     assert spatial_dynamics.main(["--calls", "10"]) == 0
     assert "ours: CRBA kernel" in capsys.readouterr().out
+
+
+def test_closed_loop_benchmark_runs(capsys):
+    from benchmarks import closed_loop
+
+    assert closed_loop.main(["--duration", "0.2", "--repeat", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "| spatial_example |" in out and "| paper_planar |" in out

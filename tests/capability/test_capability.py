@@ -296,3 +296,14 @@ def test_section_polygon_support_equals_lp(spatial, rng):
             assert np.max(pts @ d) == pytest.approx(-r.fun, rel=1e-6, abs=1e-6)
     far = section_polygon(fe, np.array([0.0, 0.0, -1e5]), np.eye(3)[0], np.eye(3)[1])
     assert far.shape == (0, 2)
+
+
+def test_circle_path_in_the_horizontal_plane(spatial):
+    """plane=(0, 1): the tip follows the x-y circle at the start's height (spatial task)."""
+    path = circle_path(spatial, radius=0.5, n_points=24, plane=(0, 1))
+    tips = np.stack([spatial.end_effector_position(q) for q in path.q])
+    start = spatial.end_effector_position(spatial.default_configuration())
+    assert np.allclose(tips[:, 2], start[2], atol=1e-8)
+    assert np.allclose(np.hypot(*(tips[:, :2] - path.centre).T), 0.5, atol=1e-8)
+    with pytest.raises(CapabilityError, match=r"plane = \(0, 0\) must be two different"):
+        circle_path(spatial, plane=(0, 0))

@@ -206,3 +206,14 @@ def test_unknown_model_name_is_a_model_error(capsys):
         system_from_args(ap.Namespace(model="nope", file=None))
     assert main(["model", "--model", "nope"]) == 2
     _one_line(capsys.readouterr().err)
+
+
+def test_capability_spatial_horizontal_plane_and_sections(tmp_path, capsys):
+    out = tmp_path / "cap"
+    assert main(["capability", "--model", "spatial_example", "--plane", "xy", "--points", "12",
+                 "--out", str(out), "--no-progress"]) == 0
+    for name in ("capability.csv", "capability.png", "force_sets.png"):
+        assert (out / name).exists()
+    assert main(["capability", "--model", "paper_planar", "--plane", "xy",
+                 "--out", str(tmp_path / "bad")]) != 0
+    assert "--plane xy (the horizontal circle" in capsys.readouterr().err
