@@ -1,0 +1,241 @@
+"""Force capability for many configurations at once: eq. (18), the capacity margin, binding limits.
+
+What :func:`hctctrl.capability.capability_along_path` and
+:meth:`HPolytope.margin` give point by point, for a whole batch of
+configurations in a few numpy operations (studies evaluate millions):
+
+* F_q at every configuration as the halfspaces of the zonotope
+  ``{J_a^T f_a : f^m <= f_a <= f^M}``: every unit normal ``e`` spanned by
+  ``n - 1`` generators of the coupled rows (the generalised cross products of
+  :mod:`hctctrl.capability.ray_batch`) and ``+-e_i`` on the interval rows
+  (joint torques); each with offset ``e . c + sum_j |e . g_j|``. For a
+  zonotope every such hyperplane is a facet, so the list is F_q's H-rep up
+  to duplicates;
+* F_e = {f_e : J_e^T f_e + h in F_q} (eq. 17) pulls the rows back by
+  ``c_i = J_e e_i`` with slack ``d_i - e_i . h``, renormalised and with
+  vanishing rows dropped (kept as infeasible when their slack is negative)
+  exactly as :meth:`HPolytope.pull_back` does;
+* alpha_min, alpha_max along ``s`` (eq. 18), the margin of a desired force
+  ``f_e^d`` (signed distance to the boundary of F_e, positive inside, as
+  :meth:`HPolytope.margin`), and at each end of the range the actuator limits
+  saturated on the limiting F_q facet (as ``capability_along_path`` names them).
+
+The model matrices come from :func:`hctctrl.capability.batch_setup.batch_setup`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hctctrl._validation import FloatArray, as_vector
+from hctctrl.capability.batch_setup import BatchSetup, batch_setup
+from hctctrl.capability.force_sets import _bounds
+from hctctrl.capability.hyperplane_shifting import MAX_COMBINATIONS, shifting_size
+from hctctrl.capability.ray_batch import _LIVE_TOL, _block_normals
+from hctctrl.exceptions import CapabilityError
+from hctctrl.model.system import HCTSystem
+
+#: Relative size below which a pulled-back row counts as zero (as in HPolytope.pull_back).
+_ZERO_ROW = 1e-12
+#: Relative size of ``c . s`` below which a row is parallel to the ray (as in HPolytope.ray_range).
+_FLAT = 1e-12
+#: Relative size of ``e . J_a^T[:, j]`` above which actuator j is saturated on facet e.
+_BIND_TOL = 1e-9
+
+
+def zonotope_halfspaces(
+    jat: FloatArray, lower: FloatArray, upper: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Halfspaces ``normals @ x <= offsets`` of F_q at every configuration of a batch.
+
+    Parameters
+    ----------
+    jat : numpy.ndarray, shape (k, n, m)
+        J_a^T per configuration.
+    lower, upper : numpy.ndarray, shape (m,)
+        Actuator bounds [N, N m].
+
+    Returns
+    -------
+    normals : numpy.ndarray, shape (k, p, n)
+        Unit normals (zero for a dependent combination, with offset 0).
+    offsets : numpy.ndarray, shape (k, p)
+        [N, N m].
+    """
+    k, n, m = jat.shape
+    centre = jat @ (0.5 * (lower + upper))
+    gens = jat * (0.5 * (upper - lower))
+    absg = np.abs(gens)
+    scale = float(absg.max()) if gens.size else 0.0
+    live = np.any(absg > _LIVE_TOL * max(scale, 1e-300), axis=0) if k else np.zeros(
+        (n, m), dtype=bool)
+    shared = live.sum(axis=0) > 1
+    single = np.any(live, axis=1) & ~np.any(live & shared[None, :], axis=1)
+    blocks: list[FloatArray] = []
+    srows = np.nonzero(single)[0]
+    if srows.size:  # interval factors: +-e_i
+        e = np.zeros((k, srows.size, n))
+        e[:, np.arange(srows.size), srows] = 1.0
+        blocks.append(e)
+    rows = np.nonzero(~single & np.any(live, axis=1))[0]
+    if rows.size:
+        cols = np.nonzero(np.any(live[rows], axis=0))[0]
+        eb = _block_normals(gens[:, rows[:, None], cols[None, :]])  # (k, K, len(rows))
+        e = np.zeros((k, eb.shape[1], n))
+        e[:, :, rows] = eb
+        blocks.append(e)
+    if not blocks:
+        return np.zeros((k, 0, n)), np.zeros((k, 0))
+    half = np.concatenate(blocks, axis=1)
+    normals = np.concatenate([half, -half], axis=1)
+    support = np.abs(normals @ gens).sum(axis=-1)
+    offsets = np.einsum("kpn,kn->kp", normals, centre) + support
+    return normals, offsets
+
+
+@dataclass(frozen=True)
+class BatchCapability:
+    """Capability at ``k`` configurations along one direction.
+
+    Attributes
+    ----------
+    alpha_min, alpha_max : numpy.ndarray
+        (k,) range of ``alpha`` with ``alpha s`` in F_e (eq. 18) [N]; nan where
+        the line misses F_e, +-inf where unbounded.
+    margin : numpy.ndarray
+        (k,) signed distance of ``task_force`` to the boundary of F_e [N]
+        (positive inside; as :meth:`HPolytope.margin`); nan without a task force.
+    binding_min, binding_max : numpy.ndarray
+        (k, n_a) int8: +1 where the actuator is at its upper limit, -1 at its
+        lower limit, 0 free, on the F_q facet that limits ``alpha_min`` /
+        ``alpha_max`` (all 0 where that end is infinite or the set is empty).
+    direction : numpy.ndarray
+        The unit direction ``s``.
+    task_force : numpy.ndarray
+        The force whose margin was computed [N] (nan without one).
+    actuator_names : tuple of str
+        Thrusters, cables, joints.
+    """
+
+    alpha_min: FloatArray
+    alpha_max: FloatArray
+    margin: FloatArray
+    binding_min: np.ndarray
+    binding_max: np.ndarray
+    direction: FloatArray
+    task_force: FloatArray
+    actuator_names: tuple[str, ...]
+
+    def binding_text(self, i: int, lower: bool = False) -> str:
+        """The limits binding at configuration ``i`` as ``"joint_1:max cable_2:max"``.
+
+        The format of :class:`hctctrl.capability.PathCapability` (``"infeasible"``
+        where F_e misses the line, ``""`` where that end is unbounded).
+        """
+        alpha = self.alpha_min[i] if lower else self.alpha_max[i]
+        if not np.isfinite(alpha):
+            return "" if np.isinf(alpha) else "infeasible"
+        b = (self.binding_min if lower else self.binding_max)[i]
+        return " ".join(f"{self.actuator_names[j]}:{'max' if b[j] > 0 else 'min'}"
+                        for j in np.nonzero(b)[0])
+
+
+def capability_batch(
+    system: HCTSystem, qs: Any, s: Any, task_force: Any = None, available: Any = None,
+    setup: BatchSetup | None = None,
+) -> BatchCapability:
+    """alpha_min, alpha_max along ``s``, the margin of ``task_force`` and binding limits at ``qs``.
+
+    Parameters
+    ----------
+    system : HCTSystem
+    qs : array_like
+        (k, n_q) configurations [m, rad] (static equilibrium: qd = qdd = 0).
+    s : array_like
+        (n_e,) direction, normalised here.
+    task_force : array_like, optional
+        (n_e,) desired end-effector force f_e^d [N] for the margin.
+    available : array_like of bool, optional
+        (n_a,) actuators that work; the others are held at 0.
+    setup : BatchSetup, optional
+        The model matrices at ``qs`` if already computed.
+
+    Returns
+    -------
+    BatchCapability
+
+    Raises
+    ------
+    CapabilityError
+        Bad shapes or values, or F_q too large to enumerate (:class:`CapabilityTooLarge`).
+    """
+    sv = as_vector("s", s, system.n_e, CapabilityError)
+    norm = float(np.linalg.norm(sv))
+    if norm == 0.0:
+        raise CapabilityError("s = [0, ...] has zero length; give a direction")
+    sv = sv / norm
+    fd = (np.full(system.n_e, np.nan) if task_force is None
+          else as_vector("task_force", task_force, system.n_e, CapabilityError))
+    lo, hi = _bounds(system, available)
+    su = batch_setup(system, qs) if setup is None else setup
+    k = su.jat.shape[0]
+    if k:
+        too_large = shifting_size(su.jat[0], lo, hi).refusal(MAX_COMBINATIONS)
+        if too_large is not None:
+            raise too_large
+    nq, p_hat = zonotope_halfspaces(su.jat, lo, hi)
+    # pull back to F_e (eq. 17): c_i = J_e e_i, slack d_i - e_i . h
+    c = np.einsum("kpn,ken->kpe", nq, su.je)
+    r = p_hat - np.einsum("kpn,kn->kp", nq, su.h)
+    cn = np.sqrt(np.einsum("kpe,kpe->kp", c, c))
+    row_scale = np.maximum(1.0, cn.max(axis=1, initial=0.0))[:, None]
+    zero = cn <= _ZERO_ROW * row_scale
+    never = np.any(zero & (r < 0.0), axis=1)
+    safe = np.where(zero, 1.0, cn)
+    cu = c / safe[..., None]
+    ru = r / safe
+    # eq. (18) on the unit rows
+    cs = np.where(zero, 0.0, cu @ sv)
+    eps = _FLAT * np.maximum(np.abs(cs).max(axis=1, initial=0.0), 1e-300)[:, None]
+    pos, neg = cs > eps, cs < -eps
+    flat_bad = never | np.any(~pos & ~neg & ~zero & (ru < 0.0), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = ru / cs
+    up = np.where(pos, ratio, np.inf)
+    low = np.where(neg, ratio, -np.inf)
+    i_max = np.argmin(up, axis=1) if up.shape[1] else np.zeros(k, dtype=np.intp)
+    i_min = np.argmax(low, axis=1) if low.shape[1] else np.zeros(k, dtype=np.intp)
+    ar = np.arange(k)
+    amax = up[ar, i_max] if up.shape[1] else np.full(k, np.inf)
+    amin = low[ar, i_min] if low.shape[1] else np.full(k, -np.inf)
+    empty = flat_bad | (amin > amax)
+    amin, amax = np.where(empty, np.nan, amin), np.where(empty, np.nan, amax)
+    # capacity margin of f_e^d (HPolytope.margin on the pulled-back rows)
+    if np.all(np.isfinite(fd)):
+        dist = np.where(zero, np.inf, ru - cu @ fd)
+        margin = dist.min(axis=1, initial=np.inf)
+        margin = np.where(never, -np.inf, margin)
+    else:
+        margin = np.full(k, np.nan)
+    return BatchCapability(
+        alpha_min=amin, alpha_max=amax, margin=margin,
+        binding_min=_saturated(nq, su.jat, i_min, np.isfinite(amin)),
+        binding_max=_saturated(nq, su.jat, i_max, np.isfinite(amax)),
+        direction=sv, task_force=fd, actuator_names=system.actuator_names,
+    )
+
+
+def _saturated(normals: FloatArray, jat: FloatArray, row: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """+1/-1/0 per actuator: the sign of ``e . J_a^T[:, j]`` on the chosen facet ``e``."""
+    k, _, m = jat.shape
+    if normals.shape[1] == 0:
+        return np.zeros((k, m), dtype=np.int8)
+    e = normals[np.arange(k), row]  # (k, n)
+    w = np.einsum("kn,knm->km", e, jat)
+    scale = np.maximum(np.abs(w).max(axis=1, initial=0.0), 1e-300)[:, None]
+    out = np.where(np.abs(w) > _BIND_TOL * scale, np.sign(w), 0.0).astype(np.int8)
+    out[~ok] = 0
+    return out
