@@ -102,6 +102,11 @@ class MotionForceController:
             self._law = _compiled.motion_force_law
         self._warm_up(posture)
 
+    def set_force(self, force: float) -> None:
+        """A new task force set-point along s [N] (re-planning after a fault)."""
+        self.force = float(force)
+        self.gains["force"] = self.force
+
     def _warm_up(self, q: np.ndarray) -> None:
         """Compile (or load from numba's cache) the law with the loop's argument types."""
         q = np.array(q, dtype=float)

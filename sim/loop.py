@@ -279,6 +279,14 @@ class Loop:
         summary["posture"] = self.q0.tolist()
         summary["plant"] = getattr(self.plant, "name", type(self.plant).__name__)
         summary["truth"] = self.truth.summary()
+        faults = [dict(r) for h in hooks for r in getattr(h, "reports", [])]
+        for r in faults:  # the force delivered after each fault, from the log
+            after = data["t"] >= r["broken_at_s"]
+            f = data["force"][after]
+            r["force_delivered_mean_N"] = float(np.mean(f)) if f.size else None
+            r["force_rms_error_after_N"] = (float(np.sqrt(np.mean(
+                (f - r["force_setpoint_after_N"]) ** 2))) if f.size else None)
+        summary["faults"] = faults
         summary["models"] = {"actuators": cfg.actuator_model, "sensors": cfg.sensor_model,
                              "integrator": cfg.integrator}
         record = next((h.record for h in hooks if isinstance(h, ProblemRecorder)), None)

@@ -143,8 +143,8 @@ def _planar_collision_free(system: HCTSystem, q: np.ndarray) -> bool:
 
 def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
                    params: TaskParams, steps: int = 9, frame: PlanarFrame = PLANAR,
-                   collision_free: Callable[[HCTSystem, np.ndarray], bool] | None = None
-                   ) -> PostureSearch:
+                   collision_free: Callable[[HCTSystem, np.ndarray], bool] | None = None,
+                   available: np.ndarray | None = None) -> PostureSearch:
     """Posture (pitch, joints) with the largest alpha_M along s = (0, -1) containing ``force``.
 
     A grid search over pitch in ``[-pitch_limit, pitch_limit]`` and each joint in
@@ -157,7 +157,8 @@ def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
     largest alpha_M is returned with ``status == "none"``. The attitude entry
     searched is ``frame.searched_attitude``; ``collision_free(system, q)``
     replaces the planar collision check (spatial systems,
-    :func:`sim.spatial_task.links_clear_of_vehicle`).
+    :func:`sim.spatial_task.links_clear_of_vehicle`). ``available`` (n_a,
+    bool) leaves failed actuators out of F_e (re-planning after a fault).
     """
     clear = _planar_collision_free if collision_free is None else collision_free
     pitches = np.linspace(-params.pitch_limit, params.pitch_limit, steps)
@@ -174,7 +175,7 @@ def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
         if not clear(system, q):
             n_coll += 1
             continue
-        fe = end_effector_force_set(system, q)
+        fe = end_effector_force_set(system, q, available=available)
         lo, hi = fe.ray_range(s)
         hovers = fe.contains(zero)
         if not hovers:

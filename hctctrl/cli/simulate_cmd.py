@@ -124,11 +124,24 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         systems.append(("hct", hct))
     if args.which in (None, "cable_free"):
         systems.append(("cable_free", hct.without_cables()))
+    from sim.faults import FaultHook, FaultSpec
+
+    faults = [FaultSpec.parse(f) for f in args.fault]
+    for f in faults:
+        if f.name not in hct.actuator_names:
+            raise HCTError(f"--fault {f.name}@...: no actuator {f.name!r}; use one of "
+                           f"{list(hct.actuator_names)}")
     results = []
     try:
         video = None
         for label, sysm in systems:
-            hooks = []
+            hooks: list[Any] = []
+            mine = [f for f in faults if f.name in sysm.actuator_names]
+            if len(mine) < len(faults):
+                print(f"note: {label} has no {', '.join(f.name for f in faults if f not in mine)}"
+                      "; that fault is left out of its run", file=sys.stderr)
+            if mine:
+                hooks.append(FaultHook(mine))
             if args.video is not None and video is None:  # the first system's run
                 from sim.render import VideoRecorder
 
@@ -213,6 +226,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "the conservative system; semi_implicit_euler gains about 7 %% in 100 s)")
     p.add_argument("--current-variation", type=finite_float, default=0.0, metavar="M_S",
                    help="amplitude of a slow (60 s) sinusoidal current variation [m/s]")
+    p.add_argument("--fault", action="append", default=[], metavar="NAME@T[:DELAY]",
+                   help="break actuator NAME at T [s]; tell the controller after DELAY [s] "
+                   "(it re-plans posture and force); without DELAY it is never told. "
+                   "Repeatable, e.g. --fault cable_1@20:0.05")
     p.add_argument("--truth", choices=["perturbed", "nominal"], default=None,
                    help="the plant's system: drawn from the documented dispersions with "
                    "--seed, or the controller's nominal model (default: perturbed; nominal "

@@ -1,0 +1,92 @@
+"""``hctctrl campaign``: many perturbed runs of the HCT system and its cable-free version.
+
+Writes ``campaign.csv`` (one row per run and system: seed, system, the error
+metrics, infeasible ticks, diverged, the drawn truth parameters),
+``campaign.json`` (per system: median and p95 of each metric, divergences)
+and ``campaign.png`` (the distributions) into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from hctctrl.cli._common import (
+    add_model_args,
+    float_in,
+    int_in,
+    non_negative_int,
+    output_dir,
+    progress_bar,
+    system_from_args,
+)
+from hctctrl.exceptions import HCTError
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    """Run the campaign (see :mod:`sim.campaign`)."""
+    from sim.campaign import (
+        campaign_figure,
+        run_campaign,
+        summarize_campaign,
+        write_campaign_csv,
+    )
+    from sim.config import SimConfig
+
+    system = system_from_args(args)
+    if not system.planar:
+        raise HCTError("campaign: the perturbed truth and the real models are planar; give a "
+                       "planar model")
+    if system.n_c == 0:
+        raise HCTError("campaign compares a system with cables and its cable-free version; "
+                       f"{system.name!r} has no cables")
+    base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
+                     duration=args.duration)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with progress_bar(2 * args.runs, "campaign", not args.no_progress) as bar:
+        rows = run_campaign(system, args.runs, args.seed, base, args.jobs, bar)
+    stats = summarize_campaign(rows)
+    written = [write_campaign_csv(out / "campaign.csv", rows)]
+    p = out / "campaign.json"
+    p.write_text(json.dumps(({"systems": stats, "runs": args.runs, "first_seed":
+                                        args.seed, "config": {"truth": "perturbed",
+                                        "actuators": "real", "sensors": "navigation",
+                                        "duration_s": base.total_time()}}), indent=2),
+                 encoding="utf-8")
+    written.append(p)
+    if not args.no_figures:
+        written.append(campaign_figure(out / "campaign.png", rows))
+    for label, st in stats.items():
+        f, x = st["force_rms_error_N"], st["position_rms_error_m"]
+
+        def fmt(v: float | None, spec: str) -> str:
+            return "n/a" if v is None else format(v, spec)
+
+        print(f"{label:>10s}: force RMS median {fmt(f['median'], '.3g')} N, p95 "
+              f"{fmt(f['p95'], '.3g')} N; path RMS median {fmt(x['median'], '.3g')} m, p95 "
+              f"{fmt(x['p95'], '.3g')} m; diverged {st['diverged']} of {st['runs']}")
+    print("wrote " + ", ".join(str(w) for w in written))
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``campaign`` subcommand."""
+    p = sub.add_parser("campaign", help="many perturbed runs of both systems (Monte Carlo)",
+                       description="Run N perturbed-truth runs of the HCT system and of its "
+                       "cable-free version; write campaign.csv, campaign.json, campaign.png.")
+    add_model_args(p)
+    p.add_argument("--runs", type=int_in(1, 10000), default=20, metavar="N",
+                   help="number of seeds (each runs both systems)")
+    p.add_argument("--out", required=True, type=output_dir, metavar="DIR",
+                   help="output directory (created if needed)")
+    p.add_argument("--jobs", type=int_in(1, 64), default=1, metavar="J",
+                   help="worker processes")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="first seed")
+    p.add_argument("--duration", type=float_in(0.0, 1e4, low_open=True, unit="s"), default=None,
+                   metavar="S",
+                   help="simulated time per run [s] (default: one lap, 50 s)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-figures", action="store_true", help="skip the figure")
+    p.set_defaults(func=cmd_campaign)

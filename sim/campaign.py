@@ -1,0 +1,139 @@
+"""Monte-Carlo campaigns: many perturbed runs of a system and its cable-free version.
+
+Each run draws its own true system from the dispersions (:mod:`sim.truth`)
+with its seed, and runs the honest loop (real actuators, navigation sensors,
+the disturbance filter) on the nominal model. :func:`run_campaign` returns
+one row per run and system; :func:`summarize_campaign` the median and 95th
+percentile of each metric per system and the divergence count.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hctctrl.model.description import SystemDescription
+from hctctrl.model.system import HCTSystem
+from sim.config import SimConfig
+
+#: Metrics of a campaign row (from the run's summary).
+METRICS = ("force_rms_error_N", "position_rms_error_m", "max_force_error_N", "infeasible_ticks")
+
+
+def _one(desc: SystemDescription, label: str, config: SimConfig) -> dict[str, Any]:
+    from sim.runner import run  # in the worker process
+
+    system = HCTSystem(desc)
+    if label == "cable_free":
+        system = system.without_cables()
+    r = run(system, config, label)
+    s = r.summary
+    row: dict[str, Any] = {"seed": config.seed, "system": label}
+    for m in METRICS:
+        row[m] = s[m]
+    row["diverged"] = s["status"] != "completed"
+    row["status"] = s["status"]
+    row["real_time_factor"] = s["real_time_factor"]
+    row.update({f"truth.{k}": v for k, v in s["truth"]["parameters"].items()})
+    return row
+
+
+def run_campaign(system: HCTSystem, runs: int, seed: int, base: SimConfig, jobs: int = 1,
+                 progress: Callable[[int], Any] | None = None) -> list[dict[str, Any]]:
+    """``runs`` perturbed runs (seeds from ``seed`` on) of ``system`` and its cable-free one.
+
+    Parameters
+    ----------
+    system : HCTSystem
+        The nominal planar system (with cables).
+    runs : int
+        Number of seeds.
+    seed : int
+        First seed.
+    base : SimConfig
+        Configuration of every run (its ``seed`` is replaced).
+    jobs : int
+        Worker processes (1: in this process).
+    progress : callable, optional
+        ``progress(1)`` after each run.
+    """
+    tasks = [(system.description, label, dataclasses.replace(base, seed=seed + i))
+             for i in range(runs) for label in ("hct", "cable_free")]
+    rows: list[dict[str, Any]] = []
+    if jobs <= 1:
+        for t in tasks:
+            rows.append(_one(*t))
+            if progress is not None:
+                progress(1)
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = [pool.submit(_one, *t) for t in tasks]
+            for f in as_completed(futures):
+                rows.append(f.result())
+                if progress is not None:
+                    progress(1)
+    rows.sort(key=lambda r: (r["seed"], r["system"] != "hct"))
+    return rows
+
+
+def _stats(values: list[float]) -> dict[str, float | None]:
+    x = np.array([v for v in values if v is not None and math.isfinite(v)], dtype=float)
+    if not x.size:
+        return {"median": None, "p95": None}
+    return {"median": float(np.median(x)), "p95": float(np.percentile(x, 95))}
+
+
+def summarize_campaign(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per system: median and p95 of each metric, runs and divergences."""
+    out: dict[str, Any] = {}
+    for label in dict.fromkeys(r["system"] for r in rows):
+        mine = [r for r in rows if r["system"] == label]
+        out[label] = {m: _stats([r[m] for r in mine]) for m in METRICS}
+        out[label]["runs"] = len(mine)
+        out[label]["diverged"] = int(sum(bool(r["diverged"]) for r in mine))
+    return out
+
+
+def write_campaign_csv(path: Path, rows: list[dict[str, Any]]) -> Path:
+    """One row per run and system; the truth's drawn parameters as ``truth.*`` columns."""
+    keys: list[str] = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    return path
+
+
+def campaign_figure(path: Path, rows: list[dict[str, Any]]) -> Path:
+    """Distributions of the force and path RMS errors per system (matplotlib, [demo] extra)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = list(dict.fromkeys(r["system"] for r in rows))
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    for ax, key, unit in ((axes[0], "force_rms_error_N", "N"),
+                          (axes[1], "position_rms_error_m", "m")):
+        data = [[r[key] for r in rows if r["system"] == lb and r[key] is not None]
+                for lb in labels]
+        ax.boxplot(data, showfliers=True)
+        ax.set_xticks(range(1, len(labels) + 1), labels)
+        for i, d in enumerate(data):
+            ax.plot(np.full(len(d), i + 1.0), d, ".", alpha=0.5)
+        ax.set_yscale("log")
+        ax.set_ylabel(f"{key} [{unit}]")
+    fig.suptitle(f"campaign: {len(rows) // max(1, len(labels))} perturbed runs per system")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

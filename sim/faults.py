@@ -1,0 +1,159 @@
+"""Actuator faults in the loop: ``NAME@T[:DELAY]`` breaks an actuator, the controller may learn it.
+
+:class:`FaultHook` (a :class:`sim.hooks.TickHook`): at time ``T`` the named
+actuator stops delivering force (the plant sees 0 from then on, whatever is
+commanded: a cut cable, a dead thruster or joint motor). After ``DELAY``
+seconds the controller is told, as a real one would be by its fault
+detection: ``Allocator.set_available`` removes the actuator, the posture is
+searched again on the reduced actuator set (:func:`sim.task.search_posture`)
+and, where the task force no longer fits, the force set-point is lowered to
+90 % of the new alpha_M. Without a delay (``NAME@T``) the controller is never
+told: the run shows how far the rest of the loop copes (degraded, flagged).
+The hook's :attr:`FaultHook.reports` go to the summary's ``faults`` section:
+when, what, capability before and after, force set-point and delivered.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hctctrl.exceptions import SimulationError
+from sim.task import search_posture
+
+if TYPE_CHECKING:  # pragma: no cover
+    from sim.actuators.base import ActuatorModel
+    from sim.loop import Loop
+    from sim.plants.base import PlantState
+
+_SPEC = re.compile(r"^(?P<name>[A-Za-z0-9_.-]+)@(?P<t>[^:]+)(?::(?P<delay>.+))?$")
+
+
+@dataclass(frozen=True)
+class FaultSpec:
+    """Actuator ``name`` breaks at ``time`` [s]; told after ``delay`` [s] (None: never)."""
+
+    name: str
+    time: float
+    delay: float | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> FaultSpec:
+        """``NAME@T`` or ``NAME@T:DELAY`` (seconds), e.g. ``cable_1@20:0.05``."""
+        m = _SPEC.match(text.strip())
+        if m is None:
+            raise SimulationError(f"fault {text!r}: write NAME@T or NAME@T:DELAY, e.g. "
+                                  "cable_1@20:0.05")
+        try:
+            t = float(m["t"])
+            delay = None if m["delay"] is None else float(m["delay"])
+        except ValueError:
+            raise SimulationError(f"fault {text!r}: T and DELAY must be numbers of seconds, "
+                                  "e.g. thruster_3@30:0.05") from None
+        if not (math.isfinite(t) and t >= 0) or (delay is not None
+                                                 and not (math.isfinite(delay) and delay >= 0)):
+            raise SimulationError(f"fault {text!r}: T and DELAY must be finite and >= 0 [s]")
+        return cls(m["name"], t, delay)
+
+
+class _Broken:
+    """An actuator model whose entries ``dead`` deliver 0 (wraps the bank's model)."""
+
+    def __init__(self, model: ActuatorModel, dead: np.ndarray) -> None:
+        self.model, self.dead = model, dead
+
+    def reset(self, applied0: np.ndarray) -> np.ndarray:
+        out = self.model.reset(applied0)
+        out[self.dead] = 0.0
+        return out
+
+    def step(self, command: np.ndarray, dt: float, state: PlantState) -> np.ndarray:
+        out = self.model.step(command, dt, state)
+        out[self.dead] = 0.0
+        return out
+
+
+class FaultHook:
+    """Breaks actuators at their times and tells the controller after the delays.
+
+    Parameters
+    ----------
+    faults : sequence of FaultSpec
+        The faults of the run.
+    """
+
+    def __init__(self, faults: list[FaultSpec]) -> None:
+        self.faults = list(faults)
+        self.reports: list[dict[str, Any]] = []
+        self._broken: set[int] = set()
+        self._told: set[int] = set()
+
+    def on_start(self, loop: Loop) -> None:
+        """Check the names against the system's actuators."""
+        names = list(loop.system.actuator_names)
+        for f in self.faults:
+            if f.name not in names:
+                raise SimulationError(f"fault {f.name!r}: no such actuator in "
+                                      f"{loop.system.name!r}; use one of {names}")
+        self._index = [names.index(f.name) for f in self.faults]
+        self._alpha = float(loop.alpha0)
+
+    def _break(self, loop: Loop, i: int) -> None:
+        idx = self._index[i]
+        bank = loop.actuators
+        for n, (sl, model) in enumerate(bank.parts):
+            if sl.start <= idx < sl.stop:
+                if not isinstance(model, _Broken):
+                    model = _Broken(model, np.zeros(sl.stop - sl.start, dtype=bool))
+                    bank.parts[n] = (sl, model)
+                model.dead[idx - sl.start] = True
+        self._broken.add(i)
+        f = self.faults[i]
+        self.reports.append({"actuator": f.name, "broken_at_s": f.time,
+                             "told_at_s": None if f.delay is None else f.time + f.delay,
+                             "alpha_max_before_N": self._alpha,
+                             "force_setpoint_before_N": float(loop.controller.force)})
+
+    def _tell(self, loop: Loop, i: int) -> None:
+        self._told.add(i)
+        mask = np.ones(loop.system.n_a, dtype=bool)
+        for j in self._told:
+            mask[self._index[j]] = False
+        loop.allocator.set_available(mask)
+        ctrl = loop.controller
+        q_start = np.array(loop.estimator.q, dtype=float)  # the controller's knowledge only
+        found = search_posture(loop.system, q_start, float(ctrl.force), loop.config.task,
+                               frame=loop.frame, available=mask)
+        ctrl.posture[loop.frame.joints] = found.q[loop.frame.joints]
+        ctrl.posture[loop.frame.searched_attitude] = found.q[loop.frame.searched_attitude]
+        force = float(ctrl.force)
+        if not found.contains_force:
+            force = max(0.0, 0.9 * found.alpha_max) if math.isfinite(found.alpha_max) else 0.0
+            ctrl.set_force(force)
+            if hasattr(loop.estimator, "f_d"):  # the disturbance filter's contact term
+                loop.estimator.f_d = force
+        self._alpha = found.alpha_max
+        rep = next(r for r in self.reports if r["actuator"] == self.faults[i].name)
+        rep.update({"alpha_max_after_N": found.alpha_max, "posture_after": found.q.tolist(),
+                    "posture_status": found.status, "force_setpoint_after_N": force})
+
+    def on_tick(self, loop: Loop, k: int, t: float) -> None:
+        """Break what is due, tell what is due."""
+        t_next = t + loop.config.dt
+        for i, f in enumerate(self.faults):
+            if i not in self._broken and t_next >= f.time - 1e-12:
+                self._break(loop, i)
+            if (f.delay is not None and i in self._broken and i not in self._told
+                    and t_next >= f.time + f.delay - 1e-12):
+                self._tell(loop, i)
+
+    def on_end(self, loop: Loop) -> None:
+        """Complete the reports (the loop adds the force delivered after each fault)."""
+        for rep in self.reports:
+            rep["told"] = rep["told_at_s"] is not None
+            rep.setdefault("alpha_max_after_N", None)
+            rep.setdefault("force_setpoint_after_N", rep["force_setpoint_before_N"])
