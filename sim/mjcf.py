@@ -87,7 +87,7 @@ class Pad:
         Unloaded depth of the plate's lower face plus the tip radius [m].
     stiffness, damping : float
         Spring of the plate [N/m, N s/m].
-    half_size : float
+    half_size, half_width : float
         Half extent of the plate along x and y [m].
     """
 
@@ -96,6 +96,7 @@ class Pad:
     stiffness: float
     damping: float
     half_size: float = 3.0
+    half_width: float = 0.3
 
 
 def to_world(system: HCTSystem, v: object) -> np.ndarray:
@@ -225,7 +226,9 @@ def to_mjcf(system: HCTSystem, *, fluid: bool = False, pad: Pad | None = None,
     ET.SubElement(root, "option", opt)
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "global", offwidth="640", offheight="480")
-    ET.SubElement(visual, "map", znear="0.01", zfar="500")
+    ET.SubElement(visual, "map", znear="0.01", zfar="500", force="0.004")
+    ET.SubElement(visual, "scale", forcewidth="0.04", contactwidth="0.1", contactheight="0.02")
+    ET.SubElement(visual, "rgba", contactforce="1 0.1 0.1 1")
     default = ET.SubElement(root, "default")
     ET.SubElement(default, "geom", contype="0", conaffinity="0", condim="1")
     ET.SubElement(default, "site", size="0.03", rgba="0.9 0.2 0.2 1")
@@ -285,9 +288,9 @@ def to_mjcf(system: HCTSystem, *, fluid: bool = False, pad: Pad | None = None,
                       diaginertia=_fmt([PAD_MASS * pad.half_size**2 / 3] * 3))
         # lower face at depth qpos - TIP_RADIUS: the tip's centre touches it at depth qpos
         ET.SubElement(pb, "geom", name="pad", type="box",
-                      size=_fmt([pad.half_size, pad.half_size, thick / 2]),
+                      size=_fmt([pad.half_size, pad.half_width, thick / 2]),
                       pos=_fmt([0.0, 0.0, TIP_RADIUS + thick / 2]), contype="0",
-                      conaffinity="1", rgba="0.3 0.8 0.4 0.6",
+                      conaffinity="1", rgba="0.3 0.8 0.4 0.35",
                       # in the ellipsoid fluid model with every coefficient zero: the plate
                       # stands for the environment, not a body in the water
                       fluidshape="ellipsoid", fluidcoef="0 0 0 0 0")

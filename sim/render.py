@@ -80,7 +80,7 @@ class VideoRecorder:
         self.cam = mujoco.MjvCamera()
         self.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
         self.cam.trackbodyid = mm.model.body("vehicle").id
-        self.cam.distance, self.cam.azimuth, self.cam.elevation = 4.0, 90.0, -10.0
+        self.cam.distance, self.cam.azimuth, self.cam.elevation = 4.5, 90.0, 0.0
         self.opt = mujoco.MjvOption()
         self.opt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
         self.opt.flags[mujoco.mjtVisFlag.mjVIS_ACTUATOR] = True

@@ -84,6 +84,10 @@ class MujocoModel:
         self.tip_site = self.model.site("tip").id
         self.tip_geom = self.model.geom("tip").id
         self.pad_geom = self.model.geom("pad").id if pad is not None else -1
+        self.pad_dof = int(self.model.jnt_dofadr[self.model.joint("pad_z").id]) \
+            if pad is not None else -1
+        self._no_force = np.zeros(system.n_e)
+        self._no_force.setflags(write=False)
 
     # ------------------------------------------------------------ conversions
     def velocity_map(self, q: np.ndarray) -> np.ndarray:
@@ -128,17 +132,31 @@ class MujocoModel:
         return p, v
 
     def contact_force(self) -> np.ndarray:
-        """World force the tip applies to the pad, hctctrl's frame (n_e,) [N]."""
+        """World force the tip applies to the pad, hctctrl's frame (n_e,) [N].
+
+        The generalized constraint force MuJoCo applies to the pad's slide
+        joint: the tip is the only thing that touches the plate and the
+        frictionless contact of a sphere on the plate's face is vertical, so it
+        is the contact force (``contact_force_from_contacts`` sums
+        ``mj_contactForce`` instead; a test checks that they agree).
+        """
+        if self.pad_dof < 0 or self.data.ncon == 0:
+            return self._no_force
+        out = np.zeros(self.system.n_e)
+        out[-1] = self.data.qfrc_constraint[self.pad_dof]  # along the slide, hctctrl's +z
+        return out
+
+    def contact_force_from_contacts(self) -> np.ndarray:
+        """The same force summed over MuJoCo's tip-pad contacts (``mj_contactForce``)."""
         m, d = self.model, self.data
         total = np.zeros(3)
         f6 = np.empty(6)
         for i in range(d.ncon):
             c = d.contact[i]
-            pair = (c.geom1, c.geom2)
-            if self.tip_geom not in pair or self.pad_geom not in pair:
+            if {int(c.geom1), int(c.geom2)} != {self.tip_geom, self.pad_geom}:
                 continue
             self.mj.mj_contactForce(m, d, i, f6)
-            # f6 is in the contact frame (rows of c.frame), the force geom1 exerts on geom2
+            # f6 is in the contact frame (rows of frame): the force geom1 exerts on geom2
             f_w = c.frame.reshape(3, 3).T @ f6[:3]
             total += f_w if c.geom1 == self.tip_geom else -f_w
         f = FLIP @ total

@@ -27,3 +27,27 @@ def test_lightweight_plant_is_named():
 def test_unknown_plant_is_refused():
     with pytest.raises(SimulationError, match="plant"):
         SimConfig(plant="bullet")
+
+
+def test_contact_force_matches_mujoco_contacts():
+    """The pad joint's constraint force equals the sum of mj_contactForce over tip-pad contacts."""
+    import numpy as np
+
+    from sim.environment import ContactParams, CurrentParams, MovingContact
+    from sim.plants.mujoco import MujocoPlant
+
+    system = models.paper_planar()
+    q = np.array([25.0, 10.0, -0.175, 0.5, -0.5])
+    z_e = system.end_effector_position(q)[1]
+    plant = MujocoPlant(system, MovingContact(ContactParams(), lambda t: (z_e, 0.0)),
+                        CurrentParams())
+    plant.reset(q)
+    f_a = np.zeros(system.n_a)
+    f_a[system.cables] = 200.0
+    seen = 0
+    for _ in range(200):
+        plant.step(f_a, 1e-3)
+        f = plant.state().contact
+        np.testing.assert_allclose(f, plant.mm.contact_force_from_contacts(), atol=1e-9)
+        seen += f[1] < -1.0
+    assert seen > 100  # pressing up (along s) most of the time
