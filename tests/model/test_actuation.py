@@ -128,3 +128,22 @@ def test_actuation_matrix_into_refreshes_a_filled_matrix(name, rng):
         q = random_q(system, rng)
         system.actuation_matrix_into(q, out)
         np.testing.assert_array_equal(out, system.actuation_matrix(q))
+
+
+@pytest.mark.parametrize("name", ["paper_planar", "spatial_example"])
+def test_public_control_loop_path_equals_actuation_matrix(name, rng):
+    """``system.actuation``: fill_constant once, fill per tick = J_a^T(q); constants read-only."""
+    system = models.BUILTIN[name]()
+    act = system.actuation
+    buf = np.full((system.n_q, system.n_a), np.nan)
+    act.fill_constant(buf)
+    for _ in range(5):
+        q = random_q(system, rng)
+        act.fill(q, buf)
+        assert np.array_equal(buf, system.actuation_matrix(q))
+    assert act.spatial == (not system.planar)
+    assert act.anchors.shape == act.attachments.shape == (system.n_e, system.n_c)
+    for arr in (act.thruster_wrench, act.anchors, act.attachments):
+        with pytest.raises(ValueError):
+            arr[0, 0] = 1.0
+    assert np.array_equal(act.thruster_wrench, system.thruster_matrix())
