@@ -41,8 +41,12 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     if system.n_c == 0:
         raise HCTError("campaign compares a system with cables and its cable-free version; "
                        f"{system.name!r} has no cables")
+    if args.plant == "mujoco":
+        from sim.plants.mujoco import import_mujoco
+
+        import_mujoco()  # missing: one line saying what to install, before any run
     base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
-                     duration=args.duration)
+                     duration=args.duration, plant=args.plant)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with progress_bar(2 * args.runs, "campaign", not args.no_progress) as bar:
@@ -53,6 +57,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     p.write_text(json.dumps(({"systems": stats, "runs": args.runs, "first_seed":
                                         args.seed, "config": {"truth": "perturbed",
                                         "actuators": "real", "sensors": "navigation",
+                                        "plant": args.plant,
                                         "duration_s": base.total_time()}}), indent=2),
                  encoding="utf-8")
     written.append(p)
@@ -87,6 +92,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", type=float_in(0.0, 1e4, low_open=True, unit="s"), default=None,
                    metavar="S",
                    help="simulated time per run [s] (default: one lap, 50 s)")
+    p.add_argument("--plant", choices=["lightweight", "mujoco"], default="lightweight",
+                   help="plant of every run: lightweight (default) or mujoco (the [mujoco] extra)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the figure")
     p.set_defaults(func=cmd_campaign)

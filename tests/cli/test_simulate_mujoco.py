@@ -33,3 +33,13 @@ def test_mujoco_plant_refuses_a_spatial_model(tmp_path, capsys):
                  str(tmp_path)])
     assert code != 0
     assert "planar" in capsys.readouterr().err
+
+
+def test_campaign_on_the_mujoco_plant(tmp_path, capsys):
+    import json
+
+    pytest.importorskip("mujoco")
+    code = main(["campaign", "--plant", "mujoco", "--runs", "1", "--duration", "1", "--out",
+                 str(tmp_path), "--no-progress", "--no-figures"])
+    assert code == 0
+    assert json.loads((tmp_path / "campaign.json").read_text())["config"]["plant"] == "mujoco"
