@@ -1,0 +1,121 @@
+"""``hctctrl workspace``: the wrench-feasible workspace over a grid of poses, on Dask."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from hctctrl.cli._common import (
+    add_model_args,
+    finite_float,
+    output_dir,
+    positive_int,
+    progress_bar,
+    system_from_args,
+)
+from hctctrl.exceptions import HCTError
+
+
+def _require_pyarrow() -> object:
+    try:
+        import pyarrow.parquet
+    except ImportError:
+        raise HCTError("writing the results needs pyarrow, which is not installed; install the "
+                       "extra: pip install 'hctctrl[scale]' (or pip install 'pyarrow>=14')"
+                       ) from None
+    return pyarrow.parquet
+
+
+def cmd_workspace(args: argparse.Namespace) -> int:
+    """Evaluate the grid, write Parquet chunks, workspace.json and the figures."""
+    import numpy as np
+    import pyarrow as pa
+
+    from hctctrl.studies.engine import check_scheduler, require_dask
+    from hctctrl.studies.figures import alpha_map_figure, fit_region_figure
+    from hctctrl.studies.workspace import chunks_of, parse_grid, run_workspace
+
+    pq = _require_pyarrow()
+    scheduler = check_scheduler(args.scheduler)
+    if scheduler != "synchronous":
+        require_dask()
+    system = system_from_args(args)
+    grid = parse_grid(args.grid)
+    direction = args.direction if args.direction is not None else [0.0] * (system.n_e - 1) + [-1.0]
+    if len(direction) != system.n_e:
+        raise HCTError(f"--direction {' '.join(map(str, direction))} has {len(direction)} "
+                       f"numbers; model {system.name!r} needs {system.n_e}")
+    if not any(direction):
+        raise HCTError("--direction is the zero vector; give a direction, e.g. 0 -1")
+    out: Path = args.out
+    points = out / "points"
+    points.mkdir(parents=True, exist_ok=True)
+    for old in points.glob("chunk-*.parquet"):
+        old.unlink()
+    n_chunks = len(chunks_of(grid, system, args.chunk))
+    print(f"hctctrl workspace: {grid.size(system):,} configurations x 2 systems (HCT, "
+          f"cable-free) in {n_chunks} chunks, scheduler {scheduler}", file=sys.stderr)
+    t0 = time.perf_counter()
+    with progress_bar(n_chunks, "chunks", enable=not args.no_progress) as update:
+        def write(chunk: object, cols: dict) -> None:
+            table = pa.table({k: np.asarray(v) for k, v in cols.items()})
+            pq.write_table(table, points / f"chunk-{chunk.index:05d}.parquet")  # type: ignore[attr-defined]
+            update(1)
+
+        result = run_workspace(system, grid, direction, args.task, scheduler, args.workers,
+                               args.chunk, on_chunk=write)
+    wall = time.perf_counter() - t0
+    summary = dict(result.summary)
+    summary["wall_time_s"] = wall
+    summary["data"] = "points/chunk-*.parquet (one Parquet file per chunk; open the directory "
+    summary["data"] += "with pyarrow.dataset, pandas.read_parquet or DuckDB)"
+    figs = [alpha_map_figure(out / "workspace_alpha_max.png", result, args.task).name,
+            fit_region_figure(out / "workspace_fit.png", result, args.task).name]
+    summary["figures"] = figs
+    (out / "workspace.json").write_text(json.dumps(summary, indent=2) + "\n")
+    share = summary["share_task_fits"]
+    q = summary["alpha_max_quantiles_N"]
+    print(f"{summary['points_evaluated']:,} configurations per system in {wall:.1f} s; task "
+          f"{args.task:g} N fits at {share['hct']:.1%} (HCT) / {share['cable_free']:.1%} "
+          f"(cable-free) of them; median alpha_M {q['hct']['p50']:.1f} N / "
+          f"{q['cable_free']['p50']:.1f} N")
+    print(f"wrote {out}/workspace.json, {out}/points/ ({n_chunks} Parquet files), "
+          + ", ".join(f"{out}/{f}" for f in figs))
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``workspace`` subcommand."""
+    from hctctrl.studies.workspace import CHUNK_TARGET, DEFAULT_GRID
+
+    p = sub.add_parser(
+        "workspace", help="wrench-feasible workspace map over vehicle poses (Dask)",
+        description="alpha_min/alpha_max (eq. 18) along --direction and the margin of the task "
+        "force at every configuration of a grid over the vehicle's x along the span, depth, "
+        "pitch and the arm's joint angles, with cables and cable-free, on Dask (pip install "
+        "'hctctrl[scale]'). Writes points/chunk-*.parquet, workspace.json and two figures.",
+    )
+    add_model_args(p)
+    p.add_argument("--out", required=True, type=output_dir, help="output directory (created)")
+    p.add_argument("--grid", default=DEFAULT_GRID,
+                   help="x=LO:HI:N,depth=LO:HI:N,pitch=LO:HI:N,arm=LO:HI:N|fixed [m, m, rad, "
+                   "rad]; arm values apply to every joint (their product is gridded); omitted "
+                   f"axes take the default's (default: {DEFAULT_GRID}, 119,952 configurations "
+                   "on paper_planar)")
+    p.add_argument("--direction", type=finite_float, nargs="+", default=None,
+                   help="direction s of the task force (default 0 -1: down; spatial 0 0 -1)")
+    p.add_argument("--task", type=finite_float, default=150.0,
+                   help="task force along s [N] (the simulator's contact force)")
+    p.add_argument("--scheduler", default="local",
+                   help="local (a LocalCluster of worker threads), processes (worker "
+                   "processes), synchronous (this process, no Dask) or a scheduler address "
+                   "tcp://HOST:PORT")
+    p.add_argument("--workers", type=positive_int, default=None,
+                   help="workers of a local cluster (default: the number of cores)")
+    p.add_argument("--chunk", type=positive_int, default=CHUNK_TARGET,
+                   help="configurations per chunk (whole x-depth cells)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_workspace)

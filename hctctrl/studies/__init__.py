@@ -1,0 +1,1 @@
+"""Studies at scale: workspace maps over many configurations, on Dask (imported lazily)."""

@@ -1,0 +1,104 @@
+"""The distributed engine of the studies: Dask (``dask.distributed``), imported lazily.
+
+One code path for every scheduler: the chunks of a study are submitted with
+``client.map`` to a :class:`distributed.LocalCluster` (worker processes, or
+threads in this process) or to the scheduler of a real cluster at an address
+(``tcp://host:8786``). ``synchronous`` runs the same chunk function in this
+process, without Dask (the single-process reference). A worker keeps the
+study's set-up (the system, compiled kernels) in a per-process cache keyed by
+the system's TOML text, so it is built once per worker, not once per chunk.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from typing import Any
+
+from hctctrl.exceptions import HCTError
+
+#: The schedulers that are not an address.
+SCHEDULERS = ("local", "processes", "synchronous")
+
+
+class EngineNotAvailable(HCTError, ImportError):
+    """Dask is not installed (the ``scale`` extra)."""
+
+
+def require_dask() -> Any:
+    """``dask.distributed``, or :class:`EngineNotAvailable` naming the extra to install."""
+    try:
+        import distributed
+    except ImportError:
+        raise EngineNotAvailable(
+            "this study runs on Dask, which is not installed; install the extra: "
+            "pip install 'hctctrl[scale]' (or pip install 'dask[distributed]>=2024.1' "
+            "'pyarrow>=14')"
+        ) from None
+    return distributed
+
+
+def check_scheduler(text: str) -> str:
+    """``local``, ``processes``, ``synchronous`` or a scheduler address (``tcp://host:port``)."""
+    if text in SCHEDULERS or "://" in text or (":" in text and text.rsplit(":", 1)[1].isdigit()):
+        return text
+    raise HCTError(f"scheduler {text!r} is not one of {', '.join(SCHEDULERS)} nor an address "
+                   "like tcp://host:8786")
+
+
+@contextmanager
+def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
+    """A Dask client for ``scheduler`` (None for ``synchronous``), closed on exit.
+
+    ``local``: a LocalCluster of ``workers`` threads in this process
+    (``processes=False``); ``processes``: ``workers`` worker processes with one
+    thread each; otherwise the address of a running scheduler.
+    """
+    if check_scheduler(scheduler) == "synchronous":
+        yield None
+        return
+    distributed = require_dask()
+    n = workers or os.cpu_count() or 1
+    if scheduler in ("local", "processes"):
+        cluster = distributed.LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=scheduler == "processes",
+            dashboard_address=None, silence_logs=40,
+        )
+        client = distributed.Client(cluster)
+        try:
+            yield client
+        finally:
+            client.close()
+            cluster.close()
+    else:
+        try:
+            client = distributed.Client(scheduler, timeout="10s")
+        except OSError as exc:
+            raise HCTError(f"scheduler {scheduler!r} did not answer ({exc}); start one with "
+                           "'dask scheduler' or use --scheduler local") from None
+        try:
+            yield client
+        finally:
+            client.close()
+
+
+def map_chunks(
+    client: Any, func: Callable[..., Any], chunks: Sequence[Any], *args: Any,
+    done: Callable[[int, Any], None],
+) -> None:
+    """Call ``func(chunk, *args)`` for every chunk; ``done(index, result)`` as each finishes.
+
+    With ``client=None`` the chunks run here, in order; otherwise on the
+    cluster (``client.map``, results gathered as they complete).
+    """
+    if client is None:
+        for i, c in enumerate(chunks):
+            done(i, func(c, *args))
+        return
+    distributed = require_dask()
+    futures = client.map(func, list(chunks), *[[a] * len(chunks) for a in args], pure=False)
+    index = {f.key: i for i, f in enumerate(futures)}
+    for fut in distributed.as_completed(futures):
+        done(index[fut.key], fut.result())
+        fut.release()

@@ -1,0 +1,75 @@
+"""Figures of a workspace study: alpha_M over span x depth, the region where the task fits."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hctctrl.plotting import pyplot
+from hctctrl.studies.workspace import WorkspaceResult
+
+
+def _extent(result: WorkspaceResult) -> list[float]:
+    g = result.grid
+    return [float(g.x[0]), float(g.x[-1]), float(g.depth[-1]), float(g.depth[0])]
+
+
+def alpha_map_figure(path: str | Path, result: WorkspaceResult, task: float) -> Path:
+    """Three panels over (x, depth): best alpha_M with cables, cable-free, and their difference.
+
+    "Best" is the largest alpha_M over the pitches and arm postures of the
+    grid at that cell [N]; white where F_e is empty at every pitch and posture.
+    The task level is drawn as a contour.
+    """
+    plt = pyplot("the workspace figure")
+    m = result.maps
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    hi = float(np.nanmax(np.r_[m.best_hct.ravel(), m.best_free.ravel(), 1.0]))
+    for ax, data, title in ((axes[0], m.best_hct, "HCT (with cables)"),
+                            (axes[1], m.best_free, "cable-free")):
+        im = ax.imshow(data.T, origin="upper", aspect="auto", extent=_extent(result),
+                       vmin=min(0.0, float(np.nanmin(np.r_[data.ravel(), 0.0]))), vmax=hi,
+                       cmap="viridis")
+        if np.nanmin(data) < task < np.nanmax(data):
+            ax.contour(result.grid.x, result.grid.depth, data.T, levels=[task], colors="w",
+                       linewidths=1.2)
+        ax.set_title(f"{title}: best alpha_M over pitch and posture [N]\n"
+                     f"(white line: task {task:g} N)", fontsize=9)
+        fig.colorbar(im, ax=ax)
+    diff = m.best_hct - m.best_free
+    lim = float(np.nanmax(np.abs(np.r_[diff.ravel(), 1.0])))
+    im = axes[2].imshow(diff.T, origin="upper", aspect="auto", extent=_extent(result),
+                        cmap="RdBu", vmin=-lim, vmax=lim)
+    axes[2].set_title("HCT minus cable-free, best alpha_M [N]", fontsize=9)
+    fig.colorbar(im, ax=axes[2])
+    for ax in axes:
+        ax.set_xlabel("vehicle x along the span [m]")
+        ax.set_ylabel("depth [m] (down)")
+    fig.tight_layout()
+    p = Path(path)
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return p
+
+
+def fit_region_figure(path: str | Path, result: WorkspaceResult, task: float) -> Path:
+    """Share of the (pitch, posture) pairs of each cell where the task fits: HCT, cable-free."""
+    plt = pyplot("the workspace figure")
+    m = result.maps
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, data, title in ((axes[0], m.fits_hct, "HCT (with cables)"),
+                            (axes[1], m.fits_free, "cable-free")):
+        im = ax.imshow(100.0 * data.T, origin="upper", aspect="auto", extent=_extent(result),
+                       vmin=0.0, vmax=100.0, cmap="magma")
+        ax.set_title(f"{title}: where the task ({task:g} N along s) fits\n"
+                     f"share of pitch x posture pairs [%]; {100 * data.mean():.1f}% overall",
+                     fontsize=9)
+        ax.set_xlabel("vehicle x along the span [m]")
+        ax.set_ylabel("depth [m] (down)")
+        fig.colorbar(im, ax=ax)
+    fig.tight_layout()
+    p = Path(path)
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return p

@@ -1,0 +1,366 @@
+"""Wrench-feasible workspace maps: the capability over a grid of vehicle poses and arm postures.
+
+The grid is the product of the vehicle's position along the span (x), its
+depth (z, positive down), its pitch and the arm's joint angles (each joint on
+its own axis, or fixed at the system's default posture). At every
+configuration (static equilibrium) :func:`hctctrl.capability.batch.capability_batch`
+gives alpha_min, alpha_max along ``s`` (eq. 18) and the margin of the task
+force ``task * s``; the task *fits* where that margin is >= 0
+(``alpha_min <= task <= alpha_max``). The same grid is evaluated on the
+cable-free system (eq. 9) for comparison.
+
+The grid is cut into chunks of whole (x, depth) rows; each chunk is one task
+of the engine (:mod:`hctctrl.studies.engine`) and one Parquet file. A worker
+rebuilds the system from its TOML text once (:func:`_cached_system`).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from hctctrl._validation import FloatArray
+from hctctrl.exceptions import HCTError
+from hctctrl.model.system import HCTSystem
+
+#: Axis names of a grid spec, in the order of the grid.
+AXES = ("x", "depth", "pitch", "arm")
+
+#: Rows of the grid per chunk (a chunk holds whole (x, depth) cells).
+CHUNK_TARGET = 8192
+
+
+class GridError(HCTError, ValueError):
+    """A bad ``--grid`` specification."""
+
+
+@dataclass(frozen=True)
+class WorkspaceGrid:
+    """Grid axes [m, m, rad, rad]; ``arm`` is None for the fixed default posture.
+
+    Attributes
+    ----------
+    x, depth, pitch : numpy.ndarray
+        Vehicle position along the span, depth, pitch.
+    arm : numpy.ndarray or None
+        Values every joint takes (the arm grid is their product over the joints).
+    """
+
+    x: FloatArray
+    depth: FloatArray
+    pitch: FloatArray
+    arm: FloatArray | None = None
+
+    def postures(self, system: HCTSystem) -> FloatArray:
+        """(n_arm, n_m) arm postures [rad]."""
+        if self.arm is None or system.n_m == 0:
+            return system.default_configuration()[system.n_v:][None, :].copy()
+        mesh = np.meshgrid(*([self.arm] * system.n_m), indexing="ij")
+        return np.stack([m.ravel() for m in mesh], axis=1)
+
+    def size(self, system: HCTSystem) -> int:
+        """Configurations in the grid."""
+        return self.x.size * self.depth.size * self.pitch.size * self.postures(system).shape[0]
+
+    def describe(self) -> dict[str, Any]:
+        """The axes as JSON-friendly lists."""
+        return {"x": self.x.tolist(), "depth": self.depth.tolist(), "pitch": self.pitch.tolist(),
+                "arm": None if self.arm is None else self.arm.tolist()}
+
+
+#: The default grid of the paper's system: 51 x 21 x 7 x 4^2 = 119,952 configurations.
+DEFAULT_GRID = "x=1:49:51,depth=2:22:21,pitch=-0.3:0.3:7,arm=-1.2:1.2:4"
+
+_AXIS = re.compile(r"^(x|depth|pitch|arm)=(.+)$")
+
+
+def parse_grid(text: str) -> WorkspaceGrid:
+    """A grid from ``x=LO:HI:N,depth=LO:HI:N,pitch=LO:HI:N,arm=LO:HI:N|fixed``.
+
+    Each axis is ``LO:HI:N`` (N evenly spaced values, ends included) or a
+    single value; ``arm=fixed`` keeps the default posture. Axes not given take
+    their value from :data:`DEFAULT_GRID`. Units: x, depth [m]; pitch, arm [rad].
+    """
+    axes: dict[str, FloatArray | None] = {}
+    for part in [p.strip() for p in str(text).split(",") if p.strip()]:
+        m = _AXIS.match(part)
+        if m is None:
+            raise GridError(f"--grid item {part!r} is not AXIS=LO:HI:N with AXIS one of "
+                            f"{', '.join(AXES)}; e.g. {DEFAULT_GRID}")
+        name, value = m.groups()
+        if name in axes:
+            raise GridError(f"--grid gives {name} twice; give each axis once")
+        axes[name] = None if (name == "arm" and value == "fixed") else _axis(name, value)
+    if text != DEFAULT_GRID:
+        base = parse_grid(DEFAULT_GRID)
+        for name in AXES:
+            axes.setdefault(name, getattr(base, name))
+    x, depth, pitch = axes["x"], axes["depth"], axes["pitch"]
+    if x is None or depth is None or pitch is None:  # pragma: no cover - filled above
+        raise GridError("internal: missing axis")
+    return WorkspaceGrid(x, depth, pitch, axes["arm"])
+
+
+def _axis(name: str, value: str) -> FloatArray:
+    bits = value.split(":")
+    try:
+        nums = [float(b) for b in bits[:2]]
+        count = int(bits[2]) if len(bits) == 3 else 1
+    except ValueError:
+        raise GridError(f"--grid {name}={value!r}: give LO:HI:N (numbers, N an integer) or "
+                        "one number") from None
+    if len(bits) not in (1, 3) or not all(math.isfinite(v) for v in nums):
+        raise GridError(f"--grid {name}={value!r}: give finite LO:HI:N or one finite number")
+    if count < 1 or count > 100_000:
+        raise GridError(f"--grid {name}={value!r}: N = {count} must be between 1 and 100000")
+    if len(bits) == 1:
+        return np.array(nums[:1])
+    return np.linspace(nums[0], nums[1], count)
+
+
+@lru_cache(maxsize=4)
+def _cached_system(toml_text: str) -> HCTSystem:
+    """The system of a TOML text, built once per process (per worker)."""
+    from hctctrl.model.toml_io import description_from_dict, tomllib
+
+    return HCTSystem(description_from_dict(tomllib.loads(toml_text)))
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Whole (x, depth) cells ``cells[start:stop]`` of the grid (row-major over x, depth)."""
+
+    index: int
+    start: int
+    stop: int
+
+
+def chunks_of(grid: WorkspaceGrid, system: HCTSystem, target: int = CHUNK_TARGET) -> list[Chunk]:
+    """The grid cut into chunks of about ``target`` configurations (whole cells)."""
+    per_cell = grid.pitch.size * grid.postures(system).shape[0]
+    cells = grid.x.size * grid.depth.size
+    step = max(1, target // per_cell)
+    return [Chunk(i, a, min(a + step, cells)) for i, a in enumerate(range(0, cells, step))]
+
+
+def chunk_configurations(grid: WorkspaceGrid, system: HCTSystem, chunk: Chunk) -> FloatArray:
+    """(k, n_q) configurations of a chunk: cells, then pitch, then arm posture (row-major)."""
+    arms = grid.postures(system)
+    cell = np.arange(chunk.start, chunk.stop)
+    ix, iz = np.divmod(cell, grid.depth.size)
+    n_cell, n_p, n_arm = cell.size, grid.pitch.size, arms.shape[0]
+    q = np.repeat(system.default_configuration()[None, :], n_cell * n_p * n_arm, axis=0)
+    shape = (n_cell, n_p, n_arm)
+    ipos, iz_q, ip_q = (0, 1, 2) if system.planar else (0, 2, 4)
+    q[:, ipos] = np.broadcast_to(grid.x[ix][:, None, None], shape).ravel()
+    q[:, iz_q] = np.broadcast_to(grid.depth[iz][:, None, None], shape).ravel()
+    q[:, ip_q] = np.broadcast_to(grid.pitch[None, :, None], shape).ravel()
+    q[:, system.n_v:] = np.broadcast_to(arms[None, None, :, :], shape + (arms.shape[1],)).reshape(
+        -1, arms.shape[1])
+    return q
+
+
+@dataclass(frozen=True)
+class StudyArgs:
+    """What a chunk needs besides its index range (sent to every worker)."""
+
+    toml_hct: str
+    toml_free: str
+    grid: WorkspaceGrid
+    direction: tuple[float, ...]
+    task: float
+
+
+def evaluate_chunk(chunk: Chunk, study: StudyArgs) -> dict[str, np.ndarray]:
+    """Capability of one chunk on the HCT and the cable-free system: columns of equal length.
+
+    Columns: ``x``, ``depth``, ``pitch``, ``arm_<joint>``, then per system
+    (``hct_``, ``free_``) ``alpha_min``, ``alpha_max``, ``margin`` [N] and
+    ``fits`` (bool), and for the HCT ``bind_<actuator>`` (int8: +1 at its upper
+    limit, -1 at its lower, 0 free, at alpha_max).
+    """
+    from hctctrl.capability.batch import capability_batch
+
+    hct, free = _cached_system(study.toml_hct), _cached_system(study.toml_free)
+    q = chunk_configurations(study.grid, hct, chunk)
+    s = np.asarray(study.direction, dtype=float)
+    s = s / np.linalg.norm(s)
+    out: dict[str, np.ndarray] = {}
+    ipos, iz_q, ip_q = (0, 1, 2) if hct.planar else (0, 2, 4)
+    out["x"], out["depth"], out["pitch"] = q[:, ipos], q[:, iz_q], q[:, ip_q]
+    for j, name in enumerate(hct.actuator_names[hct.n_t + hct.n_c:]):
+        out[f"arm_{name}"] = q[:, hct.n_v + j]
+    for tag, system in (("hct", hct), ("free", free)):
+        cap = capability_batch(system, q, s, task_force=study.task * s)
+        out[f"{tag}_alpha_min"] = cap.alpha_min
+        out[f"{tag}_alpha_max"] = cap.alpha_max
+        out[f"{tag}_margin"] = cap.margin
+        out[f"{tag}_fits"] = cap.margin >= 0.0
+        if tag == "hct":
+            for j, name in enumerate(system.actuator_names):
+                out[f"bind_{name}"] = cap.binding_max[:, j]
+    return out
+
+
+@dataclass
+class CellMaps:
+    """Per (x, depth) cell: the best alpha_max over pitch and posture, where the task fits.
+
+    Arrays (n_x, n_depth); alpha [N], nan where F_e is empty at every pitch and
+    posture; ``fits_*`` the share of the cell's (pitch, posture) pairs where the
+    task force fits (0 to 1).
+    """
+
+    best_hct: FloatArray
+    best_free: FloatArray
+    fits_hct: np.ndarray
+    fits_free: np.ndarray
+    filled: np.ndarray = field(repr=False)
+
+    @classmethod
+    def empty(cls, grid: WorkspaceGrid) -> CellMaps:
+        """Maps of nan / False to fill chunk by chunk."""
+        shape = (grid.x.size, grid.depth.size)
+        return cls(np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape),
+                   np.zeros(shape), np.zeros(shape, bool))
+
+    def add(self, chunk: Chunk, cols: dict[str, np.ndarray]) -> None:
+        """Reduce a chunk's columns onto its cells."""
+        n_cell = chunk.stop - chunk.start
+        cells = np.arange(chunk.start, chunk.stop)
+        ix, iz = np.divmod(cells, self.best_hct.shape[1])
+        for tag, best, fits in (("hct", self.best_hct, self.fits_hct),
+                                ("free", self.best_free, self.fits_free)):
+            a = cols[f"{tag}_alpha_max"].reshape(n_cell, -1)
+            ok = np.isfinite(a) | np.isinf(a)
+            best[ix, iz] = np.where(ok.any(axis=1), np.max(np.where(ok, a, -np.inf), axis=1),
+                                    np.nan)
+            fits[ix, iz] = cols[f"{tag}_fits"].reshape(n_cell, -1).mean(axis=1)
+        self.filled[ix, iz] = True
+
+
+def quantiles(values: FloatArray) -> dict[str, float | None]:
+    """min, p5, p25, p50, p75, p95, max of the finite values [N] (None when there are none)."""
+    v = values[np.isfinite(values)]
+    keys = ("min", "p5", "p25", "p50", "p75", "p95", "max")
+    if v.size == 0:
+        return dict.fromkeys(keys)
+    qs = np.quantile(v, [0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0])
+    return {k: float(x) for k, x in zip(keys, qs)}
+
+
+@dataclass(frozen=True)
+class WorkspaceResult:
+    """A finished workspace study.
+
+    Attributes
+    ----------
+    summary : dict
+        What ``workspace.json`` holds (points, shares, quantiles, grid, engine).
+    maps : CellMaps
+        The per-cell best alpha_max and fit regions.
+    grid : WorkspaceGrid
+    """
+
+    summary: dict[str, Any]
+    maps: CellMaps
+    grid: WorkspaceGrid
+
+
+def run_workspace(
+    system: HCTSystem, grid: WorkspaceGrid, direction: Any = (0.0, -1.0), task: float = 150.0,
+    scheduler: str = "local", workers: int | None = None, chunk_size: int = CHUNK_TARGET,
+    on_chunk: Any = None,
+) -> WorkspaceResult:
+    """Evaluate the grid on ``system`` and its cable-free version with the engine.
+
+    Parameters
+    ----------
+    system : HCTSystem
+        A system with cables (compared with :meth:`HCTSystem.without_cables`).
+    grid : WorkspaceGrid
+    direction : array_like
+        (n_e,) direction s of the task force.
+    task : float
+        Task force magnitude along s [N].
+    scheduler : str
+        ``local``, ``processes``, ``synchronous`` or a scheduler address.
+    workers : int, optional
+        Workers of a local cluster (default: the number of cores).
+    chunk_size : int
+        Target configurations per chunk.
+    on_chunk : callable, optional
+        ``on_chunk(chunk, columns)`` as each chunk finishes (e.g. to write it).
+
+    Returns
+    -------
+    WorkspaceResult
+    """
+    import time
+
+    from hctctrl.model.toml_io import description_to_toml
+    from hctctrl.studies.engine import client_for, map_chunks
+
+    s = np.asarray(direction, dtype=float).ravel()
+    if s.size != system.n_e or not np.all(np.isfinite(s)) or not np.any(s):
+        raise HCTError(f"direction = {s.tolist()} must be {system.n_e} finite numbers, not all 0")
+    if not math.isfinite(task):
+        raise HCTError(f"task = {task} must be a finite force [N]")
+    if system.n_c == 0:
+        raise HCTError(f"model {system.name!r} has no cables: nothing to compare with its "
+                       "cable-free version; give a model with cables")
+    study = StudyArgs(description_to_toml(system.description),
+                      description_to_toml(system.without_cables().description),
+                      grid, tuple(float(v) for v in s), float(task))
+    chunks = chunks_of(grid, system, chunk_size)
+    maps = CellMaps.empty(grid)
+    alpha: dict[str, list[np.ndarray]] = {"hct": [], "free": []}
+    fits = {"hct": 0, "free": 0, "both": 0}
+    points = 0
+
+    def done(i: int, cols: dict[str, np.ndarray]) -> None:
+        nonlocal points
+        maps.add(chunks[i], cols)
+        for tag in alpha:
+            alpha[tag].append(cols[f"{tag}_alpha_max"])
+            fits[tag] += int(cols[f"{tag}_fits"].sum())
+        fits["both"] += int((cols["hct_fits"] & cols["free_fits"]).sum())
+        points += cols["x"].size
+        if on_chunk is not None:
+            on_chunk(chunks[i], cols)
+
+    t0 = time.perf_counter()
+    with client_for(scheduler, workers) as client:
+        t1 = time.perf_counter()
+        map_chunks(client, evaluate_chunk, chunks, study, done=done)
+    elapsed = time.perf_counter() - t0
+    share = {k: v / points if points else float("nan") for k, v in fits.items()}
+    summary = {
+        "system": system.name,
+        "points_evaluated": points,
+        "points_per_system": points,
+        "systems": ["hct", "cable_free"],
+        "direction": (s / np.linalg.norm(s)).tolist(),
+        "task_force_N": float(task),
+        "share_task_fits": {"hct": share["hct"], "cable_free": share["free"],
+                            "both": share["both"]},
+        "share_cells_task_fits_some_pose": {
+            "hct": float((maps.fits_hct > 0).mean()),
+            "cable_free": float((maps.fits_free > 0).mean())},
+        "alpha_max_quantiles_N": {
+            "hct": quantiles(np.concatenate(alpha["hct"]) if alpha["hct"] else np.zeros(0)),
+            "cable_free": quantiles(np.concatenate(alpha["free"]) if alpha["free"]
+                                    else np.zeros(0))},
+        "grid": grid.describe(),
+        "grid_shape": [grid.x.size, grid.depth.size, grid.pitch.size,
+                       grid.postures(system).shape[0]],
+        "chunks": len(chunks),
+        "engine": {"scheduler": scheduler, "workers": workers, "startup_s": t1 - t0,
+                   "elapsed_s": elapsed},
+    }
+    return WorkspaceResult(summary, maps, grid)

@@ -1,0 +1,69 @@
+"""``hctctrl workspace``: outputs, and one clear line for every bad option."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import pytest
+
+from hctctrl.cli import main
+
+TINY = "x=10:40:3,depth=5:15:2,pitch=0,arm=fixed"
+
+
+def test_workspace_writes_data_summary_and_figures(tmp_path, capsys):
+    pytest.importorskip("pyarrow", reason="needs the scale extra: pip install 'hctctrl[scale]'")
+    import pyarrow.dataset as ds
+
+    out = tmp_path / "w"
+    assert main(["workspace", "--out", str(out), "--grid", TINY, "--scheduler", "synchronous",
+                 "--chunk", "2", "--no-progress"]) == 0
+    summary = json.loads((out / "workspace.json").read_text())
+    assert summary["points_evaluated"] == 6
+    assert 0.0 <= summary["share_task_fits"]["hct"] <= 1.0
+    table = ds.dataset(out / "points", format="parquet").to_table()
+    assert table.num_rows == 6 and "hct_alpha_max" in table.column_names
+    assert (out / "workspace_alpha_max.png").stat().st_size > 0
+    assert (out / "workspace_fit.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--grid", "x=1:2"], "LO:HI:N"),
+    (["--workers", "0"], "--workers"),
+    (["--task", "nan"], "--task"),
+    (["--direction", "0", "0"], "zero vector"),
+    (["--direction", "0", "1", "1"], "needs 2"),
+    (["--scheduler", "bogus"], "scheduler 'bogus'"),
+    (["--chunk", "-3"], "--chunk"),
+    (["--file", "/nonexistent/x.toml"], "x.toml"),
+])
+def test_bad_options_end_in_one_line(tmp_path, capsys, extra, match):
+    with pytest.raises(SystemExit) if extra[0] in ("--workers", "--task", "--chunk") else (
+            _nothing()):
+        status = main(["workspace", "--out", str(tmp_path / "w"), "--grid", TINY, *extra])
+        assert status != 0
+    err = capsys.readouterr().err.strip()
+    assert match in err and "Traceback" not in err and len(err.splitlines()) == 1, err
+
+
+def test_unwritable_out(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(SystemExit):
+        main(["workspace", "--out", str(f / "w")])
+    assert "is a file" in capsys.readouterr().err
+
+
+def test_without_dask_the_command_names_the_extra(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    assert main(["workspace", "--out", str(tmp_path / "w"), "--grid", TINY]) == 2
+    assert "pip install 'hctctrl[scale]'" in capsys.readouterr().err
+
+
+class _nothing:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
