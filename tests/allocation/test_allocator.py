@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from qp_checks import kkt_residual, least_squares_optimum
+from qp_checks import kkt_residual, least_squares_cost, least_squares_optimum
 from random_systems import random_q, random_system
 from scipy.optimize import linprog
 
@@ -199,14 +199,35 @@ def test_smooth_requests_give_smooth_commands():
 
 
 def test_rate_limits_hold():
+    """Each command is within the rate limit and optimal for the rate-limited box.
+
+    The limit itself is also enforced by the final clip, so the test checks
+    what the clip cannot give: optimality in the rate-limited box (a KKT
+    certificate, or scipy's BVLS for a least-squares answer).
+    """
     rate = np.full(8, 2.0)
     alloc = Allocator(PAPER, rate_limit=rate)
     q = PAPER.default_configuration()
     prev = alloc.f_prev.copy()
-    for fz in (0.0, -200.0, 100.0):
-        res = alloc.allocate(q, PAPER.bias(q) + np.array([0, fz, 0, 0, 0]))
+    statuses = set()
+    for fz in (0.0, -200.0, 100.0, 100.0, 100.0):
+        fq = PAPER.bias(q) + np.array([0, fz, 0, 0, 0])
+        prob = alloc.problem(q, fq)
+        res = alloc.allocate(q, fq)
         assert np.all(np.abs(res.f_a - prev) <= rate + 1e-9)
+        x = np.array(res.f_a)
+        if res.status is AllocationStatus.OPTIMAL:
+            assert kkt_residual(prob.H, prob.g, prob.A, prob.b, prob.lower, prob.upper, x) < 1e-5
+        else:
+            assert res.status is AllocationStatus.LEAST_SQUARES, res.note
+            best = least_squares_optimum(prob.H, prob.g, prob.A, fq, prob.lower, prob.upper,
+                                         alloc.priority, alloc.ls_weight)
+            args = (prob.H, prob.g, prob.A, fq, alloc.priority, alloc.ls_weight)
+            assert least_squares_cost(*args, x) <= least_squares_cost(*args, best) + 1e-6 * abs(
+                least_squares_cost(*args, best))
+        statuses.add(res.status)
         prev = res.f_a
+    assert AllocationStatus.LEAST_SQUARES in statuses  # the limit binds: both paths checked
 
 
 def test_failed_thruster_requests_in_reduced_set_stay_feasible(rng):
