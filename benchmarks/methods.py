@@ -36,7 +36,8 @@ implementations as a user gets them).
 Closed loop (``--forces``, default 150, 600 and 800 N: the paper's task, and
 two near the HCT capability: alpha_M along s at the posture the simulator
 chooses, 826 N on 2026-12-14, is in the table): the demo's task on the HCT system with each method
-(``hctctrl simulate --allocator METHOD``); force and path RMS error after the
+(``hctctrl simulate --allocator METHOD``: by default the same honest loop,
+``--loop ideal`` for the idealised one); force and path RMS error after the
 settling time, infeasible ticks (the request outside F_q) and ticks with a
 command at a limit, over the whole run; and the cable-free system at
 ``--cable-free-forces`` (default 150 N, at the edge of its capability).
@@ -64,6 +65,13 @@ from hctctrl.capability import generalized_force_set
 from hctctrl.model.system import HCTSystem
 
 TOL = 1e-6  # relative wrench error accepted as "reproduced exactly"
+#: SimConfig fields of the two loops: ``honest`` is what ``hctctrl simulate`` runs on a
+#: planar system (perturbed truth, real actuators, navigation sensors), ``ideal`` the
+#: idealised loop (SimConfig's defaults).
+LOOPS: dict[str, dict[str, str]] = {
+    "honest": {"truth": "perturbed", "actuator_model": "real", "sensor_model": "navigation"},
+    "ideal": {"truth": "nominal", "actuator_model": "lag", "sensor_model": "ideal"},
+}
 
 
 @dataclass
@@ -82,7 +90,8 @@ def _labels(system: HCTSystem, qs: np.ndarray, fqs: np.ndarray) -> np.ndarray:
                      for q, fq in zip(qs, fqs)], dtype=bool)
 
 
-def recorded_sets(n: int, record: str | None, duration: float | None) -> list[RequestSet]:
+def recorded_sets(n: int, record: str | None, duration: float | None,
+                  loop: str = "honest") -> list[RequestSet]:
     """The closed-loop demo's requests, HCT and cable-free (from ``record`` or a new run)."""
     data: dict[str, np.ndarray] = {}
     if record:
@@ -91,7 +100,7 @@ def recorded_sets(n: int, record: str | None, duration: float | None) -> list[Re
     else:
         from sim.runner import SimConfig, run
 
-        cfg = SimConfig(duration=duration)
+        cfg = SimConfig(duration=duration, **LOOPS[loop])  # type: ignore[arg-type]
         for label, sysm in (("hct", models.paper_planar()),
                             ("cable_free", models.paper_planar(cables=False))):
             res = run(sysm, cfg, label, record=True)
@@ -273,7 +282,8 @@ CLOSED_KEYS = ["system", "force_N", "method", "status", "force_rms_error_N", "po
 
 
 def closed_loop(forces: Sequence[float], duration: float | None,
-                cable_free_forces: Sequence[float] = ()) -> list[dict[str, Any]]:
+                cable_free_forces: Sequence[float] = (), loop: str = "honest"
+                ) -> list[dict[str, Any]]:
     """The demo's task with each method: HCT at ``forces``, cable-free at the others [N]."""
     from sim.environment import ContactParams
     from sim.runner import SimConfig, run
@@ -283,7 +293,7 @@ def closed_loop(forces: Sequence[float], duration: float | None,
         for force in fs:
             for m in METHODS:
                 cfg = SimConfig(duration=duration, contact=ContactParams(force=force),
-                                allocator=m)
+                                allocator=m, **LOOPS[loop])  # type: ignore[arg-type]
                 summary = run(models.paper_planar(cables=cables), cfg, m).summary
                 rows.append({"system": label, "force_N": force, "method": m,
                              **{k: summary[k] for k in CLOSED_KEYS[3:]}})
@@ -319,6 +329,9 @@ def main(argv: list[str] | None = None) -> int:
                         "one lap; --quick: 9 s)")
     parser.add_argument("--forces", type=float, nargs="*", default=[150.0, 600.0, 800.0],
                         help="closed-loop task forces [N] (default 150 600 800; none: skip)")
+    parser.add_argument("--loop", choices=sorted(LOOPS), default="honest",
+                        help="closed loop: honest (hctctrl simulate's default: perturbed "
+                        "truth, real actuators, navigation sensors) or ideal")
     parser.add_argument("--cable-free-forces", type=float, nargs="*", default=[150.0],
                         help="the same for the cable-free system (default 150; none: skip)")
     args = parser.parse_args(argv)
@@ -340,7 +353,7 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(18)
     t0 = time.perf_counter()
     try:
-        sets = recorded_sets(n, args.record, duration)
+        sets = recorded_sets(n, args.record, duration, args.loop)
     except (OSError, ValueError) as exc:
         parser.error(f"--record {args.record}: cannot read it as an npz file ({exc})")
     if args.record and not sets:
@@ -350,12 +363,13 @@ def main(argv: list[str] | None = None) -> int:
              boundary_set("boundary_spatial", models.spatial_example(), n, rng)]
     rows = open_loop(sets)
     t_open = time.perf_counter() - t0
-    closed = closed_loop(args.forces, duration, args.cable_free_forces)
+    closed = closed_loop(args.forces, duration, args.cable_free_forces, args.loop)
     head = (f"Allocation methods, {machine()}; exact: relative wrench error <= {TOL:g}; "
             f"open loop {t_open:.0f} s, closed loop {time.perf_counter() - t0 - t_open:.0f} s\n\n")
     table = render_open(rows)
     if closed:
-        table += "\nClosed loop (errors after the settling time, ticks over the whole run)\n\n"
+        table += (f"\nClosed loop, {args.loop} (errors after the settling time, ticks over "
+                  "the whole run)\n\n")
         table += render_closed(closed)
     (out / "table.md").write_text(head + table, encoding="utf-8")
     for name, keys, data in (("results.csv", OPEN_KEYS, rows),
