@@ -83,6 +83,8 @@ class Pad:
     ----------
     x : float
         Horizontal centre of the plate [m].
+    y : float
+        Its centre along y (spatial systems) [m].
     rest : float
         Unloaded depth of the plate's lower face plus the tip radius [m].
     stiffness, damping : float
@@ -97,6 +99,7 @@ class Pad:
     damping: float
     half_size: float = 3.0
     half_width: float = 0.3
+    y: float = 0.0
 
 
 def to_world(system: HCTSystem, v: object) -> np.ndarray:
@@ -280,7 +283,8 @@ def to_mjcf(system: HCTSystem, *, fluid: bool = False, pad: Pad | None = None,
                   rgba="0.9 0.1 0.1 1")
     if pad is not None:
         thick = 0.05
-        pb = ET.SubElement(world, "body", name="pad", pos=_fmt([pad.x, 0.0, 0.0]), gravcomp="1")
+        pb = ET.SubElement(world, "body", name="pad", pos=_fmt([pad.x, -pad.y, 0.0]),
+                           gravcomp="1")
         ET.SubElement(pb, "joint", name="pad_z", type="slide", axis="0 0 -1",
                       stiffness=_fmt(pad.stiffness), damping=_fmt(pad.damping),
                       springref=_fmt(pad.rest))

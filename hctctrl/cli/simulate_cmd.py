@@ -103,9 +103,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         if args.video is not None:  # MuJoCo picks its GL backend when first imported
             os.environ.setdefault("MUJOCO_GL", "egl")
         import_mujoco()  # missing: one line saying what to install, before any run
-        if not hct.planar:
-            raise HCTError("--plant mujoco runs the planar task only for now; give a planar "
-                           "model (the spatial cross-checks are in tests/sim)")
     elif args.video is not None:
         raise HCTError(f"--video {args.video} renders MuJoCo's scene: add --plant mujoco")
     make_allocator(config.allocator, hct, config.solver)  # a bad solver fails now, not later

@@ -164,12 +164,12 @@ class MujocoModel:
 
 
 class MujocoPlant:
-    """The planar task's plant on MuJoCo (implements :class:`sim.plants.base.Plant`).
+    """The force task's plant on MuJoCo (implements :class:`sim.plants.base.Plant`).
 
     Parameters
     ----------
     system : HCTSystem
-        A planar system (its bodies, buoyancy and actuators).
+        The plant's system, planar or spatial (its bodies, buoyancy and actuators).
     contact : MovingContact
         The pad the tip presses (stiffness, damping, reference motion).
     current : CurrentParams
@@ -197,9 +197,11 @@ class MujocoPlant:
         self.fluid = fluid
         self.base_current = np.array(system.description.environment.current, dtype=float)
         z0, _ = contact.z_ref(0.0)
-        x_c = float(system.end_effector_position(system.default_configuration())[0])
-        pad = Pad(x=x_c, rest=z0 + contact.offset, stiffness=contact.p.stiffness,
-                  damping=contact.p.damping)
+        tip0 = system.end_effector_position(system.default_configuration())
+        # planar: a strip along x under the circle; spatial: a square under the horizontal one
+        pad = Pad(x=float(tip0[0]), rest=z0 + contact.offset, stiffness=contact.p.stiffness,
+                  damping=contact.p.damping, half_width=0.3 if system.planar else 3.0,
+                  y=0.0 if system.planar else float(tip0[1]))
         self.mm = MujocoModel(system, fluid=fluid, pad=pad, timestep=dt,
                               integrator=MUJOCO_INTEGRATOR[integrator])
         m = self.mm.model

@@ -27,12 +27,17 @@ def test_video_needs_the_mujoco_plant(tmp_path, capsys):
     assert len(err) == 1 and "--plant mujoco" in err[0]
 
 
-def test_mujoco_plant_refuses_a_spatial_model(tmp_path, capsys):
+def test_mujoco_plant_runs_a_spatial_model(tmp_path, capsys):
+    import json
+
     pytest.importorskip("mujoco")
-    code = main(["simulate", "--model", "spatial_example", "--plant", "mujoco", "--out",
-                 str(tmp_path)])
-    assert code != 0
-    assert "planar" in capsys.readouterr().err
+    code = main(["simulate", "--model", "spatial_example", "--plant", "mujoco", "--cables",
+                 "--duration", "1.5", "--settle", "1", "--out", str(tmp_path), "--no-progress",
+                 "--no-figures"])
+    assert code == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    run = summary["hct"]
+    assert run["plant"] == "mujoco" and run["status"] == "completed"
 
 
 def test_campaign_on_the_mujoco_plant(tmp_path, capsys):
