@@ -447,3 +447,40 @@ def forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):  # pragma: no cover - compiled
     for i in range(n):
         rhs[i] -= nonlin[i] + fe[i]
     return solve_spd(mm, rhs, qdd)
+
+
+@nb.njit(cache=True, nogil=True)
+def _accel(c, q, qd, tau, qdd):  # pragma: no cover - compiled
+    """``qdd`` of ``M qdd + C qd + D + Q = tau`` at ``(q, qd)``; False if M is not SPD."""
+    n = q.shape[0]
+    mm, rhs = np.empty((n, n)), np.empty(n)
+    crba(c, q, mm)
+    rnea(c, q, qd, np.zeros(n), 1.0, 1.0, 1.0, True, rhs)
+    for i in range(n):
+        rhs[i] = tau[i] - rhs[i]
+    return solve_spd(mm, rhs, qdd)
+
+
+@nb.njit(cache=True, nogil=True)
+def rk4_step(c, q, qd, tau, dt, q_out, qd_out):  # pragma: no cover - compiled
+    """One classical RK4 step of eq. (2) with ``tau = J_a^T f_a - J_e^T f_e`` held over it.
+
+    The spatial counterpart of :func:`hctctrl.model._compiled.rk4_step`;
+    returns False if M is not positive definite at a stage.
+    """
+    n = q.shape[0]
+    ks = np.empty((4, n))  # stage accelerations
+    vs = np.empty((4, n))  # stage velocities
+    qs = np.empty(n)
+    weights = (0.0, 0.5, 0.5, 1.0)
+    for s in range(4):
+        h = weights[s] * dt
+        for i in range(n):
+            qs[i] = q[i] + (h * vs[s - 1, i] if s else 0.0)
+            vs[s, i] = qd[i] + (h * ks[s - 1, i] if s else 0.0)
+        if not _accel(c, qs, vs[s], tau, ks[s]):
+            return False
+    for i in range(n):
+        q_out[i] = q[i] + dt / 6.0 * (vs[0, i] + 2.0 * vs[1, i] + 2.0 * vs[2, i] + vs[3, i])
+        qd_out[i] = qd[i] + dt / 6.0 * (ks[0, i] + 2.0 * ks[1, i] + 2.0 * ks[2, i] + ks[3, i])
+    return True

@@ -34,6 +34,7 @@ class SpatialTermsEvaluator:
         self.nq = dyn.n_q
         self._kernel = _spatial_compiled.terms
         self._forward = _spatial_compiled.forward
+        self._rk4 = _spatial_compiled.rk4_step
         self._dummy_m = np.zeros((0, 0))
         self._dummy_v = np.zeros(0)
         zero = np.zeros(self.nq)
@@ -41,6 +42,7 @@ class SpatialTermsEvaluator:
         self.end_effector(zero, zero)
         self._forward(terms[0], terms[1], np.zeros((self.nq, 1)), np.zeros(1), terms[3],
                       np.zeros(3), np.empty(self.nq))
+        self._rk4(self.chain_data, zero, zero, zero, 1e-3, np.empty(self.nq), np.empty(self.nq))
 
     @property
     def current(self) -> tuple[float, float, float]:
@@ -66,6 +68,30 @@ class SpatialTermsEvaluator:
         x_e, j_e, jd = np.empty(3), np.empty((3, nq)), np.empty(3)
         self._kernel(self.chain_data, q, qd, True, mm, nonlin, x_e, j_e, jd)
         return mm, nonlin, x_e, j_e, jd
+
+    def rk4_step(self, q: FloatArray, qd: FloatArray, tau: FloatArray,
+                 dt: float) -> tuple[FloatArray, FloatArray]:
+        """One RK4 step of eq. (2) in one compiled call; ``tau`` held over the step.
+
+        Parameters
+        ----------
+        q, qd : numpy.ndarray
+            State at the start of the step (n_q,).
+        tau : numpy.ndarray
+            Generalized input ``J_a^T f_a - J_e^T f_e`` (n_q,) [N, N m].
+        dt : float
+            Step [s].
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(q, qd)`` at the end of the step (new arrays).
+        """
+        q_out, qd_out = np.empty(self.nq), np.empty(self.nq)
+        if not self._rk4(self.chain_data, q, qd, tau, dt, q_out, qd_out):
+            raise ModelError("the mass matrix is not positive definite at this state; "
+                             "check the body masses and added masses of the description")
+        return q_out, qd_out
 
     def acceleration(self, terms: tuple, jat: FloatArray, f_a: FloatArray,
                      f_e: FloatArray) -> FloatArray:

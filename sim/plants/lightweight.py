@@ -13,6 +13,7 @@ from collections.abc import Callable
 import numpy as np
 
 from hctctrl.model.dynamics import PlanarTermsEvaluator
+from hctctrl.model.spatial_evaluator import SpatialTermsEvaluator
 from hctctrl.model.system import HCTSystem
 from sim.environment import CurrentParams, MovingContact, current_at
 from sim.frames import PLANAR, PlanarFrame
@@ -33,7 +34,8 @@ class LightweightPlant:
         Optional slow variation of the description's sea current.
     integrator : str
         A key of :data:`sim.integrator.INTEGRATORS`. ``"rk4"`` runs the four
-        stages in one compiled call (:meth:`hctctrl.model.dynamics.PlanarTermsEvaluator.rk4_step`),
+        stages in one compiled call (:meth:`hctctrl.model.dynamics.PlanarTermsEvaluator.rk4_step`,
+        spatial :meth:`hctctrl.model.spatial_evaluator.SpatialTermsEvaluator.rk4_step`),
         with the actuator and contact forces held over the step (a zero-order
         hold, like the commands); the others call the model once per stage.
     frame : PlanarFrame
@@ -58,8 +60,9 @@ class LightweightPlant:
         self.current_params = current
         self.base_current = np.array(system.description.environment.current, dtype=float)
         self.step_fn = INTEGRATORS[integrator]
-        # planar: RK4 in one compiled call; spatial: the Python RK4 on the model
-        self.compiled_rk4 = integrator == "rk4" and isinstance(self.ev, PlanarTermsEvaluator)
+        # RK4 in one compiled call (planar and spatial evaluators)
+        self.compiled_rk4 = integrator == "rk4" and isinstance(
+            self.ev, (PlanarTermsEvaluator, SpatialTermsEvaluator))
         self.current_schedule = current_schedule
         self._tau = np.zeros(system.n_q)
         # J_a^T: the constant entries once; also compiles the kernel before the loop
@@ -116,7 +119,8 @@ class LightweightPlant:
             self._cache = None
             self._state = None
         self.f_applied = applied
-        if self.compiled_rk4 and isinstance(self.ev, PlanarTermsEvaluator):
+        if self.compiled_rk4 and isinstance(self.ev, (PlanarTermsEvaluator,
+                                                      SpatialTermsEvaluator)):
             st = self.state()  # contact force at the start of the step
             j_e = self._cache[2][3]  # type: ignore[index]
             self.system.actuation_matrix_into(self.q, self._jat)

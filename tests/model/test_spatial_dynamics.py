@@ -408,3 +408,28 @@ def test_pinocchio_model_refuses_planar(paper):
 
     with pytest.raises(ModelError, match="needs a spatial system"):
         pinocchio_model(paper)
+
+
+def test_compiled_rk4_step_matches_python_rk4(spatial, rng):
+    """The evaluator's one-call RK4 step equals RK4 written out on the model's M and bias."""
+    ev = spatial.dynamics_evaluator()
+    dyn = spatial.dynamics
+    q = random_q(spatial, rng)
+    qd = _velocity(spatial, rng)
+    tau = rng.normal(size=spatial.n_q) * 20.0
+    dt = 1e-3
+
+    def acc(x, v):
+        return np.linalg.solve(dyn.mass_matrix(x), tau - dyn.bias(x, v, np.zeros(spatial.n_q)))
+
+    k1 = acc(q, qd)
+    k2 = acc(q + 0.5 * dt * qd, qd + 0.5 * dt * k1)
+    v2 = qd + 0.5 * dt * k1
+    k3 = acc(q + 0.5 * dt * v2, qd + 0.5 * dt * k2)
+    v3 = qd + 0.5 * dt * k2
+    k4 = acc(q + dt * v3, qd + dt * k3)
+    v4 = qd + dt * k3
+    q_ref = q + dt / 6 * (qd + 2 * v2 + 2 * v3 + v4)
+    qd_ref = qd + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    q1, qd1 = ev.rk4_step(q, qd, tau, dt)
+    assert np.allclose(q1, q_ref, atol=1e-13) and np.allclose(qd1, qd_ref, atol=1e-10)
