@@ -27,14 +27,40 @@ from sim.config import SimConfig
 METRICS = ("force_rms_error_N", "position_rms_error_m", "max_force_error_N", "infeasible_ticks")
 
 
-def _one(desc: SystemDescription, label: str, config: SimConfig) -> dict[str, Any]:
+Task = tuple[SystemDescription, str, SimConfig]
+
+
+def run_summary(desc: SystemDescription, label: str, config: SimConfig) -> dict[str, Any]:
+    """The summary of one run of ``desc`` (``label == "cable_free"``: without its cables)."""
     from sim.runner import run  # in the worker process
 
     system = HCTSystem(desc)
     if label == "cable_free":
         system = system.without_cables()
-    r = run(system, config, label)
-    s = r.summary
+    return run(system, config, label).summary
+
+
+def run_many(tasks: list[Task], jobs: int = 1, progress: Callable[[int], Any] | None = None
+             ) -> list[tuple[str, SimConfig, dict[str, Any]]]:
+    """``(label, config, summary)`` of every task, in ``jobs`` worker processes (1: here)."""
+    out: list[tuple[str, SimConfig, dict[str, Any]]] = []
+    if jobs <= 1:
+        for t in tasks:
+            out.append((t[1], t[2], run_summary(*t)))
+            if progress is not None:
+                progress(1)
+        return out
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = {pool.submit(run_summary, *t): t for t in tasks}
+        for f in as_completed(futures):
+            t = futures[f]
+            out.append((t[1], t[2], f.result()))
+            if progress is not None:
+                progress(1)
+    return out
+
+
+def _row(label: str, config: SimConfig, s: dict[str, Any]) -> dict[str, Any]:
     row: dict[str, Any] = {"seed": config.seed, "system": label}
     for m in METRICS:
         row[m] = s[m]
@@ -64,21 +90,9 @@ def run_campaign(system: HCTSystem, runs: int, seed: int, base: SimConfig, jobs:
     progress : callable, optional
         ``progress(1)`` after each run.
     """
-    tasks = [(system.description, label, dataclasses.replace(base, seed=seed + i))
-             for i in range(runs) for label in ("hct", "cable_free")]
-    rows: list[dict[str, Any]] = []
-    if jobs <= 1:
-        for t in tasks:
-            rows.append(_one(*t))
-            if progress is not None:
-                progress(1)
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = [pool.submit(_one, *t) for t in tasks]
-            for f in as_completed(futures):
-                rows.append(f.result())
-                if progress is not None:
-                    progress(1)
+    tasks: list[Task] = [(system.description, label, dataclasses.replace(base, seed=seed + i))
+                         for i in range(runs) for label in ("hct", "cable_free")]
+    rows = [_row(*done) for done in run_many(tasks, jobs, progress)]
     rows.sort(key=lambda r: (r["seed"], r["system"] != "hct"))
     return rows
 

@@ -236,3 +236,15 @@ def input_file(text: str) -> Path:
         raise argparse.ArgumentTypeError(f"{text!r} cannot be opened: {exc.strerror or exc}"
                                          ) from None
     return path
+
+
+def add_batch_args(p: argparse.ArgumentParser) -> None:
+    """``--out DIR --jobs J --seed S --duration S --no-progress --no-figures`` (many runs)."""
+    p.add_argument("--out", required=True, type=output_dir, metavar="DIR",
+                   help="output directory (created if needed)")
+    p.add_argument("--jobs", type=int_in(1, 64), default=1, metavar="J", help="worker processes")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="(first) seed")
+    p.add_argument("--duration", type=float_in(0.0, 1e4, low_open=True, unit="s"), default=None,
+                   metavar="S", help="simulated time per run [s] (default: one lap, 50 s)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-figures", action="store_true", help="skip the figure")

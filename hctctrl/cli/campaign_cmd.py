@@ -13,11 +13,9 @@ import json
 from pathlib import Path
 
 from hctctrl.cli._common import (
+    add_batch_args,
     add_model_args,
-    float_in,
     int_in,
-    non_negative_int,
-    output_dir,
     progress_bar,
     system_from_args,
 )
@@ -84,16 +82,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_model_args(p)
     p.add_argument("--runs", type=int_in(1, 10000), default=20, metavar="N",
                    help="number of seeds (each runs both systems)")
-    p.add_argument("--out", required=True, type=output_dir, metavar="DIR",
-                   help="output directory (created if needed)")
-    p.add_argument("--jobs", type=int_in(1, 64), default=1, metavar="J",
-                   help="worker processes")
-    p.add_argument("--seed", type=non_negative_int, default=0, help="first seed")
-    p.add_argument("--duration", type=float_in(0.0, 1e4, low_open=True, unit="s"), default=None,
-                   metavar="S",
-                   help="simulated time per run [s] (default: one lap, 50 s)")
+    add_batch_args(p)
     p.add_argument("--plant", choices=["lightweight", "mujoco"], default="lightweight",
                    help="plant of every run: lightweight (default) or mujoco (the [mujoco] extra)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--no-figures", action="store_true", help="skip the figure")
     p.set_defaults(func=cmd_campaign)

@@ -1,0 +1,81 @@
+"""``hctctrl sweep-force``: raise the task force step by step on both systems (closed loop).
+
+Writes ``sweep.csv`` (force_N, system, sustained, force_rms_error_N,
+alpha_M_predicted_N...), ``sweep.json`` (largest sustained force per system
+and the prediction) and ``sweep.png`` into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from hctctrl.cli._common import (
+    add_batch_args,
+    add_model_args,
+    progress_bar,
+    system_from_args,
+)
+from hctctrl.exceptions import HCTError
+
+
+def force_range(text: str) -> list[float]:
+    """An argparse type: ``START:STOP:STEP`` [N], inclusive, all > 0."""
+    try:
+        a, b, c = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give START:STOP:STEP in newtons, "
+                                         "e.g. 50:1000:50") from None
+    if not all(np.isfinite([a, b, c])) or a <= 0 or c <= 0 or b < a:
+        raise argparse.ArgumentTypeError(f"{text!r}: need 0 < START <= STOP and STEP > 0, "
+                                         "all finite")
+    n = int(np.floor((b - a) / c + 1e-9)) + 1
+    if n > 200:
+        raise argparse.ArgumentTypeError(f"{text!r} gives {n} forces; at most 200")
+    return [float(a + i * c) for i in range(n)]
+
+
+def cmd_sweep_force(args: argparse.Namespace) -> int:
+    """Run the sweep (see :mod:`sim.sweep`)."""
+    from sim.config import SimConfig
+    from sim.sweep import largest_sustained, run_sweep, sweep_figure, write_sweep_csv
+
+    system = system_from_args(args)
+    if not system.planar or system.n_c == 0:
+        raise HCTError("sweep-force: give a planar model with cables (it is compared with "
+                       "its cable-free version)")
+    base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
+                     duration=args.duration, seed=args.seed)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with progress_bar(2 * len(args.forces), "sweep-force", not args.no_progress) as bar:
+        rows = run_sweep(system, args.forces, base, args.jobs, bar)
+    best = largest_sustained(rows)
+    written = [write_sweep_csv(out / "sweep.csv", rows)]
+    p = out / "sweep.json"
+    p.write_text(json.dumps({"systems": best, "forces_N": args.forces, "seed": args.seed,
+                             "criterion": "completed and force RMS <= max(5 N, 5 % of F)"},
+                            indent=2), encoding="utf-8")
+    written.append(p)
+    if not args.no_figures:
+        written.append(sweep_figure(out / "sweep.png", rows))
+    for label, b in best.items():
+        print(f"{label:>10s}: largest sustained {b['largest_sustained_N']} N, smallest "
+              f"predicted alpha_M {b['alpha_M_predicted_N']} N")
+    print("wrote " + ", ".join(str(w) for w in written))
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``sweep-force`` subcommand."""
+    p = sub.add_parser("sweep-force", help="largest force each system sustains (closed loop)",
+                       description="Raise the task force step by step on the system and its "
+                       "cable-free version; write sweep.csv, sweep.json, sweep.png.")
+    add_model_args(p)
+    add_batch_args(p)
+    p.add_argument("--forces", type=force_range, default=force_range("50:1000:50"),
+                   metavar="START:STOP:STEP", help="task forces [N]")
+    p.set_defaults(func=cmd_sweep_force)
