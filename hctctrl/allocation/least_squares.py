@@ -57,6 +57,30 @@ def certified(hessian: FloatArray, g: FloatArray, x: FloatArray, lower: FloatArr
     return float(np.max(viol)) <= KKT_TOL * scale
 
 
+def polish(hessian: FloatArray, g: FloatArray, x: FloatArray, lower: FloatArray,
+           upper: FloatArray) -> FloatArray:
+    """The exact optimum on ``x``'s active set when it passes :func:`certified`, else ``x``.
+
+    Bounds within 1e-7 of their range are fixed, the free variables solve
+    ``H_FF f_F = -(g_F + H_FA f_A)`` (one small dense solve): an iterative
+    backend's answer (ProxQP's stops near 1e-6 relative on this QP) becomes
+    the active set's exact optimum.
+    """
+    span = 1e-7 * np.maximum(1.0, upper - lower)
+    at_lo, at_hi = x <= lower + span, x >= upper - span
+    y = np.where(at_lo, lower, np.where(at_hi, upper, x))
+    free = ~(at_lo | at_hi)
+    if free.any():
+        fixed = ~free
+        try:
+            y[free] = np.linalg.solve(hessian[np.ix_(free, free)],
+                                      -(g[free] + hessian[np.ix_(free, fixed)] @ y[fixed]))
+        except np.linalg.LinAlgError:
+            return x
+    inside = bool(np.all(y >= lower) and np.all(y <= upper))
+    return y if inside and certified(hessian, g, y, lower, upper) else x
+
+
 def least_squares_qp(hessian: FloatArray, g: FloatArray, jat: FloatArray, f_q: FloatArray,
                      rho_p: FloatArray, out: FloatArray | None = None
                      ) -> tuple[FloatArray, FloatArray]:
@@ -103,7 +127,8 @@ class LeastSquares:
             if (res.status is BackendStatus.SOLVED and np.isfinite(x @ x)) or (
                     res.status is BackendStatus.FAILED and x.shape == (self.chain.n_a,)
                     and certified(h, g, x, qp.lower, qp.upper)):
-                return Outcome(np.array(x, dtype=float), AllocationStatus.LEAST_SQUARES, name,
+                x = polish(h, g, np.array(x, dtype=float), qp.lower, qp.upper)
+                return Outcome(x, AllocationStatus.LEAST_SQUARES, name,
                                res.iterations, 1.0, "; ".join(failures))
             failures.append(f"least squares with {name} failed ({res.detail or res.status})")
         return "; ".join(failures)
