@@ -379,14 +379,15 @@ def main(argv: list[str] | None = None) -> int:
             w.writeheader()
             w.writerows(data)
     try:
-        figure(out / "methods.png", rows, closed)
+        figure(out / "methods.png", rows, closed, args.loop)
     except ImportError:
         print("matplotlib is missing (pip install '.[benchmark]'): no figure")
     print(head + table)
     return 0
 
 
-def figure(path: Path, rows: list[dict[str, Any]], closed: list[dict[str, Any]]) -> None:
+def figure(path: Path, rows: list[dict[str, Any]], closed: list[dict[str, Any]],
+           loop: str = "honest") -> None:
     """Exact share per set, error CDF on feasible requests, direction error, closed loop."""
     import matplotlib
 
@@ -447,7 +448,7 @@ def figure(path: Path, rows: list[dict[str, Any]], closed: list[dict[str, Any]])
         ax.text(0.5, 0.5, "no closed-loop metrics (runs shorter than the settling time)",
                 ha="center", transform=ax.transAxes)
     ax.set_ylabel("contact force RMS error after settling [N]")
-    ax.set_title("closed loop")
+    ax.set_title(f"closed loop ({loop})")
     ax.grid(alpha=0.3, axis="y", which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()
