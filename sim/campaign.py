@@ -138,13 +138,19 @@ def campaign_figure(path: Path, rows: list[dict[str, Any]]) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
     for ax, key, unit in ((axes[0], "force_rms_error_N", "N"),
                           (axes[1], "position_rms_error_m", "m")):
-        data = [[r[key] for r in rows if r["system"] == lb and r[key] is not None]
-                for lb in labels]
+        # a log axis takes only finite positive values: a run shorter than the settling
+        # time has NaN metrics, and an axis without any value is labelled, not log-scaled
+        data = [[float(r[key]) for r in rows if r["system"] == lb and r[key] is not None
+                 and np.isfinite(r[key]) and r[key] > 0] for lb in labels]
         ax.boxplot(data, showfliers=True)
         ax.set_xticks(range(1, len(labels) + 1), labels)
         for i, d in enumerate(data):
             ax.plot(np.full(len(d), i + 1.0), d, ".", alpha=0.5)
-        ax.set_yscale("log")
+        if any(data):
+            ax.set_yscale("log")
+        else:
+            ax.text(0.5, 0.5, "no values (runs shorter than the settling time?)",
+                    ha="center", va="center", transform=ax.transAxes)
         ax.set_ylabel(f"{key} [{unit}]")
     fig.suptitle(f"campaign: {len(rows) // max(1, len(labels))} perturbed runs per system")
     fig.tight_layout()

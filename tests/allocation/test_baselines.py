@@ -198,7 +198,13 @@ def test_wls_equals_bounded_least_squares_and_a_qp(rng):
 
         assert cost(u) <= cost(bvls.x) * (1 + 1e-10) + 1e-12
         if solver is not None:
-            x = qpsolvers.solve_qp(2 * a.T @ a, -2 * a.T @ b, lb=lo, ub=hi, solver=solver)
+            # proxqp is the first solver found when quadprog is not installed (a fresh
+            # `pip install -e ".[test]"`): at its default tolerance (1e-5 absolute) it
+            # steps out of the box and misses the point by 2e-5, so ask it for 1e-9
+            # (at 1e-12 it returns no answer)
+            accuracy = {"eps_abs": 1e-9, "eps_rel": 0.0} if solver == "proxqp" else {}
+            x = qpsolvers.solve_qp(2 * a.T @ a, -2 * a.T @ b, lb=lo, ub=hi, solver=solver,
+                                   **accuracy)
             assert x is not None
             assert cost(u) <= cost(x) * (1 + 1e-8) + 1e-9
             np.testing.assert_allclose(u, x, atol=1e-5)

@@ -55,3 +55,17 @@ def test_campaign_cli_writes_its_files(tmp_path):
     doc = json.loads((out / "campaign.json").read_text())
     assert set(doc["systems"]) == {"hct", "cable_free"}
     assert (out / "campaign.csv").exists()
+
+
+def test_campaign_figure_of_runs_shorter_than_the_settling_time(tmp_path):
+    # a run that ends before the settling time has NaN metrics: the figure must still be
+    # written (it raised matplotlib's "Data cannot be log-scaled" before)
+    pytest.importorskip("matplotlib")
+    from sim.campaign import campaign_figure
+
+    nan = float("nan")
+    rows = [{"system": s, "force_rms_error_N": nan, "position_rms_error_m": nan}
+            for s in ("hct", "cable_free")]
+    assert campaign_figure(tmp_path / "c.png", rows).stat().st_size > 0
+    rows[0] = {"system": "hct", "force_rms_error_N": 0.8, "position_rms_error_m": nan}
+    assert campaign_figure(tmp_path / "d.png", rows).stat().st_size > 0
