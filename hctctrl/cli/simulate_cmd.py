@@ -105,7 +105,21 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         import_mujoco()  # missing: one line saying what to install, before any run
     elif args.video is not None:
         raise HCTError(f"--video {args.video} renders MuJoCo's scene: add --plant mujoco")
+    if args.frames is not None and args.video is None:
+        raise HCTError(f"--frames {args.frames} saves frames of the video: add --video FILE "
+                       "(and --plant mujoco)")
     make_allocator(config.allocator, hct, config.solver)  # a bad solver fails now, not later
+    # the faults are checked before anything is said or run, so a bad one is the only line
+    from sim.faults import FaultHook, FaultSpec
+
+    faults = [FaultSpec.parse(f) for f in args.fault]
+    for f in faults:
+        if f.name not in hct.actuator_names:
+            raise HCTError(f"--fault {f.name}@...: no actuator {f.name!r}; use one of "
+                           f"{list(hct.actuator_names)}")
+        if f.time >= config.total_time():
+            print(f"note: --fault {f.name}@{f.time:g} is at or after the end of the run "
+                  f"({config.total_time():g} s); it never happens", file=sys.stderr)
     out = Path(args.out)
     if (out / "summary.json").exists():
         print(f"note: {out / 'summary.json'} exists; this run replaces the outputs of the "
@@ -121,13 +135,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         systems.append(("hct", hct))
     if args.which in (None, "cable_free"):
         systems.append(("cable_free", hct.without_cables()))
-    from sim.faults import FaultHook, FaultSpec
-
-    faults = [FaultSpec.parse(f) for f in args.fault]
-    for f in faults:
-        if f.name not in hct.actuator_names:
-            raise HCTError(f"--fault {f.name}@...: no actuator {f.name!r}; use one of "
-                           f"{list(hct.actuator_names)}")
     results = []
     try:
         video = None

@@ -163,3 +163,20 @@ def test_interrupted_run_leaves_the_previous_outputs(tmp_path, capsys, monkeypat
                     f"'{out}' are those of before"]
     assert sorted(p.name for p in out.iterdir()) == ["summary.json"]  # no staging left
     assert json.loads((out / "summary.json").read_text()) == {"previous": True}
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    (["--fault", "nosuch@2"], "no actuator 'nosuch'"),
+    (["--fault", "cable_1@nan"], "T and DELAY must be finite"),
+    (["--fault", "cable_1"], "write NAME@T or NAME@T:DELAY"),
+    (["--frames", "fr"], "--frames fr saves frames of the video: add --video FILE"),
+])
+def test_bad_fault_or_frames_is_one_line_even_over_an_earlier_run(tmp_path, capsys,
+                                                                    no_simulation, extra,
+                                                                    message):
+    # an earlier summary.json in --out made the "replaces the outputs" note come first, so a
+    # bad --fault was a second line; --frames without --video ran a whole demo for nothing
+    (tmp_path / "summary.json").write_text("{}")
+    assert _status(["simulate", "--out", str(tmp_path), "--no-progress", *extra]) == 2
+    line = _one_line(capsys.readouterr().err)
+    assert line.startswith("hctctrl simulate: error: ") and message in line
