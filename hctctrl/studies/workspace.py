@@ -207,6 +207,11 @@ def evaluate_chunk(chunk: Chunk, study: StudyArgs) -> dict[str, np.ndarray]:
     return out
 
 
+def _warm_worker(study: StudyArgs) -> None:
+    """Build a worker's set-up (systems, compiled kernels) before the first chunk."""
+    evaluate_chunk(Chunk(-1, 0, 1), study)
+
+
 @dataclass
 class CellMaps:
     """Per (x, depth) cell: the best alpha_max over pitch and posture, where the task fits.
@@ -336,6 +341,8 @@ def run_workspace(
 
     t0 = time.perf_counter()
     with client_for(scheduler, workers) as client:
+        if client is not None:  # each worker imports, builds the systems, loads the kernels
+            client.run(_warm_worker, study)
         t1 = time.perf_counter()
         map_chunks(client, evaluate_chunk, chunks, study, done=done)
     elapsed = time.perf_counter() - t0
@@ -360,7 +367,8 @@ def run_workspace(
         "grid_shape": [grid.x.size, grid.depth.size, grid.pitch.size,
                        grid.postures(system).shape[0]],
         "chunks": len(chunks),
-        "engine": {"scheduler": scheduler, "workers": workers, "startup_s": t1 - t0,
+        "engine": {"scheduler": scheduler, "workers": workers,
+                   "startup_s": t1 - t0,  # cluster start and worker warm-up
                    "elapsed_s": elapsed},
     }
     return WorkspaceResult(summary, maps, grid)
