@@ -48,3 +48,14 @@ def test_campaign_on_the_mujoco_plant(tmp_path, capsys):
                  str(tmp_path), "--no-progress", "--no-figures"])
     assert code == 0
     assert json.loads((tmp_path / "campaign.json").read_text())["config"]["plant"] == "mujoco"
+
+
+def test_missing_mujoco_is_one_line(tmp_path, capsys, monkeypatch):
+    """Without the package, --plant mujoco names the extra to install, in one line."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # import mujoco -> ImportError
+    code = main(["simulate", "--plant", "mujoco", "--out", str(tmp_path)])
+    assert code != 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'pip install -e ".[mujoco]"' in err[0]
