@@ -67,6 +67,20 @@ def system_from_args(args: argparse.Namespace) -> HCTSystem:
     return models.BUILTIN[name]()
 
 
+def note_if_shorter_than_settling(total: float, settle: float) -> None:
+    """Say on stderr that runs of ``total`` [s] end before the ``settle`` [s] metrics window.
+
+    Parameters
+    ----------
+    total: Simulated time of each run [s].
+    settle: Start of the metrics window [s].
+    """
+    if total <= settle:
+        print(f"note: each run ({total:g} s) ends before the {settle:g} s settling time, so "
+              f"the error metrics will be empty; give --duration above {settle:g} s to "
+              "measure them", file=sys.stderr)
+
+
 def fmt_row(values: Sequence[float], width: int = 8) -> str:
     """Numbers in fixed-width columns with three decimals."""
     return " ".join(f"{v:{width}.3f}" for v in values)

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 from hctctrl.cli._common import (
     add_batch_args,
     add_model_args,
     int_in,
+    note_if_shorter_than_settling,
     progress_bar,
     system_from_args,
 )
@@ -46,10 +46,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         import_mujoco()  # missing: one line saying what to install, before any run
     base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
                      duration=args.duration, plant=args.plant)
-    if base.total_time() <= base.settle_time():
-        print(f"note: each run ({base.total_time():g} s) ends before the "
-              f"{base.settle_time():g} s settling time, so the error metrics will be empty; "
-              f"give --duration above {base.settle_time():g} s to measure them", file=sys.stderr)
+    note_if_shorter_than_settling(base.total_time(), base.settle_time())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with progress_bar(2 * args.runs, "campaign", not args.no_progress) as bar:

@@ -16,6 +16,7 @@ import numpy as np
 from hctctrl.cli._common import (
     add_batch_args,
     add_model_args,
+    note_if_shorter_than_settling,
     progress_bar,
     system_from_args,
 )
@@ -49,6 +50,7 @@ def cmd_sweep_force(args: argparse.Namespace) -> int:
                        "its cable-free version)")
     base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
                      duration=args.duration, seed=args.seed)
+    note_if_shorter_than_settling(base.total_time(), base.settle_time())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with progress_bar(2 * len(args.forces), "sweep-force", not args.no_progress) as bar:
@@ -63,8 +65,10 @@ def cmd_sweep_force(args: argparse.Namespace) -> int:
     if not args.no_figures:
         written.append(sweep_figure(out / "sweep.png", rows))
     for label, b in best.items():
-        print(f"{label:>10s}: largest sustained {b['largest_sustained_N']} N, smallest "
-              f"predicted alpha_M {b['alpha_M_predicted_N']} N")
+        top, pred = b["largest_sustained_N"], b["alpha_M_predicted_N"]
+        print(f"{label:>10s}: largest sustained "
+              f"{'none of the forces' if top is None else f'{top:g} N'}, smallest predicted "
+              f"alpha_M {'n/a' if pred is None else f'{pred:g} N'}")
     print("wrote " + ", ".join(str(w) for w in written))
     return 0
 

@@ -31,3 +31,14 @@ def test_force_range():
     for bad in ("50:20:5", "0:100:10", "50:100", "a:b:c", "50:100:0", "1:1e6:1"):
         with pytest.raises(argparse.ArgumentTypeError):
             force_range(bad)
+
+
+def test_sweep_shorter_than_the_settling_time_says_so(tmp_path, capsys):
+    # it printed "largest sustained None N" with no word on why
+    from hctctrl.cli import main
+
+    assert main(["sweep-force", "--forces", "150:150:10", "--duration", "0.3", "--out",
+                 str(tmp_path), "--no-progress", "--no-figures"]) == 0
+    cap = capsys.readouterr()
+    assert "ends before the 7 s settling time" in cap.err
+    assert "largest sustained none of the forces" in cap.out and "None" not in cap.out
