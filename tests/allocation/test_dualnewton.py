@@ -16,7 +16,13 @@ from scipy.optimize import linprog
 
 from hctctrl import models
 from hctctrl.allocation import AllocationStatus, Allocator, available_backends
-from hctctrl.allocation.backends import BackendResult, BackendStatus, make_backend
+from hctctrl.allocation.backends import (
+    Backend,
+    BackendResult,
+    BackendStatus,
+    make_backend,
+    register_backend,
+)
 
 PAPER = models.paper_planar()
 SPATIAL = models.spatial_example()
@@ -28,10 +34,19 @@ def rel(x, ref):
     return float(np.max(np.abs(x - ref)) / max(1.0, float(np.max(np.abs(ref)))))
 
 
+def kkt_holds(p, x) -> bool:
+    """Whether ``x`` passes :func:`check_kkt`."""
+    try:
+        check_kkt(p, x)
+    except AssertionError:
+        return False
+    return True
+
+
 def requests(system, n, rng, infeasible=0.0, vertex=0.0, alloc=None):
     """``n`` allocation QPs at random configurations (``alloc.problem``)."""
     alloc = alloc or Allocator(system, "daqp")
-    lo, hi = alloc._lower, alloc._upper
+    lo, hi = alloc.bounds
     out = []
     for _ in range(n):
         q = random_q(system, rng)
@@ -256,7 +271,7 @@ def test_never_an_uncertified_answer(seed, continuity, rate, cut):
         mask = np.ones(system.n_a, dtype=bool)
         mask[cut] = False
         alloc.set_available(mask)  # a zero-width box
-    alloc.f_prev = rng.uniform(alloc._lower, alloc._upper)
+    alloc.f_prev = rng.uniform(*alloc.bounds)
     be = make_backend("dualnewton", system.n_a, system.n_q)
     dq = make_backend("daqp", system.n_a, system.n_q)
     for p in requests(system, 8, rng, infeasible=0.3, vertex=0.3, alloc=alloc):
@@ -265,7 +280,12 @@ def test_never_an_uncertified_answer(seed, continuity, rate, cut):
         if r.status == "solved":
             check_kkt(p, r.x)
             ref = solve(dq, p)
-            assert ref.status == "solved" and rel(r.x, ref.x) <= 1e-9
+            assert ref.status == "solved"
+            if kkt_holds(p, ref.x):  # DAQP's answer is itself optimal: the two agree
+                assert rel(r.x, ref.x) <= 1e-9
+            else:  # DAQP is off at its own accuracy (seen: 8e-7 N): ours is no worse
+                assert p.objective(r.x) <= p.objective(ref.x) + 1e-9 * max(
+                    1.0, abs(p.objective(ref.x)))
         else:
             assert not lp_feasible(p)
 
@@ -332,20 +352,19 @@ def test_failures_are_statuses_and_the_chain_takes_over():
     r = be.solve(p.H, p.g, p.A, p.b, p.lower, p.upper, True)
     assert r.status == "solved"
 
-    class Broken:
+    class Broken(Backend):
         name = "dualnewton"
-        n = PAPER.n_a
-        hessian_stale = False
 
-        def solve(self, *args):
-            return BackendResult(np.full(PAPER.n_a, np.nan), BackendStatus.FAILED, 60, "stalled")
+        def solve(self, *args, **kwargs):
+            return BackendResult(np.full(self.n, np.nan), BackendStatus.FAILED, 60, "stalled")
 
-    alloc = Allocator(PAPER, "dualnewton")
-    alloc._chain.primary = Broken()
+    register_backend("test-dualnewton-stalled", Broken)
+    alloc = Allocator(PAPER, "test-dualnewton-stalled", fallback=["dualnewton", "daqp"])
     q = PAPER.default_configuration()
     f = np.clip(alloc.f_ref, *PAPER.actuator_bounds())
     res = alloc.allocate(q, PAPER.actuation_matrix(q) @ f)
-    assert res.status is AllocationStatus.FALLBACK and "dualnewton failed (stalled)" in res.note
+    assert res.status is AllocationStatus.FALLBACK
+    assert "test-dualnewton-stalled failed (stalled); solved by dualnewton" in res.note
 
 
 def test_infeasible_verdict_carries_a_farkas_certificate():
