@@ -1,11 +1,24 @@
-"""Shared fixtures; tests needing an optional dependency skip when it is missing."""
+"""Shared fixtures; tests needing an optional dependency skip when it is missing.
+
+Hypothesis: locally every run draws new examples (and replays the failures it
+has stored in ``.hypothesis/``); under CI (``CI`` set, as in ``.ci/run``) the
+``ci`` profile derandomises the draws, so a CI verdict is reproducible. A
+failure found locally is a bug to fix, not a reason to change the profile.
+"""
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from hctctrl import models
+
+settings.register_profile("ci", derandomize=True, database=None)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 
 @pytest.fixture
