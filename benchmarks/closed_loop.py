@@ -16,9 +16,9 @@ import numpy as np
 
 from benchmarks._timing import machine
 from hctctrl import models
-from sim.config import SimConfig
-from sim.loop import build
-from sim.spatial_task import spatial_components
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.loop import build
+from hctctrl.sim.spatial_task import spatial_components
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -129,7 +129,7 @@ def min_norm_facts(hct: HCTSystem, starts: int) -> None:
 
 def cable_free_facts(hct: HCTSystem) -> None:
     """Section 3: cable-free alpha_M at the simulator's posture and at its best one."""
-    from sim.task import TaskParams, capable_posture
+    from hctctrl.sim.task import TaskParams, capable_posture
 
     free = hct.without_cables()
     q_sim, a_sim = capable_posture(hct, hct.default_configuration().copy(), 150.0, TaskParams())

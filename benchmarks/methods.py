@@ -98,7 +98,7 @@ def recorded_sets(n: int, record: str | None, duration: float | None,
         with np.load(record) as f:
             data = {k: f[k] for k in f.files}
     else:
-        from sim.runner import SimConfig, run
+        from hctctrl.sim.runner import SimConfig, run
 
         cfg = SimConfig(duration=duration, **LOOPS[loop])  # type: ignore[arg-type]
         for label, sysm in (("hct", models.paper_planar()),
@@ -285,8 +285,8 @@ def closed_loop(forces: Sequence[float], duration: float | None,
                 cable_free_forces: Sequence[float] = (), loop: str = "honest"
                 ) -> list[dict[str, Any]]:
     """The demo's task with each method: HCT at ``forces``, cable-free at the others [N]."""
-    from sim.environment import ContactParams
-    from sim.runner import SimConfig, run
+    from hctctrl.sim.environment import ContactParams
+    from hctctrl.sim.runner import SimConfig, run
 
     rows = []
     for label, cables, fs in (("hct", True, forces), ("cable_free", False, cable_free_forces)):

@@ -30,11 +30,11 @@ import numpy as np
 from benchmarks._timing import machine
 from hctctrl import HCTSystem, models
 from hctctrl.allocation.baselines import make_allocator
-from sim.config import SimConfig
-from sim.environment import ContactParams, CurrentParams, MovingContact
-from sim.plants.lightweight import LightweightPlant
-from sim.plants.mujoco import MujocoModel, MujocoPlant
-from sim.runner import run
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
+from hctctrl.sim.plants.lightweight import LightweightPlant
+from hctctrl.sim.plants.mujoco import MujocoModel, MujocoPlant
+from hctctrl.sim.runner import run
 
 Q = np.array([25.0, 10.0, -0.175, 0.5, -0.5])
 

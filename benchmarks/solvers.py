@@ -92,7 +92,7 @@ def closed_loop_set(n: int, record: str | None) -> list[Problem]:
         with np.load(record) as f:
             data = {k: f[k] for k in f.files}
     else:
-        from sim.runner import SimConfig, run
+        from hctctrl.sim.runner import SimConfig, run
 
         cfg = SimConfig(duration=max(1.0, n / 500.0 + 0.5))
         for label, sysm in (("hct", models.paper_planar()),

@@ -1,4 +1,8 @@
-"""The closed-loop simulator around :mod:`hctctrl` (planar; see the README).
+"""The closed-loop simulator around :mod:`hctctrl` (planar and spatial; see the README).
+
+The repository's ``sim/`` folder is installed as ``hctctrl.sim`` (``hctctrl/sim``
+links to it), so no generic top-level ``sim`` package lands in site-packages;
+import it as ``hctctrl.sim``. Below, ``sim.x`` means ``hctctrl.sim.x``.
 
 Seams (each a protocol in a ``base.py`` and today's implementation beside it):
 

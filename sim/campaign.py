@@ -21,7 +21,7 @@ import numpy as np
 
 from hctctrl.model.description import SystemDescription
 from hctctrl.model.system import HCTSystem
-from sim.config import SimConfig
+from hctctrl.sim.config import SimConfig
 
 #: Metrics of a campaign row (from the run's summary).
 METRICS = ("force_rms_error_N", "position_rms_error_m", "max_force_error_N", "infeasible_ticks")
@@ -32,7 +32,7 @@ Task = tuple[SystemDescription, str, SimConfig]
 
 def run_summary(desc: SystemDescription, label: str, config: SimConfig) -> dict[str, Any]:
     """The summary of one run of ``desc`` (``label == "cable_free"``: without its cables)."""
-    from sim.runner import run  # in the worker process
+    from hctctrl.sim.runner import run  # in the worker process
 
     system = HCTSystem(desc)
     if label == "cable_free":

@@ -7,19 +7,19 @@ import numbers
 from dataclasses import dataclass, field
 
 from hctctrl.exceptions import SimulationError
-from sim.actuators.joint_motor import JointMotorParams
-from sim.actuators.lag import ActuatorParams
-from sim.actuators.thruster import ThrusterParams
-from sim.actuators.winch import WinchParams
-from sim.controller import ControllerParams
-from sim.disturbance_estimator import DisturbanceEstimatorParams
-from sim.environment import ContactParams, CurrentParams
-from sim.estimator import EstimatorParams
-from sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
-from sim.sensors.navigation import NavigationParams
-from sim.sensors.planar import SensorParams
-from sim.task import TaskParams
-from sim.truth import Dispersion
+from hctctrl.sim.actuators.joint_motor import JointMotorParams
+from hctctrl.sim.actuators.lag import ActuatorParams
+from hctctrl.sim.actuators.thruster import ThrusterParams
+from hctctrl.sim.actuators.winch import WinchParams
+from hctctrl.sim.controller import ControllerParams
+from hctctrl.sim.disturbance_estimator import DisturbanceEstimatorParams
+from hctctrl.sim.environment import ContactParams, CurrentParams
+from hctctrl.sim.estimator import EstimatorParams
+from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
+from hctctrl.sim.sensors.navigation import NavigationParams
+from hctctrl.sim.sensors.planar import SensorParams
+from hctctrl.sim.task import TaskParams
+from hctctrl.sim.truth import Dispersion
 
 #: ``SimConfig.truth``: the plant is the nominal model, or drawn from ``dispersion``.
 TRUTHS = ("nominal", "perturbed")

@@ -28,7 +28,7 @@ import numpy as np
 from hctctrl.allocation import AllocationResult
 from hctctrl.allocation.baselines import AnyAllocator
 from hctctrl.model.system import HCTSystem
-from sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, PlanarFrame
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,7 @@ class ControllerParams:
 
 def law_gains(params: ControllerParams, force: float) -> np.ndarray:
     """The gains record of the compiled law (:data:`sim._compiled.LAW_GAINS`), shape (1,)."""
-    from sim._compiled import LAW_GAINS  # lazy: numba only when a loop runs
+    from hctctrl.sim._compiled import LAW_GAINS  # lazy: numba only when a loop runs
 
     g = np.zeros(1, dtype=LAW_GAINS)
     g["kp"], g["kd"], g["kf"], g["ki"] = params.kp, params.kd, params.kf, params.ki
@@ -93,11 +93,11 @@ class MotionForceController:
         self.refreshed = False
         self.contact_gain = np.zeros(n)
         if self.n_e == 3:
-            from sim import _spatial_compiled  # lazy: numba only when a loop runs
+            from hctctrl.sim import _spatial_compiled  # lazy: numba only when a loop runs
 
             self._law = _spatial_compiled.spatial_motion_force_law
         else:
-            from sim import _compiled
+            from hctctrl.sim import _compiled
 
             self._law = _compiled.motion_force_law
         self._warm_up(posture)

@@ -32,8 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from filterpy.kalman import KalmanFilter
 
-from sim.estimator import StateEstimator
-from sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.estimator import StateEstimator
+from hctctrl.sim.frames import PLANAR, PlanarFrame
 
 
 @dataclass(frozen=True)

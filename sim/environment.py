@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, PlanarFrame
 
 
 @dataclass(frozen=True)

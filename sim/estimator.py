@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from filterpy.kalman import KalmanFilter
 
-from sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, PlanarFrame
 
 
 @dataclass(frozen=True)

@@ -23,12 +23,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hctctrl.exceptions import SimulationError
-from sim.task import search_posture
+from hctctrl.sim.task import search_posture
 
 if TYPE_CHECKING:  # pragma: no cover
-    from sim.actuators.base import ActuatorModel
-    from sim.loop import Loop
-    from sim.plants.base import PlantState
+    from hctctrl.sim.actuators.base import ActuatorModel
+    from hctctrl.sim.loop import Loop
+    from hctctrl.sim.plants.base import PlantState
 
 _SPEC = re.compile(r"^(?P<name>[A-Za-z0-9_.-]+)@(?P<t>[^:]+)(?::(?P<delay>.+))?$")
 

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Protocol
 from hctctrl.exceptions import SimulationError
 
 if TYPE_CHECKING:  # pragma: no cover
-    from sim.loop import Loop
+    from hctctrl.sim.loop import Loop
 
 
 class TickHook(Protocol):

@@ -27,25 +27,25 @@ from hctctrl.allocation import AllocationStatus
 from hctctrl.allocation.baselines import AnyAllocator, make_allocator
 from hctctrl.exceptions import SimulationError
 from hctctrl.model.system import HCTSystem
-from sim.actuators.base import ActuatorBank
-from sim.actuators.lag import lag_bank
-from sim.actuators.real import apply_thruster_gains, real_bank
-from sim.config import SimConfig
-from sim.controller import MotionForceController
-from sim.disturbance_estimator import DisturbanceEstimator
-from sim.environment import MovingContact
-from sim.estimator import StateEstimator
-from sim.frames import PLANAR, PlanarFrame
-from sim.hooks import DivergenceGuard, TickHook
-from sim.log import TickLog
-from sim.metrics import summarize
-from sim.plants.base import Plant
-from sim.plants.lightweight import LightweightPlant
-from sim.sensors.base import Sensor, ticks_between_samples
-from sim.sensors.navigation import navigation_sensors
-from sim.sensors.planar import planar_sensors
-from sim.task import CircleTask, TaskParams, capable_posture
-from sim.truth import Truth, nominal_truth, perturbed_truth, truth_rng
+from hctctrl.sim.actuators.base import ActuatorBank
+from hctctrl.sim.actuators.lag import lag_bank
+from hctctrl.sim.actuators.real import apply_thruster_gains, real_bank
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.controller import MotionForceController
+from hctctrl.sim.disturbance_estimator import DisturbanceEstimator
+from hctctrl.sim.environment import MovingContact
+from hctctrl.sim.estimator import StateEstimator
+from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.hooks import DivergenceGuard, TickHook
+from hctctrl.sim.log import TickLog
+from hctctrl.sim.metrics import summarize
+from hctctrl.sim.plants.base import Plant
+from hctctrl.sim.plants.lightweight import LightweightPlant
+from hctctrl.sim.sensors.base import Sensor, ticks_between_samples
+from hctctrl.sim.sensors.navigation import navigation_sensors
+from hctctrl.sim.sensors.planar import planar_sensors
+from hctctrl.sim.task import CircleTask, TaskParams, capable_posture
+from hctctrl.sim.truth import Truth, nominal_truth, perturbed_truth, truth_rng
 
 #: Allocation status -> the small integer stored in the log's ``status`` channel.
 STATUS_CODES = {s: i for i, s in enumerate(AllocationStatus)}
@@ -67,7 +67,7 @@ def lightweight_plant(system: HCTSystem, config: SimConfig, contact: MovingConta
     ``[mujoco]`` extra).
     """
     if config.plant == "mujoco":
-        from sim.plants.mujoco import MujocoPlant
+        from hctctrl.sim.plants.mujoco import MujocoPlant
 
         return MujocoPlant(system, contact, config.current, config.integrator, frame,
                            dt=config.dt / config.substeps)

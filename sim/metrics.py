@@ -9,8 +9,8 @@ import numpy as np
 
 from hctctrl.capability import capability_along_path
 from hctctrl.model.system import HCTSystem
-from sim.config import SimConfig
-from sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.frames import PLANAR, PlanarFrame
 
 #: What each count of :func:`saturation` (and of the summary) means.
 SATURATION_DEFINITIONS = {

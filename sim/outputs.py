@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from sim.config import SimConfig
-from sim.loop import RunResult
-from sim.metrics import SATURATION_DEFINITIONS
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.loop import RunResult
+from hctctrl.sim.metrics import SATURATION_DEFINITIONS
 
 
 def _json_safe(obj: Any) -> Any:
@@ -112,7 +112,7 @@ def write_outputs(out: Path, results: list[RunResult], config: SimConfig, figure
             np.savez_compressed(q, **r.log, **r.constants)  # type: ignore[arg-type]
             moves.append((q, out / q.name))
         if figures:
-            from sim.figures import make_figures
+            from hctctrl.sim.figures import make_figures
 
             moves += [(f, out / f.name) for f in make_figures(stage, results, config)]
         if record_path:

@@ -13,11 +13,11 @@ from collections.abc import Callable, Iterable
 from typing import Any
 
 from hctctrl.model.system import HCTSystem
-from sim.config import SimConfig
-from sim.hooks import TickHook
-from sim.loop import STATUS_CODES, Components, ProblemRecorder, RunResult, build
-from sim.metrics import summarize
-from sim.outputs import write_outputs
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.hooks import TickHook
+from hctctrl.sim.loop import STATUS_CODES, Components, ProblemRecorder, RunResult, build
+from hctctrl.sim.metrics import summarize
+from hctctrl.sim.outputs import write_outputs
 
 __all__ = ["STATUS_CODES", "RunResult", "SimConfig", "run", "summarize", "write_outputs"]
 

@@ -29,8 +29,8 @@ import numpy as np
 
 from hctctrl.model.rotations import rpy_matrix
 from hctctrl.model.system import HCTSystem
-from sim.frames import PlanarFrame
-from sim.task import CircleTask, TaskParams, search_posture
+from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.task import CircleTask, TaskParams, search_posture
 
 
 def _up3() -> np.ndarray:
@@ -143,7 +143,7 @@ def spatial_capable_posture(system: HCTSystem, q_start: np.ndarray, force: float
 
 def spatial_components() -> Any:
     """:class:`sim.loop.Components` of a spatial run: this frame, task and posture search."""
-    from sim.loop import Components  # the loop imports the task modules, not the reverse
+    from hctctrl.sim.loop import Components  # the loop imports the task modules, not the reverse
 
     return Components(frame=SPATIAL, task=SpatialCircleTask, posture=spatial_posture)
 

@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from hctctrl.model.system import HCTSystem
-from sim.campaign import Task, run_many
-from sim.config import SimConfig
+from hctctrl.sim.campaign import Task, run_many
+from hctctrl.sim.config import SimConfig
 
 
 def sustained(force: float, status: str, force_rms: float | None) -> bool:

@@ -27,7 +27,7 @@ import numpy as np
 from hctctrl.capability import end_effector_force_set
 from hctctrl.model.collision import check_collisions
 from hctctrl.model.system import HCTSystem
-from sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, PlanarFrame
 
 
 @dataclass(frozen=True)

@@ -25,13 +25,13 @@ from hctctrl.exceptions import HCTError
 
 def cmd_campaign(args: argparse.Namespace) -> int:
     """Run the campaign (see :mod:`sim.campaign`)."""
-    from sim.campaign import (
+    from hctctrl.sim.campaign import (
         campaign_figure,
         run_campaign,
         summarize_campaign,
         write_campaign_csv,
     )
-    from sim.config import SimConfig
+    from hctctrl.sim.config import SimConfig
 
     system = system_from_args(args)
     if not system.planar:
@@ -41,7 +41,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         raise HCTError("campaign compares a system with cables and its cable-free version; "
                        f"{system.name!r} has no cables")
     if args.plant == "mujoco":
-        from sim.plants.mujoco import import_mujoco
+        from hctctrl.sim.plants.mujoco import import_mujoco
 
         import_mujoco()  # missing: one line saying what to install, before any run
     base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",

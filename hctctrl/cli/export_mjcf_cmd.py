@@ -10,8 +10,8 @@ from hctctrl.cli._common import add_model_args, output_file, system_from_args
 
 def cmd_export_mjcf(args: argparse.Namespace) -> int:
     """Write the MJCF of the chosen system (no MuJoCo needed to write it)."""
-    from sim.environment import ContactParams
-    from sim.mjcf import Pad, to_mjcf
+    from hctctrl.sim.environment import ContactParams
+    from hctctrl.sim.mjcf import Pad, to_mjcf
 
     system = system_from_args(args)
     pad = None

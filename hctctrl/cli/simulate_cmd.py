@@ -60,8 +60,8 @@ def _models(args: argparse.Namespace, planar: bool) -> dict[str, str]:
 
 def _config(args: argparse.Namespace, planar: bool = True) -> Any:
     """The run's :class:`sim.config.SimConfig` (raises SimulationError on a bad combination)."""
-    from sim.config import SimConfig
-    from sim.environment import ContactParams, CurrentParams
+    from hctctrl.sim.config import SimConfig
+    from hctctrl.sim.environment import ContactParams, CurrentParams
 
     models = _models(args, planar)
 
@@ -85,12 +85,12 @@ def _config(args: argparse.Namespace, planar: bool = True) -> Any:
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run the closed-loop circular force-contact task (see :mod:`sim`)."""
     from hctctrl.allocation.baselines import make_allocator
-    from sim.runner import run, write_outputs
+    from hctctrl.sim.runner import run, write_outputs
 
     hct = system_from_args(args)
     components = None
     if not hct.planar:  # the spatial task: a horizontal circle, pressing up
-        from sim.spatial_task import spatial_components
+        from hctctrl.sim.spatial_task import spatial_components
 
         components = spatial_components()
     if args.solver is not None and args.allocator != "qp":
@@ -98,7 +98,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                        f"--allocator {args.allocator} solves no QP: drop --solver")
     config = _config(args, hct.planar)
     if config.plant == "mujoco":
-        from sim.plants.mujoco import import_mujoco
+        from hctctrl.sim.plants.mujoco import import_mujoco
 
         if args.video is not None:  # MuJoCo picks its GL backend when first imported
             os.environ.setdefault("MUJOCO_GL", "egl")
@@ -110,7 +110,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                        "(and --plant mujoco)")
     make_allocator(config.allocator, hct, config.solver)  # a bad solver fails now, not later
     # the faults are checked before anything is said or run, so a bad one is the only line
-    from sim.faults import FaultHook, FaultSpec
+    from hctctrl.sim.faults import FaultHook, FaultSpec
 
     faults = [FaultSpec.parse(f) for f in args.fault]
     for f in faults:
@@ -147,7 +147,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             if mine:
                 hooks.append(FaultHook(mine))
             if args.video is not None and video is None:  # the first system's run
-                from sim.render import VideoRecorder
+                from hctctrl.sim.render import VideoRecorder
 
                 video = VideoRecorder(args.video, frames_dir=args.frames)
                 hooks.append(video)

@@ -41,8 +41,8 @@ def force_range(text: str) -> list[float]:
 
 def cmd_sweep_force(args: argparse.Namespace) -> int:
     """Run the sweep (see :mod:`sim.sweep`)."""
-    from sim.config import SimConfig
-    from sim.sweep import largest_sustained, run_sweep, sweep_figure, write_sweep_csv
+    from hctctrl.sim.config import SimConfig
+    from hctctrl.sim.sweep import largest_sustained, run_sweep, sweep_figure, write_sweep_csv
 
     system = system_from_args(args)
     if not system.planar or system.n_c == 0:

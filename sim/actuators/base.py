@@ -14,7 +14,7 @@ from typing import Protocol
 import numpy as np
 
 from hctctrl.model.system import HCTSystem
-from sim.plants.base import PlantState
+from hctctrl.sim.plants.base import PlantState
 
 #: Actuator kinds, in the order of ``f_a``.
 KINDS = ("thruster", "cable", "joint")

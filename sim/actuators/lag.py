@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from hctctrl.model.system import HCTSystem
-from sim.actuators.base import ActuatorBank
-from sim.plants.base import PlantState
+from hctctrl.sim.actuators.base import ActuatorBank
+from hctctrl.sim.plants.base import PlantState
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ class FirstOrderLag:
         self.f = np.zeros(self.lower.shape)
         self._alpha = 0.0
         self._dt = -1.0
-        from sim._compiled import first_order_lag  # lazy: numba only when a loop runs
+        from hctctrl.sim._compiled import first_order_lag  # lazy: numba only when a loop runs
 
         self._kernel = first_order_lag
         # compile (or load) now for both kinds of command the loop passes: writable

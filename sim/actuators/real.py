@@ -11,12 +11,12 @@ from __future__ import annotations
 import numpy as np
 
 from hctctrl.model.system import HCTSystem
-from sim.actuators.base import ActuatorBank, ActuatorModel
-from sim.actuators.joint_motor import JointMotorParams
-from sim.actuators.lag import FirstOrderLag
-from sim.actuators.thruster import ThrusterModel, ThrusterParams
-from sim.actuators.winch import WinchModel, WinchParams
-from sim.plants.base import PlantState
+from hctctrl.sim.actuators.base import ActuatorBank, ActuatorModel
+from hctctrl.sim.actuators.joint_motor import JointMotorParams
+from hctctrl.sim.actuators.lag import FirstOrderLag
+from hctctrl.sim.actuators.thruster import ThrusterModel, ThrusterParams
+from hctctrl.sim.actuators.winch import WinchModel, WinchParams
+from hctctrl.sim.plants.base import PlantState
 
 
 class Gained:

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.plants.base import PlantState
+from hctctrl.sim.plants.base import PlantState
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,9 @@ class ThrusterModel:
         self.f = np.zeros(n)
         self._dt = -1.0
         self._alpha = 0.0
-        from sim.actuators._kernels import thruster_step  # lazy: numba only when a loop runs
+        from hctctrl.sim.actuators._kernels import (
+            thruster_step,  # lazy: numba only when a loop runs
+        )
 
         self._kernel = thruster_step
         ro = np.zeros(n)

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hctctrl.model.system import HCTSystem
-from sim.plants.base import PlantState
+from hctctrl.sim.plants.base import PlantState
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,7 @@ class WinchModel:
         self.integ = np.zeros(n)
         self.tension = np.zeros(n)
         self.f = np.zeros(n)
-        from sim.actuators._kernels import winch_step  # lazy: numba only when a loop runs
+        from hctctrl.sim.actuators._kernels import winch_step  # lazy: numba only when a loop runs
 
         self._kernel = winch_step
         self._pending = True  # the free lengths are set at the first step, from the state

@@ -15,10 +15,10 @@ import numpy as np
 from hctctrl.model.dynamics import PlanarTermsEvaluator
 from hctctrl.model.spatial_evaluator import SpatialTermsEvaluator
 from hctctrl.model.system import HCTSystem
-from sim.environment import CurrentParams, MovingContact, current_at
-from sim.frames import PLANAR, PlanarFrame
-from sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
-from sim.plants.base import PlantState
+from hctctrl.sim.environment import CurrentParams, MovingContact, current_at
+from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
+from hctctrl.sim.plants.base import PlantState
 
 
 class LightweightPlant:

@@ -25,10 +25,10 @@ import numpy as np
 from hctctrl.exceptions import SimulationError, SolverNotAvailable
 from hctctrl.model.rotations import euler_rate_matrix
 from hctctrl.model.system import HCTSystem
-from sim.environment import CurrentParams, MovingContact, current_at
-from sim.frames import PLANAR, PlanarFrame
-from sim.mjcf import FLIP, TIP_RADIUS, Pad, qpos_of, to_mjcf, to_world
-from sim.plants.base import PlantState
+from hctctrl.sim.environment import CurrentParams, MovingContact, current_at
+from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.mjcf import FLIP, TIP_RADIUS, Pad, qpos_of, to_mjcf, to_world
+from hctctrl.sim.plants.base import PlantState
 
 #: MuJoCo integrator of each :data:`sim.integrator.INTEGRATORS` key (fluid forces want
 #: MuJoCo's implicit-in-velocity scheme).

@@ -17,7 +17,7 @@ from typing import Protocol
 
 import numpy as np
 
-from sim.plants.base import PlantState
+from hctctrl.sim.plants.base import PlantState
 
 
 class Sensor(Protocol):

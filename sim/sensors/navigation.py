@@ -34,10 +34,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.frames import PlanarFrame
-from sim.plants.base import PlantState
-from sim.sensors.base import GaussianNoise, Sensor
-from sim.sensors.planar import CoordinateSensor
+from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.plants.base import PlantState
+from hctctrl.sim.sensors.base import GaussianNoise, Sensor
+from hctctrl.sim.sensors.planar import CoordinateSensor
 
 
 @dataclass(frozen=True)

@@ -10,9 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.frames import PlanarFrame
-from sim.plants.base import PlantState
-from sim.sensors.base import GaussianNoise, Sensor
+from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.plants.base import PlantState
+from hctctrl.sim.sensors.base import GaussianNoise, Sensor
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ import pytest
 
 from hctctrl import models
 from hctctrl.cli import main
-from sim.mjcf import to_mjcf
+from hctctrl.sim.mjcf import to_mjcf
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is not installed: pip install -e '.[mujoco]'")
 

@@ -8,9 +8,9 @@ import os
 import numpy as np
 import pytest
 
-import sim.figures
-import sim.loop
-import sim.runner
+import hctctrl.sim.figures
+import hctctrl.sim.loop
+import hctctrl.sim.runner
 from hctctrl.cli import main
 
 
@@ -36,8 +36,8 @@ def no_simulation(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("a simulation was started")
 
-    monkeypatch.setattr(sim.loop, "build", refuse)
-    monkeypatch.setattr(sim.runner, "build", refuse)
+    monkeypatch.setattr(hctctrl.sim.loop, "build", refuse)
+    monkeypatch.setattr(hctctrl.sim.runner, "build", refuse)
 
 
 BAD = [
@@ -129,8 +129,8 @@ def test_short_run_says_how_to_get_metrics_and_settle_gives_them(tmp_path, capsy
 
 def test_default_duration_is_recorded():
     """summary.json says how long the run was even when --duration is not given."""
-    from sim import outputs
-    from sim.config import SimConfig
+    from hctctrl.sim import outputs
+    from hctctrl.sim.config import SimConfig
 
     doc = outputs.summary_document([], SimConfig())
     assert doc["config"]["duration"] == 50.0 and doc["config"]["settle"] == 7.0
@@ -141,7 +141,7 @@ def test_interrupted_run_leaves_the_previous_outputs(tmp_path, capsys, monkeypat
     out = tmp_path / "out"
     out.mkdir()
     (out / "summary.json").write_text('{"previous": true}')
-    real_run = sim.runner.run
+    real_run = hctctrl.sim.runner.run
     calls = []
 
     def run_then_interrupt(*args, **kwargs):
@@ -150,12 +150,12 @@ def test_interrupted_run_leaves_the_previous_outputs(tmp_path, capsys, monkeypat
             raise KeyboardInterrupt
         return real_run(*args, **kwargs)
 
-    monkeypatch.setattr(sim.runner, "run", run_then_interrupt)
+    monkeypatch.setattr(hctctrl.sim.runner, "run", run_then_interrupt)
     if when == "writing":
         def interrupted_figures(*args, **kwargs):
             raise KeyboardInterrupt
 
-        monkeypatch.setattr(sim.figures, "make_figures", interrupted_figures)
+        monkeypatch.setattr(hctctrl.sim.figures, "make_figures", interrupted_figures)
     status = main(["simulate", "--out", str(out), "--duration", "0.3", "--no-progress"])
     assert status == 130
     line = [ln for ln in capsys.readouterr().err.splitlines() if not ln.startswith("note")]

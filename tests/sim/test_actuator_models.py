@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from hctctrl import models
-from sim.actuators.joint_motor import JointMotorParams
-from sim.actuators.real import Gained, real_bank
-from sim.actuators.thruster import ThrusterModel, ThrusterParams
-from sim.actuators.winch import WinchModel, WinchParams
-from sim.plants.base import PlantState
+from hctctrl.sim.actuators.joint_motor import JointMotorParams
+from hctctrl.sim.actuators.real import Gained, real_bank
+from hctctrl.sim.actuators.thruster import ThrusterModel, ThrusterParams
+from hctctrl.sim.actuators.winch import WinchModel, WinchParams
+from hctctrl.sim.plants.base import PlantState
 
 
 def _state(q, qd=None, t=0.0):

@@ -7,8 +7,8 @@ import pytest
 
 from hctctrl import AllocationError, Allocator
 from hctctrl.allocation.baselines import BASELINES
-from sim.config import SimConfig
-from sim.loop import build
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.loop import build
 
 
 @pytest.mark.parametrize("method", sorted(BASELINES))

@@ -10,8 +10,8 @@ import pytest
 
 from hctctrl import models
 from hctctrl.cli import main
-from sim.campaign import run_campaign, summarize_campaign, write_campaign_csv
-from sim.config import SimConfig
+from hctctrl.sim.campaign import run_campaign, summarize_campaign, write_campaign_csv
+from hctctrl.sim.config import SimConfig
 
 
 def test_campaign_rows_and_statistics(tmp_path):
@@ -61,7 +61,7 @@ def test_campaign_figure_of_runs_shorter_than_the_settling_time(tmp_path):
     # a run that ends before the settling time has NaN metrics: the figure must still be
     # written (it raised matplotlib's "Data cannot be log-scaled" before)
     pytest.importorskip("matplotlib")
-    from sim.campaign import campaign_figure
+    from hctctrl.sim.campaign import campaign_figure
 
     nan = float("nan")
     rows = [{"system": s, "force_rms_error_N": nan, "position_rms_error_m": nan}

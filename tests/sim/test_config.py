@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from hctctrl.exceptions import SimulationError
-from sim.config import MAX_TICKS, SimConfig
-from sim.environment import ContactParams, CurrentParams
+from hctctrl.sim.config import MAX_TICKS, SimConfig
+from hctctrl.sim.environment import ContactParams, CurrentParams
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [

@@ -7,9 +7,9 @@ import pytest
 
 from hctctrl import models
 from hctctrl.exceptions import SimulationError
-from sim.config import SimConfig
-from sim.faults import FaultHook, FaultSpec
-from sim.runner import run
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.faults import FaultHook, FaultSpec
+from hctctrl.sim.runner import run
 
 
 def test_parse():

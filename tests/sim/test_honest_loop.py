@@ -7,8 +7,8 @@ import pytest
 
 from hctctrl import models
 from hctctrl.exceptions import SimulationError
-from sim.config import SimConfig
-from sim.runner import run
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.runner import run
 
 HONEST = {"truth": "perturbed", "actuator_model": "real", "sensor_model": "navigation"}
 

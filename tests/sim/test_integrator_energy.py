@@ -9,7 +9,7 @@ import pytest
 
 from hctctrl import models
 from hctctrl.model.system import HCTSystem
-from sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
+from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
 
 
 def _conservative() -> HCTSystem:
@@ -81,7 +81,7 @@ def test_energy_drift_of_each_integrator(name):
 def test_compiled_rk4_step_equals_the_python_rk4(rng):
     """``PlanarTermsEvaluator.rk4_step`` (one compiled call) against sim.integrator.rk4."""
     from hctctrl import models
-    from sim.integrator import rk4
+    from hctctrl.sim.integrator import rk4
 
     system = models.paper_planar()
     ev = system.dynamics_evaluator()

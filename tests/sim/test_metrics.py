@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from hctctrl import models
-from sim.metrics import saturation
+from hctctrl.sim.metrics import saturation
 
 
 def test_cable_resting_at_minimum_tension_is_not_saturation():

@@ -17,13 +17,13 @@ import pytest
 from hctctrl import HCTSystem, models
 from hctctrl.allocation import AllocationStatus
 from hctctrl.allocation.baselines import make_allocator
-from sim.environment import ContactParams, CurrentParams, MovingContact
-from sim.plants.lightweight import LightweightPlant
+from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
+from hctctrl.sim.plants.lightweight import LightweightPlant
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is not installed: pip install -e '.[mujoco]'")
 
-from sim.mjcf import FLIP  # noqa: E402
-from sim.plants.mujoco import MujocoModel  # noqa: E402
+from hctctrl.sim.mjcf import FLIP  # noqa: E402
+from hctctrl.sim.plants.mujoco import MujocoModel  # noqa: E402
 
 #: A posture of the paper system where the allocator holds the static bias exactly.
 PAPER_Q = np.array([25.0, 10.0, -0.175, 0.5, -0.5])

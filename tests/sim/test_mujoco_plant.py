@@ -6,8 +6,8 @@ import pytest
 
 from hctctrl import models
 from hctctrl.exceptions import SimulationError
-from sim.config import SimConfig
-from sim.runner import run
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.runner import run
 
 pytest.importorskip("mujoco", reason="mujoco is not installed: pip install -e '.[mujoco]'")
 
@@ -33,8 +33,8 @@ def test_contact_force_matches_mujoco_contacts():
     """The pad joint's constraint force equals the sum of mj_contactForce over tip-pad contacts."""
     import numpy as np
 
-    from sim.environment import ContactParams, CurrentParams, MovingContact
-    from sim.plants.mujoco import MujocoPlant
+    from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
+    from hctctrl.sim.plants.mujoco import MujocoPlant
 
     system = models.paper_planar()
     q = np.array([25.0, 10.0, -0.175, 0.5, -0.5])

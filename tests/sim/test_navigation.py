@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from sim.disturbance_estimator import DisturbanceEstimator, DisturbanceEstimatorParams
-from sim.frames import PLANAR
-from sim.plants.base import PlantState
-from sim.sensors.navigation import (
+from hctctrl.sim.disturbance_estimator import DisturbanceEstimator, DisturbanceEstimatorParams
+from hctctrl.sim.frames import PLANAR
+from hctctrl.sim.plants.base import PlantState
+from hctctrl.sim.sensors.navigation import (
     BiasedForceSensor,
     ImuSensor,
     NavigationParams,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hctctrl import models
-from sim.task import TaskParams, capable_posture, search_posture
+from hctctrl.sim.task import TaskParams, capable_posture, search_posture
 
 # the statically feasible configuration the README names
 HOVERING_Q = np.array([25.0, 10.0, -0.175, 0.25, 0.0])

@@ -12,11 +12,11 @@ import pytest
 
 from hctctrl import models
 from hctctrl.exceptions import SimulationError
-from sim.actuators.base import ActuatorBank
-from sim.actuators.lag import FirstOrderLag
-from sim.loop import Components, RunResult, build, default_sensors
-from sim.plants.base import PlantState
-from sim.runner import SimConfig, run
+from hctctrl.sim.actuators.base import ActuatorBank
+from hctctrl.sim.actuators.lag import FirstOrderLag
+from hctctrl.sim.loop import Components, RunResult, build, default_sensors
+from hctctrl.sim.plants.base import PlantState
+from hctctrl.sim.runner import SimConfig, run
 
 CFG = SimConfig(duration=1.2)
 

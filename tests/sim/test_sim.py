@@ -11,16 +11,16 @@ from hctctrl import models
 from hctctrl.allocation import Allocator
 from hctctrl.cli import main
 from hctctrl.exceptions import SimulationError
-from sim.actuators.lag import ActuatorParams, lag_bank
-from sim.environment import ContactParams, CurrentParams, MovingContact
-from sim.estimator import EstimatorParams, StateEstimator
-from sim.frames import PLANAR
-from sim.integrator import rk4, semi_implicit_euler
-from sim.plants.base import PlantState
-from sim.plants.lightweight import LightweightPlant
-from sim.runner import SimConfig, run
-from sim.sensors.planar import SensorParams, planar_sensors
-from sim.task import CircleTask, TaskParams
+from hctctrl.sim.actuators.lag import ActuatorParams, lag_bank
+from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
+from hctctrl.sim.estimator import EstimatorParams, StateEstimator
+from hctctrl.sim.frames import PLANAR
+from hctctrl.sim.integrator import rk4, semi_implicit_euler
+from hctctrl.sim.plants.base import PlantState
+from hctctrl.sim.plants.lightweight import LightweightPlant
+from hctctrl.sim.runner import SimConfig, run
+from hctctrl.sim.sensors.planar import SensorParams, planar_sensors
+from hctctrl.sim.task import CircleTask, TaskParams
 
 
 def _oscillator_error(step, dt, t_end=2.0, w=3.0):
@@ -153,8 +153,8 @@ import sys
 from hctctrl import models
 from hctctrl.allocation import _compiled as alloc_kernels
 from hctctrl.model import _compiled as model_kernels
-from sim import _compiled as sim_kernels
-from sim import runner
+from hctctrl.sim import _compiled as sim_kernels
+from hctctrl.sim import runner
 
 kernels = {f"{m.__name__}.{n}": getattr(m, n) for m in (model_kernels, alloc_kernels, sim_kernels)
            for n in dir(m) if hasattr(getattr(m, n), "signatures")}

@@ -10,17 +10,17 @@ import pytest
 from hctctrl import models
 from hctctrl.capability import end_effector_force_set
 from hctctrl.cli import main
-from sim.config import SimConfig
-from sim.controller import law_gains
-from sim.runner import run
-from sim.spatial_task import (
+from hctctrl.sim.config import SimConfig
+from hctctrl.sim.controller import law_gains
+from hctctrl.sim.runner import run
+from hctctrl.sim.spatial_task import (
     SPATIAL,
     SpatialCircleTask,
     links_in_vehicle_box,
     spatial_capable_posture,
     spatial_components,
 )
-from sim.task import TaskParams
+from hctctrl.sim.task import TaskParams
 
 
 def test_frame_and_circle_reference():
@@ -47,7 +47,7 @@ def test_spatial_law_matches_its_formula(rng):
 
     ``qdd = J# (a - Jdot qd) + (I - J# J) p`` and ``f_q = M qdd + n + J^T f_e^d``.
     """
-    from sim import _spatial_compiled
+    from hctctrl.sim import _spatial_compiled
 
     n = 9
     q, qd = rng.normal(size=n), rng.normal(size=n)
@@ -58,7 +58,7 @@ def test_spatial_law_matches_its_formula(rng):
     ref = rng.normal(size=(3, 3))
     w_inv = rng.uniform(0.1, 1.0, n)
     posture, kp_vec = rng.normal(size=n), rng.uniform(0.0, 4.0, n)
-    from sim.controller import ControllerParams
+    from hctctrl.sim.controller import ControllerParams
 
     params = ControllerParams()
     gains = law_gains(params, 150.0)

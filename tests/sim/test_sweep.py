@@ -7,7 +7,7 @@ import argparse
 import pytest
 
 from hctctrl.cli.sweep_force_cmd import force_range
-from sim.sweep import largest_sustained, sustained
+from hctctrl.sim.sweep import largest_sustained, sustained
 
 
 def test_sustained_criterion():

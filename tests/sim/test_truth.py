@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from sim.truth import Dispersion, SlowCurrent, nominal_truth, perturbed_truth
+from hctctrl.sim.truth import Dispersion, SlowCurrent, nominal_truth, perturbed_truth
 
 
 def _zero() -> Dispersion:
@@ -79,7 +79,7 @@ def test_nominal_truth_is_the_model(paper):
 
 def test_cable_free_draw_shares_everything_but_the_cables(paper):
     """Same seed: the HCT truth and its cable-free truth have the same bodies, gains, current."""
-    from sim.truth import truth_rng
+    from hctctrl.sim.truth import truth_rng
 
     a = perturbed_truth(paper, Dispersion(), truth_rng(3))
     b = perturbed_truth(paper.without_cables(), Dispersion(), truth_rng(3))
