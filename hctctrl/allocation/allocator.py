@@ -157,7 +157,9 @@ class Allocator(AllocatorState):
     def _bind_precheck(self) -> None:
         """Point the compiled workspace at the pre-check's current F_q."""
         pre = self._pre
-        assert pre is not None and pre.j_ref is not None  # noqa: S101 - only called when ready
+        if pre is None or pre.j_ref is None:  # never: called once the pre-check is ready
+            raise AllocationError("internal: the F_q pre-check was bound before it was built; "
+                                  "please report this as a bug")
         self._kernels.bind_precheck(self._ws, pre.j_ref, pre.bmax, pre.normals, pre.offsets,
                                     pre.slack)
         self._pre_version = pre.version

@@ -160,7 +160,7 @@ def test_random_systems_match_daqp():
         compare_with_daqp(system, requests(system, 200, rng, infeasible=0.4, vertex=0.3))
 
 
-@pytest.mark.skipif(not HAVE_QUADPROG, reason="quadprog not installed")
+@pytest.mark.skipif(not HAVE_QUADPROG, reason="quadprog not installed (pip install 'hctctrl[benchmark]')")
 def test_optimum_matches_quadprog_and_passes_an_independent_kkt_check():
     """A second exact solver (Goldfarb-Idnani dual active set) and a KKT check from scratch."""
     import qpsolvers
@@ -181,7 +181,7 @@ def test_clarabel_agrees_to_its_own_accuracy():
     """An interior-point solver (clarabel, about 1e-8 accurate) on the spatial example."""
     qpsolvers = pytest.importorskip("qpsolvers")
     if "clarabel" not in qpsolvers.available_solvers:
-        pytest.skip("clarabel not installed")
+        pytest.skip("clarabel not installed (pip install 'hctctrl[benchmark]')")
     rng = np.random.default_rng(156)
     be = make_backend("dualnewton", SPATIAL.n_a, SPATIAL.n_q)
     for p in requests(SPATIAL, 100, rng):
