@@ -160,7 +160,8 @@ def test_random_systems_match_daqp():
         compare_with_daqp(system, requests(system, 200, rng, infeasible=0.4, vertex=0.3))
 
 
-@pytest.mark.skipif(not HAVE_QUADPROG, reason="quadprog not installed (pip install 'hctctrl[benchmark]')")
+@pytest.mark.skipif(not HAVE_QUADPROG,
+                    reason="quadprog not installed (pip install 'hctctrl[benchmark]')")
 def test_optimum_matches_quadprog_and_passes_an_independent_kkt_check():
     """A second exact solver (Goldfarb-Idnani dual active set) and a KKT check from scratch."""
     import qpsolvers
