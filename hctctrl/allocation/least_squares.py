@@ -58,27 +58,43 @@ def certified(hessian: FloatArray, g: FloatArray, x: FloatArray, lower: FloatArr
 
 
 def polish(hessian: FloatArray, g: FloatArray, x: FloatArray, lower: FloatArray,
-           upper: FloatArray) -> FloatArray:
-    """The exact optimum on ``x``'s active set when it passes :func:`certified`, else ``x``.
+           upper: FloatArray, max_steps: int = 8) -> FloatArray:
+    """The exact optimum near ``x``'s active set when it passes :func:`certified`, else ``x``.
 
     Bounds within 1e-7 of their range are fixed, the free variables solve
     ``H_FF f_F = -(g_F + H_FA f_A)`` (one small dense solve): an iterative
     backend's answer (ProxQP's stops near 1e-6 relative on this QP) becomes
-    the active set's exact optimum.
+    the active set's exact optimum. When that point is not yet a KKT point,
+    a few primal active-set steps follow (at most ``max_steps``): a free
+    variable that leaves its box is fixed at the bound it crosses, and the
+    fixed variable whose gradient points most inwards is freed.
     """
     span = 1e-7 * np.maximum(1.0, upper - lower)
     at_lo, at_hi = x <= lower + span, x >= upper - span
-    y = np.where(at_lo, lower, np.where(at_hi, upper, x))
-    free = ~(at_lo | at_hi)
-    if free.any():
-        fixed = ~free
-        try:
-            y[free] = np.linalg.solve(hessian[np.ix_(free, free)],
-                                      -(g[free] + hessian[np.ix_(free, fixed)] @ y[fixed]))
-        except np.linalg.LinAlgError:
+    for _ in range(max_steps):
+        y = np.where(at_lo, lower, np.where(at_hi, upper, x))
+        free = ~(at_lo | at_hi)
+        if free.any():
+            fixed = ~free
+            try:
+                y[free] = np.linalg.solve(hessian[np.ix_(free, free)],
+                                          -(g[free] + hessian[np.ix_(free, fixed)] @ y[fixed]))
+            except np.linalg.LinAlgError:
+                return x
+        below, above = free & (y < lower), free & (y > upper)
+        if below.any() or above.any():  # fix what leaves the box, solve again
+            at_lo |= below
+            at_hi |= above
+            continue
+        if certified(hessian, g, y, lower, upper):
+            return y
+        grad = hessian @ y + g  # free the fixed variable whose gradient points most inwards
+        pull = np.where(at_lo & ~at_hi, -grad, np.where(at_hi & ~at_lo, grad, 0.0))
+        k = int(np.argmax(pull))
+        if pull[k] <= 0.0:
             return x
-    inside = bool(np.all(y >= lower) and np.all(y <= upper))
-    return y if inside and certified(hessian, g, y, lower, upper) else x
+        at_lo[k] = at_hi[k] = False
+    return x
 
 
 def least_squares_qp(hessian: FloatArray, g: FloatArray, jat: FloatArray, f_q: FloatArray,
