@@ -35,6 +35,8 @@ not fix it:
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from hctctrl._validation import FloatArray
@@ -247,7 +249,67 @@ class PlanarDynamics:
         return mm @ qdd + cqd + d + r
 
 
-class PlanarTermsEvaluator:
+class EvaluatorSteps:
+    """The compiled RK4 step and forward dynamics shared by the planar and spatial evaluators.
+
+    A subclass sets ``nq``, ``chain_data`` (its kernels' chain record), ``_rk4``
+    and ``_forward`` (its compiled kernels) in its constructor.
+    """
+
+    nq: int
+    chain_data: Any
+    _rk4: Any
+    _forward: Any
+
+    def rk4_step(self, q: FloatArray, qd: FloatArray, tau: FloatArray,
+                 dt: float) -> tuple[FloatArray, FloatArray]:
+        """One RK4 step of eq. (2) in one compiled call; ``tau`` held over the step.
+
+        Parameters
+        ----------
+        q, qd : numpy.ndarray
+            State at the start of the step (n_q,).
+        tau : numpy.ndarray
+            Generalized input ``J_a^T f_a - J_e^T f_e`` (n_q,) [N, N m], a
+            zero-order hold over the step like the actuator commands.
+        dt : float
+            Step [s].
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(q, qd)`` at the end of the step (new arrays).
+        """
+        q_out, qd_out = np.empty(self.nq), np.empty(self.nq)
+        if not self._rk4(self.chain_data, q, qd, tau, dt, q_out, qd_out):
+            raise ModelError("the mass matrix is not positive definite at this state; "
+                             "check the body masses and added masses of the description")
+        return q_out, qd_out
+
+    def acceleration(self, terms: tuple, jat: FloatArray, f_a: FloatArray,
+                     f_e: FloatArray) -> FloatArray:
+        """``qdd`` from eq. (2) with the terms of :meth:`evaluate` (one compiled call).
+
+        Parameters
+        ----------
+        terms : tuple
+            ``evaluate(q, qd)`` at the same state.
+        jat : numpy.ndarray
+            J_a^T(q) (n_q, n_a).
+        f_a : numpy.ndarray
+            Applied actuator forces (n_a,) [N, N m].
+        f_e : numpy.ndarray
+            Force the end-effector applies to the environment (n_e,) [N].
+        """
+        mm, nonlin, _, j_e, _ = terms
+        qdd = np.empty(self.nq)
+        if not self._forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):
+            raise ModelError("the mass matrix is not positive definite at this state; "
+                             "check the body masses and added masses of the description")
+        return qdd
+
+
+class PlanarTermsEvaluator(EvaluatorSteps):
     """Fast ``(M, n, x_e, J_e, Jdot_e qd)``, ``n = C qd + D + Q``, for simulators and controllers.
 
     Same model as :class:`PlanarDynamics`, organised for speed: planar vectors
@@ -343,51 +405,4 @@ class PlanarTermsEvaluator:
         x_e, j_e, jd = np.empty(2), np.empty((2, nq)), np.empty(2)
         self._kernel(self.chain_data, q, qd, True, mm, nonlin, x_e, j_e, jd)
         return mm, nonlin, x_e, j_e, jd
-
-    def rk4_step(self, q: FloatArray, qd: FloatArray, tau: FloatArray,
-                 dt: float) -> tuple[FloatArray, FloatArray]:
-        """One RK4 step of eq. (2) in one compiled call; ``tau`` held over the step.
-
-        Parameters
-        ----------
-        q, qd : numpy.ndarray
-            State at the start of the step (n_q,).
-        tau : numpy.ndarray
-            Generalized input ``J_a^T f_a - J_e^T f_e`` (n_q,) [N, N m], a
-            zero-order hold over the step like the actuator commands.
-        dt : float
-            Step [s].
-
-        Returns
-        -------
-        tuple of numpy.ndarray
-            ``(q, qd)`` at the end of the step (new arrays).
-        """
-        q_out, qd_out = np.empty(self.nq), np.empty(self.nq)
-        if not self._rk4(self.chain_data, q, qd, tau, dt, q_out, qd_out):
-            raise ModelError("the mass matrix is not positive definite at this state; "
-                             "check the body masses and added masses of the description")
-        return q_out, qd_out
-
-    def acceleration(self, terms: tuple, jat: FloatArray, f_a: FloatArray,
-                     f_e: FloatArray) -> FloatArray:
-        """``qdd`` from eq. (2) with the terms of :meth:`evaluate` (one compiled call).
-
-        Parameters
-        ----------
-        terms : tuple
-            ``evaluate(q, qd)`` at the same state.
-        jat : numpy.ndarray
-            J_a^T(q) (n_q, n_a).
-        f_a : numpy.ndarray
-            Applied actuator forces (n_a,) [N, N m].
-        f_e : numpy.ndarray
-            Force the end-effector applies to the environment (2,) [N].
-        """
-        mm, nonlin, _, j_e, _ = terms
-        qdd = np.empty(self.nq)
-        if not self._forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):
-            raise ModelError("the mass matrix is not positive definite at this state; "
-                             "check the body masses and added masses of the description")
-        return qdd
 

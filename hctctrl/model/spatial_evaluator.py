@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from hctctrl._validation import FloatArray
-from hctctrl.exceptions import ModelError
+from hctctrl.model.dynamics import EvaluatorSteps
 from hctctrl.model.spatial_dynamics import SpatialDynamics
 
 
-class SpatialTermsEvaluator:
+class SpatialTermsEvaluator(EvaluatorSteps):
     """Fast ``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` of a spatial system (no validation).
 
     Same model as :class:`~hctctrl.model.spatial_dynamics.SpatialDynamics` (CRBA
@@ -68,49 +68,3 @@ class SpatialTermsEvaluator:
         x_e, j_e, jd = np.empty(3), np.empty((3, nq)), np.empty(3)
         self._kernel(self.chain_data, q, qd, True, mm, nonlin, x_e, j_e, jd)
         return mm, nonlin, x_e, j_e, jd
-
-    def rk4_step(self, q: FloatArray, qd: FloatArray, tau: FloatArray,
-                 dt: float) -> tuple[FloatArray, FloatArray]:
-        """One RK4 step of eq. (2) in one compiled call; ``tau`` held over the step.
-
-        Parameters
-        ----------
-        q, qd : numpy.ndarray
-            State at the start of the step (n_q,).
-        tau : numpy.ndarray
-            Generalized input ``J_a^T f_a - J_e^T f_e`` (n_q,) [N, N m].
-        dt : float
-            Step [s].
-
-        Returns
-        -------
-        tuple of numpy.ndarray
-            ``(q, qd)`` at the end of the step (new arrays).
-        """
-        q_out, qd_out = np.empty(self.nq), np.empty(self.nq)
-        if not self._rk4(self.chain_data, q, qd, tau, dt, q_out, qd_out):
-            raise ModelError("the mass matrix is not positive definite at this state; "
-                             "check the body masses and added masses of the description")
-        return q_out, qd_out
-
-    def acceleration(self, terms: tuple, jat: FloatArray, f_a: FloatArray,
-                     f_e: FloatArray) -> FloatArray:
-        """``qdd`` from eq. (2) with the terms of :meth:`evaluate` (one compiled call).
-
-        Parameters
-        ----------
-        terms : tuple
-            ``evaluate(q, qd)`` at the same state.
-        jat : numpy.ndarray
-            J_a^T(q) (n_q, n_a).
-        f_a : numpy.ndarray
-            Applied actuator forces (n_a,) [N, N m].
-        f_e : numpy.ndarray
-            Force the end-effector applies to the environment (3,) [N].
-        """
-        mm, nonlin, _, j_e, _ = terms
-        qdd = np.empty(self.nq)
-        if not self._forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):
-            raise ModelError("the mass matrix is not positive definite at this state; "
-                             "check the body masses and added masses of the description")
-        return qdd
