@@ -110,8 +110,33 @@ def write_result_set(out: Path, stem: str, write_csv: Callable[[Path], Path],
         names = [write_csv(stage / f"{stem}.csv").name]
         if figure is not None:
             names.append(figure(stage / f"{stem}.png").name)
-        (stage / f"{stem}.json").write_text(json.dumps(doc, indent=2), encoding="utf-8")
-        return commit(stage, out, [*names, f"{stem}.json"])
+        return commit_with_json(stage, out, names, f"{stem}.json", doc)
+
+
+def commit_with_json(stage: Path, out: Path, names: Sequence[str], json_name: str,
+                     doc: dict) -> list[Path]:
+    """Write ``doc`` to ``stage/json_name``, then :func:`commit` ``names`` and it, the JSON last.
+
+    Parameters
+    ----------
+    stage : pathlib.Path
+        The staging directory of :func:`staging`, holding ``names``.
+    out : pathlib.Path
+        Output directory.
+    names : sequence of str
+        Files (or directories) already written in ``stage``.
+    json_name : str
+        Name of the JSON document that describes the set, e.g. ``"design.json"``.
+    doc : dict
+        Its content.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files at their final places, the JSON document last.
+    """
+    (stage / json_name).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    return commit(stage, out, [*names, json_name])
 
 
 def system_from_args(args: argparse.Namespace) -> HCTSystem:
@@ -390,14 +415,40 @@ def input_file(text: str) -> Path:
     return path
 
 
-def add_engine_args(p: argparse.ArgumentParser) -> None:
-    """``--scheduler --workers`` of the Dask studies (workspace, design)."""
+def add_study_args(p: argparse.ArgumentParser) -> None:
+    """``--out DIR --scheduler --workers --no-progress`` of the Dask studies (workspace, design).
+
+    Read back with :func:`study_scheduler`; the outputs go into ``--out`` as a
+    set (:func:`staging`, :func:`commit_with_json`).
+    """
+    p.add_argument("--out", required=True, type=output_dir, metavar="DIR",
+                   help="output directory (created if needed; the set of an earlier run there "
+                   "is replaced as a whole)")
     p.add_argument("--scheduler", default="local",
                    help="local (a LocalCluster of worker threads), processes (worker "
                    "processes), synchronous (this process, no Dask) or a scheduler address "
                    "tcp://HOST:PORT")
     p.add_argument("--workers", type=WORKERS, default=None,
                    help="workers of a local cluster (default: the number of cores)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def study_scheduler(args: argparse.Namespace) -> str:
+    """The checked ``--scheduler`` of :func:`add_study_args`, with Dask unless ``synchronous``.
+
+    Raises
+    ------
+    HCTError
+        For a scheduler that is neither a known name nor an address, or
+        (:class:`~hctctrl.studies.engine.EngineNotAvailable`) when Dask, the
+        ``scale`` extra, is not installed; each message names the fix.
+    """
+    from hctctrl.studies.engine import check_scheduler, require_dask
+
+    scheduler = check_scheduler(args.scheduler)
+    if scheduler != "synchronous":
+        require_dask()
+    return scheduler
 
 
 def add_batch_args(p: argparse.ArgumentParser) -> None:

@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
 
-from hctctrl.cli._common import add_engine_args, output_dir, progress_bar
+from hctctrl.cli._common import (
+    add_study_args,
+    commit_with_json,
+    progress_bar,
+    staging,
+    study_scheduler,
+)
 
 
 def _study_path(text: str) -> Path:
@@ -26,19 +31,15 @@ def _study_path(text: str) -> Path:
 
 
 def cmd_design(args: argparse.Namespace) -> int:
-    """Run the study, write best.toml, designs.csv, design.json and the landscape figure."""
+    """Run the study, write best.toml, designs.csv, the landscape figure and design.json (a set)."""
     from hctctrl.model.toml_io import write_description
     from hctctrl.studies.design import run_design
     from hctctrl.studies.design_report import design_landscape_figure, write_designs_csv
     from hctctrl.studies.design_study import read_study
-    from hctctrl.studies.engine import check_scheduler, require_dask
 
-    scheduler = check_scheduler(args.scheduler)
-    if scheduler != "synchronous":
-        require_dask()
+    scheduler = study_scheduler(args)
     study = read_study(args.study)
     out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
     grid = 1
     for v in study.variables:
         grid *= v.steps
@@ -51,18 +52,22 @@ def cmd_design(args: argparse.Namespace) -> int:
         result = run_design(study, scheduler, args.workers,
                             on_round=lambda r, n: update(n) if r is None else None)
     wall = time.perf_counter() - t0
-    best = write_description(result.best_description(study), out / "best.toml")
-    table = write_designs_csv(out / "designs.csv", study, result)
     summary = dict(result.summary)
     summary["wall_time_s"] = wall
-    written = [best.name, table.name]
-    try:
-        written.append(design_landscape_figure(out / "design_landscape.png", study,
-                                               result).name)
-    except ImportError as exc:
-        print(f"note: no figure ({exc})", file=sys.stderr)
-    summary["outputs"] = written + ["design.json"]
-    (out / "design.json").write_text(json.dumps(summary, indent=2) + "\n")
+    # staged, then moved into place with Ctrl-C held back (design.json last): an
+    # interrupted or failed write leaves the previous set, never a new best.toml beside
+    # the old design.json
+    with staging(out) as stage:
+        written = [write_description(result.best_description(study), stage / "best.toml").name,
+                   write_designs_csv(stage / "designs.csv", study, result).name]
+        try:
+            written.append(design_landscape_figure(stage / "design_landscape.png", study,
+                                                   result).name)
+        except ImportError as exc:
+            print(f"note: no figure ({exc})", file=sys.stderr)
+        summary["outputs"] = written + ["design.json"]
+        commit_with_json(stage, out, written, "design.json", summary)
+    best = out / "best.toml"
     b, s = summary["base"], summary["best"]
 
     def line(label: str, entry: dict) -> str:
@@ -101,7 +106,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("study", type=_study_path,
                    help="study TOML file, or the name of a shipped study (paper_anchors)")
-    p.add_argument("--out", required=True, type=output_dir, help="output directory (created)")
-    add_engine_args(p)
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_study_args(p)
     p.set_defaults(func=cmd_design)

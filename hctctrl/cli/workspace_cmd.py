@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -12,13 +11,13 @@ from typing import Any
 from hctctrl.cli._common import (
     DIRECTION,
     FORCE,
-    add_engine_args,
     add_model_args,
-    commit,
+    add_study_args,
+    commit_with_json,
     int_in,
-    output_dir,
     progress_bar,
     staging,
+    study_scheduler,
     system_from_args,
 )
 from hctctrl.exceptions import HCTError
@@ -36,13 +35,10 @@ def _require_pyarrow() -> object:
 
 def cmd_workspace(args: argparse.Namespace) -> int:
     """Evaluate the grid, write Parquet chunks, workspace.json and the figures (as a set)."""
-    from hctctrl.studies.engine import check_scheduler, require_dask
     from hctctrl.studies.workspace import parse_grid
 
     pq = _require_pyarrow()
-    scheduler = check_scheduler(args.scheduler)
-    if scheduler != "synchronous":
-        require_dask()
+    scheduler = study_scheduler(args)
     system = system_from_args(args)
     grid = parse_grid(args.grid)
     direction = args.direction if args.direction is not None else [0.0] * (system.n_e - 1) + [-1.0]
@@ -90,8 +86,7 @@ def _workspace(args: argparse.Namespace, system: Any, grid: Any, direction: list
     figs = [alpha_map_figure(stage / "workspace_alpha_max.png", result, args.task).name,
             fit_region_figure(stage / "workspace_fit.png", result, args.task).name]
     summary["figures"] = figs
-    (stage / "workspace.json").write_text(json.dumps(summary, indent=2) + "\n")
-    commit(stage, out, ["points", *figs, "workspace.json"])
+    commit_with_json(stage, out, ["points", *figs], "workspace.json", summary)
     share = summary["share_task_fits"]
     q = summary["alpha_max_quantiles_N"]
     print(f"{summary['points_evaluated']:,} configurations per system in {wall:.1f} s; task "
@@ -115,7 +110,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "'hctctrl[scale]'). Writes points/chunk-*.parquet, workspace.json and two figures.",
     )
     add_model_args(p)
-    p.add_argument("--out", required=True, type=output_dir, help="output directory (created)")
+    add_study_args(p)
     p.add_argument("--grid", default=DEFAULT_GRID,
                    help="x=LO:HI:N,depth=LO:HI:N,pitch=LO:HI:N,arm=LO:HI:N|fixed [m, m, rad, "
                    "rad]; arm values apply to every joint (their product is gridded); omitted "
@@ -125,10 +120,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="direction s of the task force (default 0 -1: down; spatial 0 0 -1)")
     p.add_argument("--task", type=FORCE, default=150.0,
                    help="task force along s [N] (the simulator's contact force)")
-    add_engine_args(p)
     # a chunk's arrays are built at once by one worker: a million configurations is
     # already hundreds of MB, and more gives no speed (see CHUNK_TARGET for the default)
     p.add_argument("--chunk", type=int_in(1, 1_000_000), default=CHUNK_TARGET,
                    help="configurations per chunk (whole x-depth cells)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_workspace)

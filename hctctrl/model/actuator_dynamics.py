@@ -47,38 +47,51 @@ value and the fix.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 from hctctrl._validation import as_float
 from hctctrl.exceptions import ModelError
 
 
-def _set(obj: object, name: str, value: float) -> None:
-    object.__setattr__(obj, name, value)
+class _Range(NamedTuple):
+    """The physical range of one field: ``> 0`` (or ``>= 0``), optionally ``< below``."""
+
+    name: str
+    unit: str
+    why: str
+    positive: bool = True
+    below: float | None = None
 
 
-def _positive(obj: object, where: str, name: str, unit: str, why: str) -> None:
-    _set(obj, name, as_float(f"{where}.{name}", getattr(obj, name), low=0.0, low_open=True,
-                             unit=unit, why=why))
+def _check_field(obj: object, where: str, rule: _Range) -> None:
+    """Replace ``obj.<name>`` by its float, or raise :class:`ModelError` naming ``where``."""
+    name = f"{where}.{rule.name}"
+    value = as_float(name, getattr(obj, rule.name), low=0.0, low_open=rule.positive,
+                     unit=rule.unit, why=rule.why)
+    if rule.below is not None and value >= rule.below:
+        u = f" {rule.unit}" if rule.unit else ""
+        raise ModelError(f"{name} = {value}{u} must be below {rule.below:g} ({rule.why})")
+    object.__setattr__(obj, rule.name, value)
 
 
-def _non_negative(obj: object, where: str, name: str, unit: str, why: str) -> None:
-    _set(obj, name, as_float(f"{where}.{name}", getattr(obj, name), low=0.0, unit=unit,
-                             why=why))
+_GAIN = "a tension-loop gain, e.g. kp = 1, ki = 5, kd = 0.06"
 
 
 class _Checked:
-    """Validates itself at construction with :meth:`check`, labelled :attr:`LABEL`."""
+    """Validates its :attr:`RANGES` at construction, labelled :attr:`LABEL`."""
 
     #: Label of the messages when the object is built on its own.
     LABEL: ClassVar[str] = "dynamics"
+    #: The range of every field, checked in this order.
+    RANGES: ClassVar[tuple[_Range, ...]] = ()
 
     def __post_init__(self) -> None:
         self.check(self.LABEL)
 
     def check(self, where: str) -> None:
         """Validate every field, naming ``where`` in the message."""
-        raise NotImplementedError
+        for rule in self.RANGES:
+            _check_field(self, where, rule)
 
 
 @dataclass(frozen=True)
@@ -104,19 +117,13 @@ class ThrusterDynamics(_Checked):
     time_constant: float = 0.1
 
     LABEL: ClassVar[str] = "thruster dynamics"
-
-    def check(self, where: str) -> None:
-        """Validate every field, naming ``where`` in the message."""
-        _positive(self, where, "reverse_ratio", "",
-                  "reverse over forward thrust at the same speed, e.g. 0.8")
-        _non_negative(self, where, "dead_band", "",
-                      "a fraction of full speed, e.g. 0.0625 (0 for none)")
-        if self.dead_band >= 1.0:
-            raise ModelError(f"{where}.dead_band = {self.dead_band} is a fraction of full speed "
-                             "and must be below 1 (or the thruster never turns); e.g. 0.0625")
-        _positive(self, where, "slew_rate", "1/s",
-                  "how fast the normalised speed command may change, e.g. 4.0")
-        _positive(self, where, "time_constant", "s", "the motor lag, e.g. 0.1")
+    RANGES: ClassVar[tuple[_Range, ...]] = (
+        _Range("reverse_ratio", "", "reverse over forward thrust at the same speed, e.g. 0.8"),
+        _Range("dead_band", "", "a fraction of full speed, e.g. 0.0625, 0 for none; at 1 the "
+               "thruster never turns", positive=False, below=1.0),
+        _Range("slew_rate", "1/s", "how fast the normalised speed command may change, e.g. 4.0"),
+        _Range("time_constant", "s", "the motor lag, e.g. 0.1"),
+    )
 
 
 @dataclass(frozen=True)
@@ -149,15 +156,13 @@ class WinchDynamics(_Checked):
     torque_factor: float = 1.2
 
     LABEL: ClassVar[str] = "winch"
-
-    def check(self, where: str) -> None:
-        """Validate every field, naming ``where`` in the message."""
-        _positive(self, where, "axial_stiffness", "N", "EA of the rope, e.g. 1.4e6 for 6 mm wire")
-        _positive(self, where, "drum_radius", "m", "e.g. 0.1")
-        _positive(self, where, "inertia", "kg m^2", "reflected to the drum, e.g. 0.5")
-        _non_negative(self, where, "friction", "N m s", "viscous, e.g. 1.0 (0 for none)")
-        for gain, unit in (("kp", ""), ("ki", "1/s"), ("kd", "s")):
-            _non_negative(self, where, gain, unit, "a tension-loop gain, e.g. kp = 1, ki = 5, "
-                          "kd = 0.06")
-        _positive(self, where, "torque_factor", "",
-                  "peak motor torque over what f_max needs, e.g. 1.2")
+    RANGES: ClassVar[tuple[_Range, ...]] = (
+        _Range("axial_stiffness", "N", "EA of the rope, e.g. 1.4e6 for 6 mm wire"),
+        _Range("drum_radius", "m", "e.g. 0.1"),
+        _Range("inertia", "kg m^2", "reflected to the drum, e.g. 0.5"),
+        _Range("friction", "N m s", "viscous, e.g. 1.0 (0 for none)", positive=False),
+        _Range("kp", "", _GAIN, positive=False),
+        _Range("ki", "1/s", _GAIN, positive=False),
+        _Range("kd", "s", _GAIN, positive=False),
+        _Range("torque_factor", "", "peak motor torque over what f_max needs, e.g. 1.2"),
+    )

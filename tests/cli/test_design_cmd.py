@@ -81,3 +81,27 @@ def test_without_dask_the_command_names_the_extra(tmp_path, capsys, monkeypatch)
     assert main(["design", "paper_anchors", "--out", str(tmp_path / "d")]) == 2
     err = capsys.readouterr().err
     assert "pip install 'hctctrl[scale]'" in err and "Traceback" not in err
+
+
+def test_interrupted_design_leaves_the_previous_set(tmp_path, capsys, monkeypatch):
+    # best.toml, designs.csv and design.json were written in place one after the other:
+    # Ctrl-C in the figure left a new best.toml and designs.csv beside the old design.json
+    import hctctrl.studies.design_report as report
+
+    study = tmp_path / "tiny.toml"
+    study.write_text(TINY)
+    out = tmp_path / "d"
+    argv = ["design", str(study), "--out", str(out), "--scheduler", "synchronous",
+            "--no-progress"]
+    assert main(argv) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert sorted(before) == ["best.toml", "design.json", "design_landscape.png", "designs.csv"]
+    study.write_text(TINY.replace("lower = 30.0", "lower = 35.0"))  # another search, other files
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(report, "design_landscape_figure", interrupt)
+    assert main(argv) == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "hctctrl design: error: interrupted"
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # no staging dir left

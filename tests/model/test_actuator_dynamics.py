@@ -59,7 +59,7 @@ def test_toml_round_trip_of_any_valid_dynamics(r, dead, slew, tau, ea, radius, i
 
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"reverse_ratio": 0.0}, r"thruster dynamics.reverse_ratio = 0.0 must be positive"),
-    ({"dead_band": 1.0}, r"dead_band = 1.0 is a fraction of full speed and must be below 1"),
+    ({"dead_band": 1.0}, r"dead_band = 1.0 must be below 1 \(a fraction of full speed"),
     ({"dead_band": -0.1}, r"dead_band = -0.1 must be >= 0"),
     ({"slew_rate": -4.0}, r"slew_rate = -4.0 1/s must be positive"),
     ({"time_constant": float("nan")}, r"time_constant = nan"),
