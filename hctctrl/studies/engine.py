@@ -7,6 +7,14 @@ threads in this process) or to the scheduler of a real cluster at an address
 process, without Dask (the single-process reference). A worker keeps the
 study's set-up (the system, compiled kernels) in a per-process cache keyed by
 the system's TOML text, so it is built once per worker, not once per chunk.
+
+Worker processes of a local cluster start without the ``MALLOC_TRIM_THRESHOLD_``
+that Dask's nanny sets by default (``distributed.nanny.pre-spawn-environ``):
+setting it switches off glibc's dynamic mmap threshold, so every large numpy
+temporary of a chunk was a fresh ``mmap`` and page faults (measured 2026-12-17:
+about 39,000 page faults and 162 ms of CPU per chunk of 8192 configurations
+with it, 8,200 and 124 ms without). A value in the environment is still
+passed on.
 """
 
 from __future__ import annotations
@@ -20,6 +28,9 @@ from hctctrl.exceptions import HCTError
 
 #: The schedulers that are not an address.
 SCHEDULERS = ("local", "processes", "synchronous")
+
+#: The glibc variable Dask's nanny sets in worker processes; not set by this engine.
+TRIM = "MALLOC_TRIM_THRESHOLD_"
 
 
 class EngineNotAvailable(HCTError, ImportError):
@@ -61,10 +72,13 @@ def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
     distributed = require_dask()
     n = workers or os.cpu_count() or 1
     if scheduler in ("local", "processes"):
-        cluster = distributed.LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=scheduler == "processes",
-            dashboard_address=None, silence_logs=40,
-        )
+        import dask
+
+        with dask.config.set({f"distributed.nanny.pre-spawn-environ.{TRIM}": None}):
+            cluster = distributed.LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=scheduler == "processes",
+                dashboard_address=None, silence_logs=40,
+            )
         client = distributed.Client(cluster)
         try:
             yield client
