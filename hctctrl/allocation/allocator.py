@@ -12,9 +12,12 @@ the finiteness check, J_a^T(q), the linear term, the warm-started dual
 Newton solve, its KKT certificate, clipping and the residual test in one
 compiled call; a certified answer is returned at once (pre-check verdict
 ``"certified"``: a KKT-certified optimum proves the request feasible, so the
-F_q test is not needed). Anything else (an infeasible request, a solve that
-cannot be certified) takes the general path, which is exactly what the
-allocator did before the compiled tick existed:
+F_q test is not needed). The call enters the compiled code through the
+overload's own entry point (:func:`hctctrl.allocation.tick.direct_entry`:
+numba's dispatcher would type the six arrays again on every call), which is
+why ``q`` must be C-contiguous float64 to pass as it is. Anything else (an
+infeasible request, a solve that cannot be certified) takes the general path,
+which is exactly what the allocator did before the compiled tick existed:
 
 Each call: (1) validates ``q`` and ``f_q``; (2) evaluates J_a^T(q) into a
 preallocated buffer; (3) runs the F_q pre-check (:mod:`.precheck`); (4) solves
@@ -51,12 +54,20 @@ from hctctrl.allocation.tick import CompiledTick
 from hctctrl.exceptions import AllocationError
 
 _F64 = np.dtype(np.float64)
+_ND, _empty, _clock = np.ndarray, np.empty, time.perf_counter
 _SOLVED, _INFEASIBLE = BackendStatus.SOLVED, BackendStatus.INFEASIBLE
 _INSIDE, _OUTSIDE, _BAND, _OFF = (PrecheckVerdict.INSIDE, PrecheckVerdict.OUTSIDE,
                                   PrecheckVerdict.BAND, PrecheckVerdict.OFF)
 _OPT = AllocationStatus.OPTIMAL
+_build = AllocationResult.build
 
 __all__ = ["Allocator", "AllocatorDiagnostics"]
+
+
+def _contiguous(a: np.ndarray) -> bool:
+    """C-contiguous and aligned (``flags.carray`` also asks for writeable)."""
+    flags = a.flags
+    return bool(flags.c_contiguous and flags.aligned)
 
 
 class Allocator(AllocatorState):
@@ -88,7 +99,9 @@ class Allocator(AllocatorState):
         Parameters
         ----------
         q : array_like
-            Configuration (n_q,) [m, rad].
+            Configuration (n_q,) [m, rad]. A C-contiguous, aligned float64 array
+            is read as it is (the fastest call); anything else is converted to
+            one first (a copy; the same answer).
         f_q : array_like
             Desired generalized force (n_q,) [N, N m]; copied (the result keeps it).
         **overrides
@@ -102,26 +115,27 @@ class Allocator(AllocatorState):
             failure; bad input raises :class:`~hctctrl.exceptions.AllocationError`
             before any solver runs.
         """
-        t0 = time.perf_counter()
-        # (1) the request: float64 arrays of the right shape pass as they are
-        if type(q) is not np.ndarray or q.dtype is not _F64 or q.shape != self._shape_q:
-            q = opt.vector("q", q, self.n_q)
-        if type(f_q) is np.ndarray and f_q.dtype is _F64 and f_q.shape == self._shape_q:
-            fq = f_q.copy()  # the caller may reuse its buffer
+        t0 = _clock()
+        # (1) the request: C-contiguous float64 arrays of the right shape pass as they are
+        if type(q) is not _ND or q.dtype is not _F64 or q.shape != self._shape_q or not (
+                q.flags.carray or _contiguous(q)):
+            q = opt.vector("q", q, self.n_q)  # a new C-contiguous array
+        if type(f_q) is _ND and f_q.dtype is _F64 and f_q.shape == self._shape_q:
+            fq = f_q.copy()  # the caller may reuse its buffer (a copy is C-contiguous)
         else:
             fq = opt.vector("f_q", f_q, self.n_q)
-        if self._fast and not overrides:  # (1)-(6) in one compiled call (_tick.tick)
-            x = np.empty(self.n_a)
-            achieved = np.empty(self.n_q)
-            code, iters = self._tick_kernels.tick(self._tick_ws, q, fq, self._f_prev, x,
-                                                  achieved)
+        fast = self._fast_tick
+        if fast is not None and not overrides:  # (1)-(6) in one compiled call (_tick.tick)
+            call, ws, n_a, n_q, solver, verdict, slices = fast
+            x = _empty(n_a)
+            achieved = _empty(n_q)
+            code, iters = call(ws, q, fq, self._f_prev, x, achieved)
             if code == 0:
                 x.setflags(write=False)
                 self._f_prev = x  # read-only, as the f_prev setter makes it
                 self.ticks += 1
-                return AllocationResult.build(
-                    x, _OPT, True, fq, achieved, 1.0, self.solver, iters, time.perf_counter() - t0,
-                    self._fast_verdict, EMPTY_I, EMPTY_F, "", self._slices)
+                return _build(x, _OPT, True, fq, achieved, 1.0, solver, iters, _clock() - t0,
+                              verdict, EMPTY_I, EMPTY_F, "", slices)
             if code < 3:
                 self._bad_input(q, fq)
             # not certified (infeasible, or the solver could not tell): the general path
@@ -183,6 +197,8 @@ class Allocator(AllocatorState):
             np.maximum(x, lo, out=x)  # (6) solvers stop at a tolerance: clip to the box
             np.minimum(x, hi, out=x)
             achieved = jat @ x  # the residual is reported after clipping, by the result
+        if not (x.dtype is _F64 and x.flags.c_contiguous):  # the compiled tick's f_prev type
+            x = np.ascontiguousarray(x, dtype=float)
         x.setflags(write=False)
         self._f_prev = x
         self.ticks += 1

@@ -21,6 +21,7 @@ from hctctrl.allocation.least_squares import LeastSquares, least_squares_qp
 from hctctrl.allocation.precheck import FqPrecheck, PrecheckVerdict
 from hctctrl.allocation.problem import AllocationProblem
 from hctctrl.allocation.result import AllocationResult, AllocatorDiagnostics
+from hctctrl.allocation.tick import direct_entry
 from hctctrl.exceptions import AllocationError
 from hctctrl.model.system import HCTSystem
 
@@ -90,6 +91,9 @@ class AllocatorState:
         _tick.set_box(self._tick_ws, self._lower, self._upper)
         self.f_prev = np.clip(o.f_ref, self._lower, self._upper)
         self.ticks = 0
+        #: The compiled tick's ``(entry, workspace, n_a, n_q, solver, verdict, slices)``, or None.
+        self._fast_tick: tuple[Any, FloatArray, int, int, str, PrecheckVerdict,
+                               tuple[slice, slice, slice]] | None = None
         self.warm_up()
 
     # option views (read-only arrays)
@@ -132,15 +136,17 @@ class AllocatorState:
         """
         q = np.array(self.system.default_configuration(), dtype=float)
         f_q = self.actuation_matrix(q) @ np.clip(self.f_ref, self._lower, self._upper)
-        self._fast_verdict = PrecheckVerdict.CERTIFIED
+        self._fast_tick = None
         fast, self._fast = self._fast, False
         try:
             for _ in range(2):
                 self.allocate(q, f_q)
         finally:
             self._fast = fast
-        for _ in range(2 if fast else 0):
-            self.allocate(q, f_q)
+        if fast:
+            self._bind_fast_tick(q, f_q, PrecheckVerdict.CERTIFIED)
+            for _ in range(2):
+                self.allocate(q, f_q)
         self._tick_kernels.multipliers(self._tick_ws)[:] = 0.0
         if self._pre is not None:  # the scale mode (any call may ask for it) runs on F_q's faces
             face.warm_up()
@@ -152,11 +158,25 @@ class AllocatorState:
         elif self._pre is not None:
             self._pre.set_bounds(self._lower, self._upper)
             self._pre.refreshes = 0
-        #: The verdict a compiled-tick answer reports: "certified", or "off" with no pre-check.
-        self._fast_verdict = (PrecheckVerdict.CERTIFIED if self._pre is not None
-                              else PrecheckVerdict.OFF)
+        if fast:  # a compiled-tick answer reports "certified", or "off" with no pre-check
+            self._bind_fast_tick(q, f_q, PrecheckVerdict.CERTIFIED if self._pre is not None
+                                 else PrecheckVerdict.OFF)
         self.reset()
         self.ticks = 0
+
+    def _bind_fast_tick(self, q: FloatArray, f_q: FloatArray, verdict: PrecheckVerdict) -> None:
+        """Set ``_fast_tick``: the compiled tick's direct entry, workspace, sizes, result fields.
+
+        The entry point skips numba's dispatch, so ``allocate`` passes it only
+        C-contiguous float64 arrays of the right shapes (as here, where the
+        overload is compiled or loaded first).
+        """
+        tick, ws = self._tick_kernels.tick, self._tick_ws
+        args = (ws, q, f_q.copy(), self._f_prev, np.empty(self.n_a), np.empty(self.n_q))
+        tick(*args)  # compile or load this overload
+        self._tick_kernels.multipliers(ws)[:] = 0.0
+        self._fast_tick = (
+            direct_entry(tick, *args), ws, self.n_a, self.n_q, self.solver, verdict, self._slices)
 
     def diagnostics(self) -> AllocatorDiagnostics:
         """Ticks, pre-check state and refreshes, backend chain."""

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -51,6 +51,38 @@ OPTIMAL, BAD_INPUT, ZERO_CABLE, INFEASIBLE, FAILED = 0, 1, 2, 3, 4
 CODE_NAMES = {OPTIMAL: "optimal", BAD_INPUT: "q or f_q not finite",
               ZERO_CABLE: "a cable has zero length", INFEASIBLE: "infeasible (Farkas)",
               FAILED: "not certified"}
+
+
+def direct_entry(dispatcher: Any, *args: Any) -> Callable[..., Any]:
+    """The compiled overload of ``dispatcher`` for the types of ``args``, callable without dispatch.
+
+    numba's dispatcher types every argument on every call (about 30 ns an
+    array) before it calls the compiled code; the overload's own entry point
+    only unboxes them. It does **not** check the arguments' types: it must only
+    be called with arrays of exactly the types of ``args`` (dtype, number of
+    dimensions, C-contiguous), which the caller guarantees. ``args`` must
+    already have been passed to ``dispatcher`` once (it compiled or loaded that
+    overload); when numba does not expose it (another numba version), the
+    dispatcher itself is returned.
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+        A ``numba.njit`` function.
+    *args
+        Arguments of a call already made.
+
+    Returns
+    -------
+    callable
+        The overload's entry point, or ``dispatcher``.
+    """
+    import numba  # lazy: numba only when asked for
+
+    key = tuple(numba.typeof(a) for a in args)
+    compiled = getattr(dispatcher, "overloads", {}).get(key)
+    entry = getattr(compiled, "entry_point", None)
+    return dispatcher if entry is None else cast(Callable[..., Any], entry)
 
 
 def kernel() -> Callable[..., Any]:

@@ -177,3 +177,79 @@ def test_bounds_follow_faults():
     assert np.array_equal(np.delete(hi, 4), np.delete(hi0, 4))
     with pytest.raises(ValueError):
         lo[0] = 1.0
+
+
+def _as_layout(v: np.ndarray, layout: str):
+    """``v`` (float64, 1-D) as a caller may pass it; value: ``np.array(out, dtype=float)``."""
+    if layout == "strided":  # a column of a row-major table
+        table = np.zeros((v.size, 3))
+        table[:, 1] = v
+        return table[:, 1]
+    if layout == "readonly":
+        out = v.copy()
+        out.setflags(write=False)
+        return out
+    if layout == "unaligned":
+        raw = np.zeros(8 * v.size + 1, dtype=np.uint8)
+        out = raw[1:].view(np.float64)
+        out[:] = v
+        assert not out.flags.aligned
+        return out
+    if layout == "float32":
+        return v.astype(np.float32)
+    if layout == "list":
+        return v.tolist()
+    raise ValueError(layout)
+
+
+@pytest.mark.parametrize("layout", ["strided", "readonly", "unaligned", "float32", "list"])
+def test_any_input_layout_gives_the_answer_of_its_float64_copy(layout):
+    """Every input layout gives, bit for bit, what a C-contiguous float64 copy gives.
+
+    allocate()'s compiled tick is entered without numba's type checks (only
+    C-contiguous float64 arrays pass as they are), on feasible (compiled tick)
+    and infeasible (general path) requests alike.
+    """
+    rng = np.random.default_rng(7)
+    ref, alloc = Allocator(PAPER), Allocator(PAPER)
+    lo, hi = ref.bounds
+    compiled = 0
+    for k in range(120):
+        q = random_q(PAPER, rng)
+        fq = PAPER.actuation_matrix(q) @ rng.uniform(lo, hi)
+        if k % 4 == 3:
+            fq += rng.standard_normal(5) * 500.0  # mostly infeasible: the general path
+        q_in, fq_in = _as_layout(q, layout), _as_layout(fq, layout)
+        q_val, fq_val = np.array(q_in, dtype=float), np.array(fq_in, dtype=float)
+        want, got = ref.allocate(q_val, fq_val), alloc.allocate(q_in, fq_in)
+        for name in ("f_a", "f_q", "achieved", "violated", "violation"):
+            assert np.array_equal(getattr(got, name), getattr(want, name)), (k, name)
+        assert (got.status, got.feasible, got.iterations, got.precheck, got.solver,
+                got.scale, got.note) == (want.status, want.feasible, want.iterations,
+                                         want.precheck, want.solver, want.scale, want.note)
+        assert not got.f_a.flags.writeable
+        assert np.array_equal(np.array(q_in, dtype=float), q_val)  # the input is untouched
+        compiled += got.precheck == "certified"
+    assert compiled > 60  # most feasible requests went through the compiled tick
+
+
+def test_allocate_gives_what_the_dispatched_compiled_tick_gives():
+    """allocate() and numba's dispatcher give the same commands bit for bit.
+
+    allocate() calls the compiled tick's overload directly; the public
+    compiled_tick() goes through the dispatcher, which types its arguments.
+    """
+    rng = np.random.default_rng(11)
+    alloc = Allocator(PAPER)
+    ct = alloc.compiled_tick()  # a copy of the fresh allocator's state
+    f_prev, f_a, achieved = ct.buffers()
+    lo, hi = alloc.bounds
+    for k in range(200):
+        q = random_q(PAPER, rng)
+        fq = PAPER.actuation_matrix(q) @ rng.uniform(lo, hi)
+        res = alloc.allocate(q, fq)
+        code, iterations = ct(q, fq, f_prev, f_a, achieved)
+        assert code == 0 and res.precheck == "certified", (k, code, res.note)
+        assert np.array_equal(res.f_a, f_a) and np.array_equal(res.achieved, achieved), k
+        assert res.iterations == iterations
+        f_prev[:] = f_a
