@@ -132,6 +132,24 @@ class MotionForceController:
         ticks = max(1, int(round(duration / dt)))
         self._move = (self.posture.copy(), np.array(goal, dtype=float), self.ticks, ticks)
 
+    def set_posture(self, target: np.ndarray) -> bool:
+        """Hold the null-space posture target at ``target`` (n_q,) [m, rad] from now on.
+
+        A move in progress (:meth:`move_posture`) is cancelled: the target
+        jumps to ``target`` and stays there instead of going on to that move's
+        goal (which would overwrite it on the next tick). The translation
+        entries are not held (:attr:`posture_mask`).
+
+        Returns
+        -------
+        bool
+            Whether a move in progress was cancelled.
+        """
+        cancelled = self._move is not None
+        self._move = None
+        self.posture[:] = np.asarray(target, dtype=float)
+        return cancelled
+
     @property
     def posture_goal(self) -> np.ndarray:
         """Where the posture target is going (the goal of the move in progress, or the target)."""

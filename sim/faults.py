@@ -11,6 +11,17 @@ and, where the task force no longer fits, the force set-point is lowered to
 told: the run shows how far the rest of the loop copes (degraded, flagged).
 The hook's :attr:`FaultHook.reports` go to the summary's ``faults`` section:
 when, what, capability before and after, force set-point and delivered.
+"Before" is alpha_M along s at the configuration the controller estimates
+when the actuator breaks (the posture then, which the posture re-planner
+may have moved away from the start posture, and the actuators the
+controller still believes available); "after" is the re-planned posture's.
+
+The new posture is held at once (:meth:`MotionForceController.set_posture`):
+a posture move of the re-planner (:mod:`sim.posture_replan`) still in
+progress was chosen for the actuators before the fault, so it is cancelled,
+and the report says so (``posture_move_cancelled`` and the goal it had,
+``cancelled_move_goal``); the re-planner's next re-plans search on the
+reduced actuator set.
 """
 
 from __future__ import annotations
@@ -22,6 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from hctctrl.capability import end_effector_force_set
 from hctctrl.exceptions import ConfigurationError, SimulationError
 from hctctrl.sim.task import search_posture
 
@@ -100,7 +112,6 @@ class FaultHook:
                 raise SimulationError(f"fault {f.name!r}: no such actuator in "
                                       f"{loop.system.name!r}; use one of {names}")
         self._index = [names.index(f.name) for f in self.faults]
-        self._alpha = float(loop.alpha0)
 
     def _break(self, loop: Loop, i: int) -> None:
         idx = self._index[i]
@@ -113,9 +124,15 @@ class FaultHook:
                 model.dead[idx - sl.start] = True
         self._broken.add(i)
         f = self.faults[i]
+        # the capability the controller believes it has now: its estimate of the
+        # configuration (the posture of this moment, not the start's) and the actuators
+        # it has not been told are lost
+        q_now = np.array(loop.estimator.q, dtype=float)
+        fe = end_effector_force_set(loop.system, q_now, available=loop.allocator.available)
         self.reports.append({"actuator": f.name, "broken_at_s": f.time,
                              "told_at_s": None if f.delay is None else f.time + f.delay,
-                             "alpha_max_before_N": self._alpha,
+                             "alpha_max_before_N": float(fe.ray_range(loop.frame.s)[1]),
+                             "posture_before": q_now.tolist(),
                              "force_setpoint_before_N": float(loop.controller.force)})
 
     def _tell(self, loop: Loop, i: int) -> None:
@@ -128,18 +145,25 @@ class FaultHook:
         q_start = np.array(loop.estimator.q, dtype=float)  # the controller's knowledge only
         found = search_posture(loop.system, q_start, float(ctrl.force), loop.config.task,
                                frame=loop.frame, available=mask)
-        ctrl.posture[loop.frame.joints] = found.q[loop.frame.joints]
-        ctrl.posture[loop.frame.searched_attitude] = found.q[loop.frame.searched_attitude]
+        frame = loop.frame
+        target = np.array(ctrl.posture, dtype=float)
+        target[frame.joints] = found.q[frame.joints]
+        target[frame.searched_attitude] = found.q[frame.searched_attitude]
+        goal = ctrl.posture_goal  # where a re-plan move in progress was going
+        cancelled = ctrl.set_posture(target)  # the move would overwrite the target otherwise
         force = float(ctrl.force)
         if not found.contains_force:
             force = max(0.0, 0.9 * found.alpha_max) if math.isfinite(found.alpha_max) else 0.0
             ctrl.set_force(force)
             if hasattr(loop.estimator, "f_d"):  # the disturbance filter's contact term
                 loop.estimator.f_d = force
-        self._alpha = found.alpha_max
         rep = next(r for r in self.reports if r["actuator"] == self.faults[i].name)
         rep.update({"alpha_max_after_N": found.alpha_max, "posture_after": found.q.tolist(),
-                    "posture_status": found.status, "force_setpoint_after_N": force})
+                    "posture_status": found.status, "force_setpoint_after_N": force,
+                    "posture_move_cancelled": cancelled,
+                    "cancelled_move_goal": (np.r_[goal[frame.searched_attitude],
+                                                  goal[frame.joints]].tolist()
+                                            if cancelled else [])})
 
     def on_tick(self, loop: Loop, k: int, t: float) -> None:
         """Break what is due, tell what is due."""
@@ -157,3 +181,5 @@ class FaultHook:
             rep["told"] = rep["told_at_s"] is not None
             rep.setdefault("alpha_max_after_N", None)
             rep.setdefault("force_setpoint_after_N", rep["force_setpoint_before_N"])
+            rep.setdefault("posture_move_cancelled", False)
+            rep.setdefault("cancelled_move_goal", [])

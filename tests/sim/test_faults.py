@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.optimize import linprog
 
 from hctctrl import models
 from hctctrl.exceptions import ConfigurationError, SimulationError
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.faults import FaultHook, FaultSpec
+from hctctrl.sim.loop import build
 from hctctrl.sim.runner import run
+
+HONEST = {"truth": "perturbed", "actuator_model": "real", "sensor_model": "navigation"}
 
 
 def test_parse():
@@ -53,3 +57,54 @@ def test_unknown_actuator_is_refused():
     with pytest.raises(SimulationError, match="no such actuator"):
         run(models.paper_planar(), SimConfig(duration=0.01), "x",
             hooks=[FaultHook([FaultSpec("winch_9", 0.0, 0.0)])])
+
+
+@pytest.fixture(scope="module")
+def fault_in_a_move():
+    """A fault during a re-plan move (seed 4, the honest loop).
+
+    The re-planner starts a 4 s posture move at 1.5 s; cable_1 breaks at 4.0 s
+    (told at 4.05 s), while the move is still going; the run ends at 4.5 s.
+    """
+    loop = build(models.paper_planar(), SimConfig(duration=4.5, seed=4, **HONEST), label="hct")
+    result = loop.run([FaultHook([FaultSpec("cable_1", 4.0, 0.05)])])
+    return loop, result
+
+
+def test_a_fault_during_a_replan_move_cancels_it_and_holds_its_own_posture(fault_in_a_move):
+    loop, result = fault_in_a_move
+    plan = result.summary["posture_replans"][0]
+    blend = loop.config.replan.blend
+    assert plan["moved"] and plan["t_s"] < 4.05 < plan["t_s"] + blend  # the move is running
+    rep = result.summary["faults"][0]
+    # the fault's posture is what the controller holds at the end; before, the move went on
+    # and overwrote it on the next tick (at 4.5 s the target was still on its way)
+    held = np.array(loop.controller.posture)[2:]
+    assert held == pytest.approx(np.array(rep["posture_after"])[2:], abs=1e-12)
+    assert loop.controller.posture_goal[2:] == pytest.approx(held, abs=1e-12)
+    assert rep["posture_move_cancelled"] is True
+    assert rep["cancelled_move_goal"] == pytest.approx(plan["posture"])
+    assert result.summary["status"] == "completed"
+
+
+def test_capability_before_a_fault_is_at_the_posture_of_the_fault(fault_in_a_move):
+    """alpha_M before = an LP over the actuators at the estimate of the break tick, not q0's."""
+    loop, result = fault_in_a_move
+    rep = result.summary["faults"][0]
+    t = result.log["t"]
+    k = int(np.argmax(t + loop.config.dt >= 4.0 - 1e-12))  # the tick whose hook breaks it
+    q = result.log["q_est"][k]
+    assert rep["posture_before"] == pytest.approx(q, abs=1e-12)
+    system = loop.system
+    lo, hi = system.actuator_bounds()
+    jat, je = system.actuation_matrix(q), system.end_effector_jacobian(q)
+    s = np.array([0.0, -1.0])
+    # max alpha: J_a^T f_a - alpha J_e^T s = h(q), f_a in its box (all actuators: not told yet)
+    cost = np.zeros(system.n_a + 1)
+    cost[-1] = -1.0
+    lp = linprog(cost, A_eq=np.hstack([jat, -(je.T @ s)[:, None]]), b_eq=system.bias(q),
+                 bounds=[*zip(lo, hi), (None, None)], method="highs")
+    assert lp.status == 0
+    assert rep["alpha_max_before_N"] == pytest.approx(lp.x[-1], rel=1e-6)
+    # the posture had moved: the start posture's alpha_M (what was reported) is far off
+    assert abs(rep["alpha_max_before_N"] - loop.alpha0) > 100.0
