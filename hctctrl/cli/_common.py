@@ -153,8 +153,8 @@ def system_from_args(args: argparse.Namespace) -> HCTSystem:
     file = getattr(args, "file", None)
     if file == "":  # Path("") is the current directory: say what was given
         raise ModelError("--file '' is empty; give the path of a .toml description file")
-    if file is not None:
-        return load_system(file)
+    if file is not None:  # the file's own problems name the option the user typed
+        return load_system(file, label=f"--file {file!r}")
     name = getattr(args, "model", None)
     name = "paper_planar" if name is None else name
     if name not in models.BUILTIN:

@@ -283,12 +283,15 @@ class HCTSystem:
         return self.dynamics.bias(qq, vd, va)
 
 
-def load_system(path: str | Path) -> HCTSystem:
+def load_system(path: str | Path, *, label: str | None = None) -> HCTSystem:
     """Load an :class:`HCTSystem` from a TOML description file.
 
     Parameters
     ----------
     path : str or pathlib.Path
         A ``.toml`` file (layout in :mod:`hctctrl.model.toml_io`).
+    label : str, optional
+        How messages about the file itself name it (default ``path = '<path>'``;
+        see :func:`hctctrl.model.toml_io.read_description`).
     """
-    return HCTSystem(read_description(path))
+    return HCTSystem(read_description(path, label=label))

@@ -155,13 +155,16 @@ def description_from_dict(data: Mapping[str, Any]) -> SystemDescription:
     )
 
 
-def read_description(path: str | Path) -> SystemDescription:
+def read_description(path: str | Path, *, label: str | None = None) -> SystemDescription:
     """Parse a TOML file into a :class:`SystemDescription`.
 
     Parameters
     ----------
     path : str or pathlib.Path
         A UTF-8 TOML file of at most :data:`MAX_FILE_BYTES` bytes.
+    label : str, optional
+        How the messages about the file itself name it (default
+        ``path = '<path>'``; the command line passes ``--file '<path>'``).
 
     Raises
     ------
@@ -176,22 +179,24 @@ def read_description(path: str | Path) -> SystemDescription:
             "give a str or pathlib.Path"
         )
     p = Path(path)
-    data = _read_bytes(p)
+    where = f"path = '{p}'" if label is None else label
+    data = _read_bytes(p, where)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = data[: exc.start].count(b"\n") + 1
         raise ModelError(
-            f"path = '{p}' is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+            f"{where} is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
             f"{exc.start}, line {line}); save it as UTF-8"
         ) from None
     try:
         parsed = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ModelError(f"path = '{p}' is not valid TOML: {exc}") from None
+        raise ModelError(f"{where} is not valid TOML: {exc}; fix the syntax there (a valid "
+                         "example: hctctrl/data/paper_planar.toml)") from None
     except RecursionError:
         raise ModelError(
-            f"path = '{p}' nests arrays or tables too deeply to parse; a system description "
+            f"{where} nests arrays or tables too deeply to parse; a system description "
             "has at most three levels"
         ) from None
     try:
@@ -200,8 +205,7 @@ def read_description(path: str | Path) -> SystemDescription:
         raise ModelError(f"{p}: {exc}") from None
 
 
-def _read_bytes(p: Path) -> bytes:
-    where = f"path = '{p}'"
+def _read_bytes(p: Path, where: str) -> bytes:
     try:
         if p.is_dir():
             raise ModelError(f"{where} is a directory; give the path of a .toml file")

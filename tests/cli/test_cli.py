@@ -170,7 +170,7 @@ def test_input_file(tmp_path, capsys):
     assert "is not a regular file" in _parse(input_file, str(tmp_path), capsys)
 
 
-# --------------------------------------------- model --file: same error as the API
+# ------------------------- model --file: the API's error, the file named as the option
 def _bad_model_files(tmp_path):
     text = models.builtin_toml("paper_planar").read_text(encoding="utf-8")
     files = {
@@ -210,7 +210,15 @@ def test_model_bad_file_is_one_line_exit_2_and_the_api_message(tmp_path, capsys,
     assert main(["model", "--file", str(path)]) == 2
     captured = capsys.readouterr()
     assert captured.out == ""
-    assert _one_line(captured.err) == f"hctctrl model: error: {' '.join(str(api.value).split())}"
+    # what is wrong with the file itself names the option the user typed, not the API's
+    # argument; what is wrong inside it starts with the file, as from the API
+    expected = str(api.value).replace(f"path = '{path}'", f"--file '{path}'")
+    assert ("--file" in expected) == (case in FILE_LEVEL)
+    assert _one_line(captured.err) == f"hctctrl model: error: {' '.join(expected.split())}"
+
+
+#: The cases of :func:`_bad_model_files` that are about the file, not its content.
+FILE_LEVEL = ("missing", "directory", "bad TOML", "non-UTF-8", "deep nesting")
 
 
 def test_unknown_model_name_is_a_model_error(capsys):
