@@ -83,6 +83,21 @@ class Parser(argparse.ArgumentParser):
         kwargs.setdefault("formatter_class", HelpFormatter)
         super().__init__(*args, **kwargs)
 
+    def parse_known_args(  # type: ignore[override]
+        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None,
+    ) -> tuple[argparse.Namespace, list[str]]:
+        """As argparse's, but an unrecognized argument is an error of this parser.
+
+        argparse hands a subcommand's unknown options up to the top parser,
+        whose message then names ``hctctrl`` and its ``--help``; here the
+        subcommand's own parser refuses them (``hctctrl model: error:
+        unrecognized arguments: --x (see 'hctctrl model --help')``).
+        """
+        ns, extra = super().parse_known_args(args, namespace)
+        if extra:
+            self.error(f"unrecognized arguments: {' '.join(extra)}")
+        return ns, extra
+
     def error(self, message: str) -> NoReturn:
         """Print one line and exit with status 2."""
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")

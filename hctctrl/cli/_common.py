@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-from hctctrl.exceptions import ModelError
+from hctctrl.exceptions import ConfigurationError, ModelError
 from hctctrl.model.system import HCTSystem, load_system
 
 #: Exit status of ``simulate``, ``campaign`` and ``sweep-force`` when a run the user
@@ -163,6 +163,50 @@ def system_from_args(args: argparse.Namespace) -> HCTSystem:
             "(or give a description file with --file FILE)"
         )
     return models.BUILTIN[name]()
+
+
+def model_option(args: argparse.Namespace) -> str:
+    """How the command line named the system: ``--file 'PATH'`` or ``--model 'NAME'``."""
+    file = getattr(args, "file", None)
+    if file is not None:
+        return f"--file {file!r}"
+    name = getattr(args, "model", None)
+    return f"--model {'paper_planar' if name is None else name!r}"
+
+
+def system_with_cables(args: argparse.Namespace, command: str, *, planar: bool) -> HCTSystem:
+    """The system of :func:`system_from_args` for a command that compares it cable-free.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``model`` and ``file`` (:func:`add_model_args`).
+    command : str
+        The subcommand, named in the message (e.g. ``"campaign"``).
+    planar : bool
+        Refuse a spatial system too (the perturbed truth and the real
+        actuator and sensor models are planar).
+
+    Raises
+    ------
+    ConfigurationError
+        Naming the option and its value, what the command needs and a model
+        that has it.
+    """
+    system = system_from_args(args)
+    given = model_option(args)
+    if getattr(args, "file", None) is not None:  # a file: say which system it holds
+        given += f" ({system.name!r})"
+    if planar and not system.planar:
+        raise ConfigurationError(
+            f"{given} is a spatial system; {command} runs the perturbed truth "
+            "and the real actuator and sensor models, which are planar only: give a planar "
+            "model with cables, e.g. --model paper_planar")
+    if system.n_c == 0:
+        raise ConfigurationError(
+            f"{given} has no cables; {command} compares a system with cables "
+            "with its cable-free version: give a model with cables, e.g. --model paper_planar")
+    return system
 
 
 def note_if_shorter_than_settling(total: float, settle: float) -> None:

@@ -19,10 +19,9 @@ from hctctrl.cli._common import (
     int_in,
     note_if_shorter_than_settling,
     progress_bar,
-    system_from_args,
+    system_with_cables,
     write_result_set,
 )
-from hctctrl.exceptions import HCTError
 
 
 def cmd_campaign(args: argparse.Namespace) -> int:
@@ -35,13 +34,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     )
     from hctctrl.sim.config import SimConfig
 
-    system = system_from_args(args)
-    if not system.planar:
-        raise HCTError("campaign: the perturbed truth and the real models are planar; give a "
-                       "planar model")
-    if system.n_c == 0:
-        raise HCTError("campaign compares a system with cables and its cable-free version; "
-                       f"{system.name!r} has no cables")
+    system = system_with_cables(args, "campaign", planar=True)
     if args.plant == "mujoco":
         from hctctrl.sim.plants.mujoco import import_mujoco
 

@@ -23,7 +23,7 @@ from hctctrl.cli._common import (
     output_dir,
     progress_bar,
     staging,
-    system_from_args,
+    system_with_cables,
 )
 from hctctrl.exceptions import HCTError
 
@@ -55,10 +55,7 @@ def cmd_capability(args: argparse.Namespace) -> int:
     from hctctrl.capability.paths import circle_path, posture, vehicle_circle_path
     from hctctrl.capability.report import capability_figure, write_capability_csv
 
-    hct = system_from_args(args)
-    if hct.n_c == 0:
-        raise HCTError(f"model {hct.name!r} has no cables: nothing to compare with its "
-                       "cable-free version; give a model with cables")
+    hct = system_with_cables(args, "capability", planar=False)
     if args.paper:
         if hct.name != "paper_planar":
             raise HCTError(f"--paper is fitted to paper_planar, not {hct.name!r}; drop --paper "
@@ -70,7 +67,8 @@ def cmd_capability(args: argparse.Namespace) -> int:
     path_kind = args.path or "min-norm"
     if args.arm is not None and len(args.arm) != hct.n_m:
         raise HCTError(f"--arm {','.join(f'{a:g}' for a in args.arm)} gives {len(args.arm)} "
-                       f"angles; {hct.name} has n_m = {hct.n_m} joints")
+                       f"angles; {hct.name} has n_m = {hct.n_m} joints: give {hct.n_m} "
+                       f"comma-separated angles [rad], e.g. {','.join(['0'] * hct.n_m)}")
     s = np.array(args.direction if args.direction is not None else
                  [0.0] * (hct.n_e - 1) + [-1.0], dtype=float)
     if s.size != hct.n_e or not np.all(np.isfinite(s)) or not np.any(s):

@@ -21,10 +21,9 @@ from hctctrl.cli._common import (
     int_in,
     note_if_shorter_than_settling,
     progress_bar,
-    system_from_args,
+    system_with_cables,
     write_result_set,
 )
-from hctctrl.exceptions import HCTError
 
 
 def force_range(text: str) -> list[float]:
@@ -55,10 +54,7 @@ def cmd_sweep_force(args: argparse.Namespace) -> int:
         write_sweep_csv,
     )
 
-    system = system_from_args(args)
-    if not system.planar or system.n_c == 0:
-        raise HCTError("sweep-force: give a planar model with cables (it is compared with "
-                       "its cable-free version)")
+    system = system_with_cables(args, "sweep-force", planar=True)
     base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
                      duration=args.duration, seed=args.seed)
     note_if_shorter_than_settling(base.total_time(), base.settle_time())

@@ -250,3 +250,49 @@ def test_capability_spatial_horizontal_plane_and_sections(tmp_path, capsys):
     assert main(["capability", "--model", "paper_planar", "--plane", "xy",
                  "--out", str(tmp_path / "bad")]) != 0
     assert "--plane xy (the horizontal circle" in capsys.readouterr().err
+
+
+# ------------------------------------ bad input a new user types: one line, option, value, fix
+def test_unknown_option_after_a_subcommand_is_that_subcommands_error(capsys):
+    # argparse handed it up to the top parser: "hctctrl: error: ... (see 'hctctrl --help')"
+    with pytest.raises(SystemExit) as exc:
+        main(["model", "--bogus", "1"])
+    assert exc.value.code == 2
+    assert _one_line(capsys.readouterr().err) == (
+        "hctctrl model: error: unrecognized arguments: --bogus 1 (see 'hctctrl model --help')")
+    with pytest.raises(SystemExit):
+        main(["--bogus", "model"])  # before the subcommand: the top parser's, as before
+    assert _one_line(capsys.readouterr().err).startswith("hctctrl: error: unrecognized")
+
+
+@pytest.mark.parametrize("command, extra", [
+    ("campaign", ["--runs", "1"]),
+    ("sweep-force", ["--forces", "50:50:1"]),
+])
+def test_a_spatial_model_for_a_planar_command_names_the_option_and_the_fix(tmp_path, capsys,
+                                                                           command, extra):
+    assert main([command, "--model", "spatial_example", "--out", str(tmp_path), *extra]) == 2
+    assert _one_line(capsys.readouterr().err) == (
+        f"hctctrl {command}: error: --model 'spatial_example' is a spatial system; {command} "
+        "runs the perturbed truth and the real actuator and sensor models, which are planar "
+        "only: give a planar model with cables, e.g. --model paper_planar")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command, extra", [
+    ("capability", []),
+    ("campaign", ["--runs", "1"]),
+    ("sweep-force", ["--forces", "50:50:1"]),
+])
+def test_a_model_without_cables_names_the_file_and_the_fix(tmp_path, capsys, command, extra):
+    from hctctrl.model.toml_io import write_description
+
+    free = write_description(models.paper_planar(cables=False).description,
+                             tmp_path / "free.toml")
+    out = tmp_path / "out"
+    assert main([command, "--file", str(free), "--out", str(out), *extra]) == 2
+    assert _one_line(capsys.readouterr().err) == (
+        f"hctctrl {command}: error: --file '{free}' ('{load_system(free).name}') has no cables; "
+        f"{command} compares a system with cables with its cable-free version: give a model "
+        "with cables, e.g. --model paper_planar")
+    assert not out.exists()
