@@ -50,6 +50,12 @@ def _grid_configs(system: HCTSystem, k: int, rng: np.random.Generator) -> np.nda
     return qs[rng.choice(qs.shape[0], size=k, replace=False)]
 
 
+def _load() -> str:
+    """The load averages (1, 5, 15 min) and the cores: the machine may be shared."""
+    one, five, fifteen = os.getloadavg()
+    return f"load average {one:.2f} {five:.2f} {fifteen:.2f} on {os.cpu_count()} cores"
+
+
 def _median_rate(fun, n: int, repeat: int) -> float:
     times = []
     for _ in range(repeat):
@@ -99,36 +105,58 @@ def main(argv: list[str] | None = None) -> int:
     batch_q = qs[: args.batch]
     rate_batch = _median_rate(lambda: capability_batch(paper, batch_q, s, [0.0, -150.0]),
                               batch_q.shape[0], args.repeat)
+    capability_batch(paper, qs[:10], s, compiled=True)
+    rate_compiled = _median_rate(
+        lambda: capability_batch(paper, batch_q, s, [0.0, -150.0], compiled=True),
+        batch_q.shape[0], args.repeat)
     print(f"loop  {rate_loop:12,.0f} configurations/s ({args.loop} configurations)")
     print(f"batch {rate_batch:12,.0f} configurations/s ({args.batch} configurations; alpha, "
           "margin and binding limits)")
-    print(f"speed-up batch / loop: {rate_batch / rate_loop:.1f}x")
+    print(f"batch, compiled {rate_compiled:12,.0f} configurations/s (compiled=True: one "
+          "nogil kernel call, what the workspace engine runs)")
+    print(f"speed-up batch / loop: {rate_batch / rate_loop:.1f}x; compiled batch / loop: "
+          f"{rate_compiled / rate_loop:.1f}x")
 
     print("## 2. the default map (HCT + cable-free) through the engine")
     grid = parse_grid("x=1:49:11,depth=2:22:5,pitch=-0.3:0.3:7,arm=-1.2:1.2:4") if args.quick \
         else parse_grid(DEFAULT_GRID)
     n = grid.size(paper)
-    rows = []
     engines = [("synchronous", None), ("local", 1), ("local", 2)]
     if not args.quick:  # worker processes take seconds to start: not in the smoke test
         engines += [("processes", 1), ("processes", 2)]
-    for scheduler, workers in engines:
-        runs = []
-        for _ in range(args.repeat):
+    print(f"load before: {_load()}")
+    runs: dict[tuple[str, int | None], list[dict]] = {e: [] for e in engines}
+    for _ in range(args.repeat):  # interleaved: every engine once per round
+        for scheduler, workers in engines:
             t0 = time.perf_counter()
             res = run_workspace(paper, grid, s, 150.0, scheduler, workers)
             total = time.perf_counter() - t0
-            start = res.summary["engine"]["startup_s"]
-            runs.append((total - start, start))
-        mapping, start = (float(np.median([r[i] for r in runs])) for i in (0, 1))
-        rows.append((scheduler, workers, mapping, start))
-        print(f"{scheduler:12s} workers={workers or 1}: map {mapping:6.2f} s "
-              f"({n / mapping:10,.0f} configurations/s x 2 systems), cluster start-up "
-              f"{start:5.2f} s")
-    by = {(r[0], r[1]): r[2] for r in rows}
+            eng = res.summary["engine"]
+            runs[(scheduler, workers)].append(
+                {"map": total - eng["startup_s"], "start": eng["startup_s"],
+                 "cpu": np.asarray(eng["chunk_cpu_s"]), "wall": np.asarray(eng["chunk_wall_s"])})
+    print(f"load after:  {_load()}")
+    print(f"{len(runs[engines[0]][0]['cpu'])} chunks; map wall time: median [min, max] of "
+          f"{args.repeat} interleaved runs; chunk CPU: thread time in the worker")
+    for (scheduler, workers), rs in runs.items():
+        maps = np.array([r["map"] for r in rs])
+        cpu = np.concatenate([r["cpu"] for r in rs])
+        busy = np.median([r["wall"].sum() / ((workers or 1) * r["map"]) for r in rs])
+        outside = np.median([r["map"] - r["cpu"].sum() / (workers or 1) for r in rs])
+        print(f"{scheduler:12s} workers={workers or 1}: map {np.median(maps):6.3f} s "
+              f"[{maps.min():6.3f}, {maps.max():6.3f}] ({n / np.median(maps):10,.0f} "
+              f"configurations/s x 2 systems); per chunk CPU median "
+              f"{np.median(cpu) * 1e3:6.1f} ms, "
+              f"CPU of all chunks {np.median([r['cpu'].sum() for r in rs]):5.2f} s; workers busy "
+              f"{busy:4.0%} of the map; map minus chunk CPU per worker {outside:5.3f} s; "
+              f"start-up {np.median([r['start'] for r in rs]):5.2f} s")
     for kind in ("local",) if args.quick else ("local", "processes"):
-        print(f"speed-up {kind} 2 workers / 1 worker: {by[(kind, 1)] / by[(kind, 2)]:.2f}x "
-              f"(os.cpu_count() = {os.cpu_count()})")
+        one = np.array([r["map"] for r in runs[(kind, 1)]])
+        two = np.array([r["map"] for r in runs[(kind, 2)]])
+        paired = one / two
+        print(f"speed-up {kind} 2 workers / 1 worker: {np.median(one) / np.median(two):.2f}x "
+              f"(ratio of medians); per round {np.median(paired):.2f}x "
+              f"[{paired.min():.2f}, {paired.max():.2f}] (os.cpu_count() = {os.cpu_count()})")
 
     print("## 3. batch cost against the number of actuators (one core)")
     k = max(200, args.batch // 10)

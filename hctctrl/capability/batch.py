@@ -34,7 +34,7 @@ from hctctrl._validation import FloatArray, as_vector
 from hctctrl.capability.batch_setup import BatchSetup, batch_setup
 from hctctrl.capability.force_sets import _bounds
 from hctctrl.capability.hyperplane_shifting import MAX_COMBINATIONS, shifting_size
-from hctctrl.capability.ray_batch import _LIVE_TOL, _block_normals
+from hctctrl.capability.ray_batch import _LIVE_TOL, _block_normals, _combos
 from hctctrl.exceptions import CapabilityError
 from hctctrl.model.system import HCTSystem
 
@@ -44,6 +44,44 @@ _ZERO_ROW = 1e-12
 _FLAT = 1e-12
 #: Relative size of ``e . J_a^T[:, j]`` above which actuator j is saturated on facet e.
 _BIND_TOL = 1e-9
+
+
+def _structure(
+    jat: FloatArray, lower: FloatArray, upper: FloatArray
+) -> tuple[FloatArray, np.ndarray, np.ndarray, np.ndarray]:
+    """The generators of F_q and which rows are interval factors, over the whole batch.
+
+    Returns
+    -------
+    gens : numpy.ndarray, shape (k, n, m)
+        ``J_a^T`` scaled by the half ranges [N, N m].
+    srows, rows, cols : numpy.ndarray
+        As :func:`_rows_of`.
+    """
+    k, n, m = jat.shape
+    gens = jat * (0.5 * (upper - lower))
+    absg = np.abs(gens)
+    scale = float(absg.max()) if gens.size else 0.0
+    live = np.any(absg > _LIVE_TOL * max(scale, 1e-300), axis=0) if k else np.zeros(
+        (n, m), dtype=bool)
+    return (gens, *_rows_of(live))
+
+
+def _rows_of(live: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Interval rows, coupled rows and their columns of a (n, m) mask of live generators.
+
+    Returns
+    -------
+    srows : numpy.ndarray
+        Rows whose live columns touch no other row (``+-e_i`` facets).
+    rows, cols : numpy.ndarray
+        The coupled rows and the columns live on them (their block normals).
+    """
+    shared = live.sum(axis=0) > 1
+    single = np.any(live, axis=1) & ~np.any(live & shared[None, :], axis=1)
+    rows = np.nonzero(~single & np.any(live, axis=1))[0]
+    cols = np.nonzero(np.any(live[rows], axis=0))[0] if rows.size else np.zeros(0, np.intp)
+    return np.nonzero(single)[0], rows, cols
 
 
 def _half_halfspaces(
@@ -67,22 +105,13 @@ def _half_halfspaces(
     """
     k, n, m = jat.shape
     centre = jat @ (0.5 * (lower + upper))
-    gens = jat * (0.5 * (upper - lower))
-    absg = np.abs(gens)
-    scale = float(absg.max()) if gens.size else 0.0
-    live = np.any(absg > _LIVE_TOL * max(scale, 1e-300), axis=0) if k else np.zeros(
-        (n, m), dtype=bool)
-    shared = live.sum(axis=0) > 1
-    single = np.any(live, axis=1) & ~np.any(live & shared[None, :], axis=1)
+    gens, srows, rows, cols = _structure(jat, lower, upper)
     blocks: list[FloatArray] = []
-    srows = np.nonzero(single)[0]
     if srows.size:  # interval factors: +-e_i
         e = np.zeros((k, srows.size, n))
         e[:, np.arange(srows.size), srows] = 1.0
         blocks.append(e)
-    rows = np.nonzero(~single & np.any(live, axis=1))[0]
     if rows.size:
-        cols = np.nonzero(np.any(live[rows], axis=0))[0]
         eb = _block_normals(gens[:, rows[:, None], cols[None, :]])  # (k, K, len(rows))
         e = np.zeros((k, eb.shape[1], n))
         e[:, :, rows] = eb
@@ -168,7 +197,7 @@ class BatchCapability:
 
 def capability_batch(
     system: HCTSystem, qs: Any, s: Any, task_force: Any = None, available: Any = None,
-    setup: BatchSetup | None = None,
+    setup: BatchSetup | None = None, compiled: bool = False,
 ) -> BatchCapability:
     """alpha_min, alpha_max along ``s``, the margin of ``task_force`` and binding limits at ``qs``.
 
@@ -185,6 +214,12 @@ def capability_batch(
         (n_a,) actuators that work; the others are held at 0.
     setup : BatchSetup, optional
         The model matrices at ``qs`` if already computed.
+    compiled : bool
+        True: one compiled call over the batch (it releases the GIL, for Dask
+        thread workers) when F_q's coupled rows form blocks of at most 3 rows
+        (planar vehicles); otherwise, and with False, numpy broadcasting over the
+        batch (the reference of the compiled kernel). The two agree to rounding
+        (rel. 1e-12), not bit for bit.
 
     Returns
     -------
@@ -209,6 +244,57 @@ def capability_batch(
         too_large = shifting_size(su.jat[0], lo, hi).refusal(MAX_COMBINATIONS)
         if too_large is not None:
             raise too_large
+    if compiled and k:
+        found = _compiled_batch(su, lo, hi, sv, fd)
+    else:
+        found = None
+    amin, amax, margin, bmin, bmax = _numpy_batch(su, lo, hi, sv, fd) if found is None else found
+    return BatchCapability(
+        alpha_min=amin, alpha_max=amax, margin=margin, binding_min=bmin, binding_max=bmax,
+        direction=sv, task_force=fd, actuator_names=system.actuator_names,
+    )
+
+
+_Arrays = tuple[FloatArray, FloatArray, FloatArray, np.ndarray, np.ndarray]
+
+
+def _compiled_batch(
+    su: BatchSetup, lo: FloatArray, hi: FloatArray, sv: FloatArray, fd: FloatArray
+) -> _Arrays | None:
+    """alpha_min, alpha_max, margin, binding_min, binding_max by the compiled kernel.
+
+    None when F_q's coupled rows are not 0, 2 or 3 (the numpy path then).
+    """
+    from hctctrl.capability._batch_compiled import capability_kernel, live_mask
+
+    jat = np.ascontiguousarray(su.jat)
+    srows, rows, cols = _rows_of(live_mask(jat, 0.5 * (hi - lo), _LIVE_TOL))
+    if rows.size not in (0, 2, 3):
+        return None
+
+    if rows.size == 3:
+        pairs = cols[_combos(cols.size, 2)]
+    elif rows.size == 2:
+        pairs = cols[:, None]
+    else:
+        pairs = np.zeros((0, 1), dtype=np.intp)
+    k, m = su.jat.shape[0], su.jat.shape[2]
+    amin, amax, margin = np.empty(k), np.empty(k), np.empty(k)
+    bmin, bmax = np.empty((k, m), dtype=np.int8), np.empty((k, m), dtype=np.int8)
+    use_fd = bool(np.all(np.isfinite(fd)))
+    capability_kernel(
+        jat, np.ascontiguousarray(su.je), np.ascontiguousarray(su.h),
+        0.5 * (lo + hi), 0.5 * (hi - lo), srows.astype(np.intp), rows.astype(np.intp),
+        np.ascontiguousarray(pairs, dtype=np.intp), sv, fd if use_fd else np.zeros_like(fd),
+        use_fd, _ZERO_ROW, _FLAT, _BIND_TOL, amin, amax, margin, bmin, bmax)
+    return amin, amax, margin, bmin, bmax
+
+
+def _numpy_batch(
+    su: BatchSetup, lo: FloatArray, hi: FloatArray, sv: FloatArray, fd: FloatArray
+) -> _Arrays:
+    """alpha_min, alpha_max, margin, binding_min, binding_max with numpy broadcasting."""
+    k = su.jat.shape[0]
     half, dot, support = _half_halfspaces(su.jat, lo, hi)
     nq = np.concatenate([half, -half], axis=1)
     # pull back to F_e (eq. 17): c_i = J_e e_i, slack d_i - e_i . h; computed on one normal
@@ -248,12 +334,8 @@ def capability_batch(
         margin = np.where(never, -np.inf, margin)
     else:
         margin = np.full(k, np.nan)
-    return BatchCapability(
-        alpha_min=amin, alpha_max=amax, margin=margin,
-        binding_min=_saturated(nq, su.jat, i_min, np.isfinite(amin)),
-        binding_max=_saturated(nq, su.jat, i_max, np.isfinite(amax)),
-        direction=sv, task_force=fd, actuator_names=system.actuator_names,
-    )
+    return (amin, amax, margin, _saturated(nq, su.jat, i_min, np.isfinite(amin)),
+            _saturated(nq, su.jat, i_max, np.isfinite(amax)))
 
 
 def _saturated(normals: FloatArray, jat: FloatArray, row: np.ndarray, ok: np.ndarray) -> np.ndarray:

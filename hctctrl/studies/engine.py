@@ -20,8 +20,10 @@ passed on.
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any
 
 from hctctrl.exceptions import HCTError
@@ -97,25 +99,60 @@ def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
             client.close()
 
 
+@dataclass(frozen=True)
+class MapTimes:
+    """Where a map's time went, chunk by chunk (in the order of the chunks).
+
+    Attributes
+    ----------
+    cpu_s : tuple of float
+        CPU time of the thread that ran each chunk [s] (``time.thread_time``
+        in the worker): the same with 1 and 2 workers unless the cores slow
+        each other down (memory bandwidth, clock frequency).
+    wall_s : tuple of float
+        Wall time of each chunk in its worker [s].
+    """
+
+    cpu_s: tuple[float, ...]
+    wall_s: tuple[float, ...]
+
+
+def timed_call(func: Callable[..., Any], chunk: Any, *args: Any) -> tuple[float, float, Any]:
+    """``(cpu_s, wall_s, func(chunk, *args))`` measured in the thread that runs it."""
+    c0, w0 = time.thread_time(), time.perf_counter()
+    out = func(chunk, *args)
+    return time.thread_time() - c0, time.perf_counter() - w0, out
+
+
 def map_chunks(
     client: Any, func: Callable[..., Any], chunks: Sequence[Any], *args: Any,
     done: Callable[[int, Any], None],
-) -> None:
+) -> MapTimes:
     """Call ``func(chunk, *args)`` for every chunk; ``done(index, result)`` as each finishes.
 
     With ``client=None`` the chunks run here, in order; otherwise on the
     cluster (``client.map``, results gathered as they complete). The shared
     ``args`` are sent to every worker once (``client.scatter(broadcast=True)``)
     and the tasks refer to them, instead of carrying a pickled copy each.
+    Returns the CPU and wall time of every chunk in its worker.
     """
+    cpu, wall = [0.0] * len(chunks), [0.0] * len(chunks)
+
+    def record(i: int, timed: tuple[float, float, Any]) -> None:
+        cpu[i], wall[i] = timed[0], timed[1]
+        done(i, timed[2])
+
     if client is None:
         for i, c in enumerate(chunks):
-            done(i, func(c, *args))
-        return
+            record(i, timed_call(func, c, *args))
+        return MapTimes(tuple(cpu), tuple(wall))
     distributed = require_dask()
     shared = [client.scatter(a, broadcast=True, hash=False) for a in args]
-    futures = client.map(func, list(chunks), *[[a] * len(chunks) for a in shared], pure=False)
+    n = len(chunks)
+    futures = client.map(timed_call, [func] * n, list(chunks), *[[a] * n for a in shared],
+                         pure=False)
     index = {f.key: i for i, f in enumerate(futures)}
     for fut in distributed.as_completed(futures):
-        done(index[fut.key], fut.result())
+        record(index[fut.key], fut.result())
         fut.release()
+    return MapTimes(tuple(cpu), tuple(wall))

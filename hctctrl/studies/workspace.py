@@ -31,7 +31,7 @@ from hctctrl.model.system import HCTSystem
 #: Axis names of a grid spec, in the order of the grid.
 AXES = ("x", "depth", "pitch", "arm")
 
-#: Rows of the grid per chunk (a chunk holds whole (x, depth) cells). On the quiet machine
+#: Configurations per chunk (a chunk holds whole (x, depth) cells). On the quiet machine
 #: (2026-12-17, 2 cores) 8192 and 2048 cost the same with one worker, but with 2 thread
 #: workers 2048 scaled 1.36x against 1.58-1.79x for 8192 (many short numpy calls contend for
 #: the GIL); an earlier choice of 2048 came from CPU times measured at load 7-11.
@@ -144,11 +144,21 @@ class Chunk:
 
 
 def chunks_of(grid: WorkspaceGrid, system: HCTSystem, target: int = CHUNK_TARGET) -> list[Chunk]:
-    """The grid cut into chunks of about ``target`` configurations (whole cells)."""
+    """The grid cut into chunks of about ``target`` configurations (whole cells).
+
+    The cells of the last two chunks are cut into four chunks of half the size, so
+    the map does not end on one full chunk running alone while the other workers
+    idle (the tail is at most half a chunk).
+    """
     per_cell = grid.pitch.size * grid.postures(system).shape[0]
     cells = grid.x.size * grid.depth.size
     step = max(1, target // per_cell)
-    return [Chunk(i, a, min(a + step, cells)) for i, a in enumerate(range(0, cells, step))]
+    starts = list(range(0, cells, step))
+    if len(starts) > 2 and step > 1:
+        tail = starts[-2]
+        half = -(-step // 2)
+        starts = starts[:-2] + list(range(tail, cells, half))
+    return [Chunk(i, a, b) for i, (a, b) in enumerate(zip(starts, starts[1:] + [cells]))]
 
 
 def chunk_configurations(grid: WorkspaceGrid, system: HCTSystem, chunk: Chunk) -> FloatArray:
@@ -199,7 +209,7 @@ def evaluate_chunk(chunk: Chunk, study: StudyArgs) -> dict[str, np.ndarray]:
     for j, name in enumerate(hct.actuator_names[hct.n_t + hct.n_c:]):
         out[f"arm_{name}"] = q[:, hct.n_v + j]
     for tag, system in (("hct", hct), ("free", free)):
-        cap = capability_batch(system, q, s, task_force=study.task * s)
+        cap = capability_batch(system, q, s, task_force=study.task * s, compiled=True)
         out[f"{tag}_alpha_min"] = cap.alpha_min
         out[f"{tag}_alpha_max"] = cap.alpha_max
         out[f"{tag}_margin"] = cap.margin
@@ -347,7 +357,7 @@ def run_workspace(
         if client is not None:  # each worker imports, builds the systems, loads the kernels
             client.run(_warm_worker, study)
         t1 = time.perf_counter()
-        map_chunks(client, evaluate_chunk, chunks, study, done=done)
+        times = map_chunks(client, evaluate_chunk, chunks, study, done=done)
     elapsed = time.perf_counter() - t0
     share = {k: v / points if points else float("nan") for k, v in fits.items()}
     summary = {
@@ -372,6 +382,8 @@ def run_workspace(
         "chunks": len(chunks),
         "engine": {"scheduler": scheduler, "workers": workers,
                    "startup_s": t1 - t0,  # cluster start and worker warm-up
-                   "elapsed_s": elapsed},
+                   "elapsed_s": elapsed,
+                   "chunk_cpu_s": list(times.cpu_s),  # in the worker, per chunk
+                   "chunk_wall_s": list(times.wall_s)},
     }
     return WorkspaceResult(summary, maps, grid)

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+from unittest.mock import patch
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from random_systems import random_q, random_system
 
 from hctctrl.capability import capability_along_path, end_effector_force_set
 from hctctrl.capability.batch import capability_batch
-from hctctrl.capability.batch_setup import batch_setup
+from hctctrl.capability.batch_setup import BatchSetup, batch_setup
 from hctctrl.exceptions import CapabilityError, CapabilityTooLarge
 
 REL = 1e-9
@@ -27,8 +32,8 @@ def _configs(system, rng, k):
     return np.stack([random_q(system, rng) for _ in range(k)])
 
 
-def _check(system, qs, s, fd, available=None):
-    got = capability_batch(system, qs, s, task_force=fd, available=available)
+def _check(system, qs, s, fd, available=None, compiled=False):
+    got = capability_batch(system, qs, s, task_force=fd, available=available, compiled=compiled)
     path = capability_along_path(system, qs, s, available=available)
     unit = np.asarray(s, float) / np.linalg.norm(s)
     n_empty = 0
@@ -45,8 +50,10 @@ def _check(system, qs, s, fd, available=None):
     return n_empty
 
 
+@pytest.mark.parametrize("compiled", [False, True], ids=["numpy", "compiled"])
 @pytest.mark.parametrize("seed", range(3))
-def test_batch_equals_one_at_a_time_on_built_in_systems(seed, paper, paper_free, spatial):
+def test_batch_equals_one_at_a_time_on_built_in_systems(seed, compiled, paper, paper_free,
+                                                        spatial):
     """alpha_min, alpha_max, the margin and the binding limits as point by point (rel 1e-9)."""
     rng = np.random.default_rng(seed)
     for system in (paper, paper_free, spatial, random_system(seed)):
@@ -54,22 +61,70 @@ def test_batch_equals_one_at_a_time_on_built_in_systems(seed, paper, paper_free,
         qs = _configs(system, rng, k)
         s = rng.standard_normal(system.n_e)
         fd = rng.standard_normal(system.n_e) * 100.0  # inside at some points, outside at others
-        _check(system, qs, s, fd)
+        _check(system, qs, s, fd, compiled=compiled)
 
 
-def test_batch_covers_empty_force_sets_and_the_empty_batch(paper):
+@pytest.mark.parametrize("compiled", [False, True], ids=["numpy", "compiled"])
+def test_batch_covers_empty_force_sets_and_the_empty_batch(paper, compiled):
     """Two thrusters off: at some configurations the rest cannot hold the vehicle (F_e empty)."""
     rng = np.random.default_rng(7)
     qs = _configs(paper, rng, 20)
     avail = np.ones(paper.n_a, dtype=bool)
     avail[[1, 2]] = False
-    n_empty = _check(paper, qs, [0.0, -1.0], [0.0, -10.0], available=avail)
+    n_empty = _check(paper, qs, [0.0, -1.0], [0.0, -10.0], available=avail, compiled=compiled)
     assert 5 <= n_empty <= 15  # both cases
-    got = capability_batch(paper, qs, [0.0, -1.0], [0.0, -10.0], available=avail)
+    got = capability_batch(paper, qs, [0.0, -1.0], [0.0, -10.0], available=avail,
+                           compiled=compiled)
     assert np.all(got.margin[np.isnan(got.alpha_max)] < 0.0)
-    none = capability_batch(paper, np.zeros((0, paper.n_q)), [1.0, 0.0], [0.0, 1.0])
+    none = capability_batch(paper, np.zeros((0, paper.n_q)), [1.0, 0.0], [0.0, 1.0],
+                            compiled=compiled)
     assert none.alpha_max.shape == none.margin.shape == (0,)
     assert none.binding_max.shape == (0, paper.n_a)
+
+
+def _same(got, ref, rel=1e-12):
+    """Equal nan and inf patterns, finite values to ``rel`` of max(1, |ref|)."""
+    assert np.array_equal(np.isnan(got), np.isnan(ref))
+    assert np.array_equal(got[np.isinf(got)], ref[np.isinf(ref)])
+    fin = np.isfinite(ref)
+    np.testing.assert_allclose(got[fin], ref[fin], rtol=0.0,
+                               atol=rel * max(1.0, float(np.abs(ref[fin]).max(initial=0.0))))
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), coupled=st.sampled_from([0, 2, 3]),
+       task=st.booleans())
+def test_compiled_kernel_equals_numpy_on_any_block_structure(seed, coupled, task):
+    """Synthetic J_a^T with 0, 2 or 3 coupled rows, interval rows, dead and zero columns.
+
+    The compiled kernel against numpy broadcasting: same nan/inf, values to 1e-12,
+    the same binding limits (random data has no exact ties).
+    """
+    rng = np.random.default_rng(seed)
+    k, n, m, ne = 30, 5, 9, 2
+    jat = np.zeros((k, n, m))
+    jat[:, :coupled, :5] = rng.standard_normal((k, coupled, 5))  # coupled block
+    for r in range(coupled, n):  # interval rows: one column each (or none: a dead row)
+        if r < n - 1:
+            jat[:, r, 5 + r - coupled] = rng.uniform(0.5, 2.0, k)
+    jat[:, :coupled, 4] = 0.0  # a dead column
+    lo = -rng.uniform(1.0, 50.0, m)
+    hi = rng.uniform(1.0, 50.0, m)
+    hi[3] = lo[3]  # a pinned actuator
+    je = rng.standard_normal((k, ne, n))
+    je[: k // 3, :, 0] = 0.0  # pulled-back rows that vanish
+    h = rng.standard_normal((k, n)) * 30.0
+    su = BatchSetup(jat, je, h)
+    system = SimpleNamespace(n_e=ne, n_a=m, actuator_names=tuple(f"a{j}" for j in range(m)))
+    s = rng.standard_normal(ne)
+    fd = rng.standard_normal(ne) * 20.0 if task else None
+    with patch("hctctrl.capability.batch._bounds", return_value=(lo, hi)):
+        got = capability_batch(system, None, s, fd, setup=su, compiled=True)
+        ref = capability_batch(system, None, s, fd, setup=su, compiled=False)
+    for name in ("alpha_min", "alpha_max", "margin"):
+        _same(getattr(got, name), getattr(ref, name))
+    np.testing.assert_array_equal(got.binding_min, ref.binding_min)
+    np.testing.assert_array_equal(got.binding_max, ref.binding_max)
 
 
 def test_batch_setup_equals_the_system_methods(paper, spatial):

@@ -40,6 +40,20 @@ def test_grid_parsing_and_chunks_cover_every_configuration(paper):
             parse_grid(bad)
 
 
+def test_the_last_chunks_are_halved(paper):
+    """Whole cells in order, none twice; the cells of the last two chunks in four halves."""
+    g = parse_grid("x=1:49:51,depth=2:22:21,pitch=-0.3:0.3:7,arm=-1.2:1.2:4")
+    chunks = chunks_of(g, paper, target=8192)
+    step = 8192 // (7 * 16)
+    sizes = [c.stop - c.start for c in chunks]
+    assert [c.start for c in chunks[1:]] == [c.stop for c in chunks[:-1]]
+    assert chunks[0].start == 0 and chunks[-1].stop == 51 * 21
+    assert sizes[:-4] == [step] * (len(chunks) - 4)
+    assert max(sizes[-4:]) == -(-step // 2) and sum(sizes[-4:]) == 51 * 21 - step * (
+        len(chunks) - 4)
+    assert [c.index for c in chunks] == list(range(len(chunks)))
+
+
 def test_chunk_equals_the_point_by_point_force_sets(paper):
     """A chunk's alpha_max and task fit against end_effector_force_set at a few rows."""
     from hctctrl.model.toml_io import description_to_toml
@@ -74,3 +88,7 @@ def test_local_cluster_equals_single_process(paper):
     np.testing.assert_array_equal(res.maps.best_hct, ref.maps.best_hct)
     assert res.summary["alpha_max_quantiles_N"] == ref.summary["alpha_max_quantiles_N"]
     assert res.summary["share_task_fits"] == ref.summary["share_task_fits"]
+    for r in (ref, res):  # every chunk's CPU and wall time in its worker
+        cpu, wall = r.summary["engine"]["chunk_cpu_s"], r.summary["engine"]["chunk_wall_s"]
+        assert len(cpu) == len(wall) == r.summary["chunks"]
+        assert all(c > 0.0 for c in cpu) and all(w > 0.0 for w in wall)
