@@ -6,8 +6,14 @@ Run: ``python -m benchmarks.mujoco_plant [--duration S] [--repeat N]`` (the
 1. **Real-time factor** of the closed loop at 1 kHz (HCT system, ``--duration``
    simulated seconds, the median of ``--repeat`` runs per plant, alternated in
    one process) with the models ``hctctrl simulate`` runs by default (perturbed
-   truth, real actuators, navigation sensors: :data:`sim.config.HONEST_MODELS`),
-   and the plant step alone (the mean of 2000 steps).
+   truth, real actuators, navigation sensors: :data:`sim.config.HONEST_MODELS`;
+   RK4 on both plants), and where a tick's time goes: one more run per plant
+   with its ``step`` and ``state`` calls timed (:class:`TimedPlant`), the
+   allocator's solve time from the log, the rest of the loop (sensors, filter,
+   controller, actuator models, log, hooks), and for MuJoCo ``mj_step`` alone
+   (on a copy of the run's final data, contact active), so the plant's own
+   Python around ``mj_step`` is the difference. The machine's load average is
+   printed before and after.
 2. **Drift with MuJoCo's fluid model on**: the same open-loop actuator forces
    (the allocator's static hold plus a seeded push of 2 % of each range) on
    both plants from rest, hctctrl's full model (added mass, drag, current)
@@ -23,20 +29,27 @@ Run: ``python -m benchmarks.mujoco_plant [--duration S] [--repeat N]`` (the
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
+import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from benchmarks._timing import machine
+from benchmarks.closed_loop import CpuClock
 from hctctrl import HCTSystem, models
 from hctctrl.allocation.baselines import make_allocator
 from hctctrl.sim.config import HONEST_MODELS, SimConfig
 from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
+from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.loop import Components, build, lightweight_plant
+from hctctrl.sim.plants.base import Plant, PlantState
 from hctctrl.sim.plants.lightweight import LightweightPlant
 from hctctrl.sim.plants.mujoco import MujocoModel, MujocoPlant
-from hctctrl.sim.runner import run
+from hctctrl.sim.runner import RunResult, run
 
 Q = np.array([25.0, 10.0, -0.175, 0.5, -0.5])
 
@@ -51,32 +64,129 @@ def _still(system: HCTSystem) -> HCTSystem:
     return HCTSystem(dataclasses.replace(d, environment=env))
 
 
-def real_time(duration: float, repeat: int) -> None:
-    """Closed-loop real-time factor of both plants, and one plant step."""
-    system = models.paper_planar()
-    rtf: dict[str, list[float]] = {"lightweight": [], "mujoco": []}
-    for _ in range(repeat):
-        for plant in rtf:
-            cfg = SimConfig(duration=duration, settle=min(7.0, duration / 2), plant=plant,
-                            **HONEST_MODELS)
-            rtf[plant].append(run(system, cfg).summary["real_time_factor"])
-    print("| plant | closed-loop real-time factor at 1 kHz (median) | runs | plant step [us] |")
-    print("|---|---|---|---|")
-    for name, vals in rtf.items():
-        p = (LightweightPlant(system, _far(), CurrentParams()) if name == "lightweight"
-             else MujocoPlant(system, _far(), CurrentParams()))
-        p.reset(Q)
-        f_a = make_allocator("qp", system, None).allocate(Q, system.bias(Q)).f_a
-        for _ in range(200):  # warm-up (compiles the lightweight plant's kernels)
-            p.step(f_a, 1e-3)
-            p.state()
+class TimedPlant:
+    """A plant that adds up the wall time of its own ``step`` and ``state`` calls.
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant timed (its ``name`` and ``current_schedule`` pass through).
+    """
+
+    def __init__(self, plant: Plant) -> None:
+        self.plant = plant
+        self.name = getattr(plant, "name", type(plant).__name__)
+        self.seconds = 0.0  # [s] inside step and state
+        self.steps = 0
+
+    @property
+    def current_schedule(self) -> Callable[[float], tuple[float, ...]] | None:
+        """The timed plant's water current schedule (``sim.loop.build`` sets it)."""
+        return getattr(self.plant, "current_schedule", None)
+
+    @current_schedule.setter
+    def current_schedule(self, value: Callable[[float], tuple[float, ...]] | None) -> None:
+        self.plant.current_schedule = value  # type: ignore[attr-defined]
+
+    def reset(self, q: np.ndarray, qd: np.ndarray | None = None, t: float = 0.0) -> None:
+        """Reset the timed plant (not timed)."""
+        self.plant.reset(q, qd, t)
+
+    def step(self, applied: np.ndarray, dt: float) -> None:
+        """Step the timed plant, timed."""
         t0 = time.perf_counter()
-        for _ in range(2000):
-            p.step(f_a, 1e-3)
-            p.state()
-        step_us = (time.perf_counter() - t0) / 2000 * 1e6
-        print(f"| {name} | {np.median(vals):.1f} | {', '.join(f'{v:.1f}' for v in vals)} | "
-              f"{step_us:.0f} |")
+        self.plant.step(applied, dt)
+        self.seconds += time.perf_counter() - t0
+        self.steps += 1
+
+    def state(self) -> PlantState:
+        """The timed plant's state, timed."""
+        t0 = time.perf_counter()
+        st = self.plant.state()
+        self.seconds += time.perf_counter() - t0
+        return st
+
+
+def mj_step_alone(plant: MujocoPlant, steps: int = 2000) -> float:
+    """Mean wall time [s] of ``mj_step`` on copies of ``plant``'s data (its model, ctrl).
+
+    Blocks of 100 steps, each from a fresh copy of the data now, so the state
+    (and the contact) stays near the one the loop left.
+    """
+    import mujoco
+
+    m, d = plant.mm.model, plant.mm.data
+    work = copy.copy(d)
+    total = 0.0
+    for _ in range(steps // 100):
+        mujoco.mj_copyData(work, m, d)
+        t0 = time.perf_counter()
+        for _ in range(100):
+            mujoco.mj_step(m, work)
+        total += time.perf_counter() - t0
+    return total / (steps // 100 * 100)
+
+
+def timed_run(system: HCTSystem, config: SimConfig) -> tuple[RunResult, TimedPlant]:
+    """``run(system, config)`` with the plant :func:`sim.loop.lightweight_plant` builds, timed."""
+    timed: list[TimedPlant] = []
+
+    def plant(sys_: HCTSystem, cfg: SimConfig, contact: MovingContact,
+              frame: PlanarFrame) -> Plant:
+        timed.append(TimedPlant(lightweight_plant(sys_, cfg, contact, frame)))
+        return timed[-1]
+
+    res = run(system, config, components=Components(plant=plant))
+    return res, timed[0]
+
+
+def _load() -> str:
+    return "load average " + ", ".join(f"{v:.2f}" for v in os.getloadavg())
+
+
+def real_time(duration: float, repeat: int) -> None:
+    """Closed-loop real-time factor of both plants, and where a tick's time goes."""
+    system = models.paper_planar()
+    names = ("lightweight", "mujoco")
+    settle = min(7.0, duration / 2)
+
+    def config(plant: str) -> SimConfig:
+        return SimConfig(duration=duration, settle=settle, plant=plant, **HONEST_MODELS)
+
+    print(f"real-time part: {_load()} (start)")
+    rtf: dict[str, list[float]] = {name: [] for name in names}
+    cpu: dict[str, list[float]] = {name: [] for name in names}
+    for _ in range(repeat):
+        for name in names:
+            clock = CpuClock()
+            res = build(system, config(name), label="hct").run([clock])
+            rtf[name].append(res.summary["real_time_factor"])
+            cpu[name].append(len(res.log["t"]) * 1e-3 / (clock.end - clock.start))
+    print("| plant | closed-loop real-time factor at 1 kHz, wall (median) | runs | "
+          "on CPU time (median) | runs |")
+    print("|---|---|---|---|---|")
+    for name in names:
+        w, c = rtf[name], cpu[name]
+        print(f"| {name} | {np.median(w):.2f} | {', '.join(f'{v:.2f}' for v in w)} | "
+              f"{np.median(c):.2f} | {', '.join(f'{v:.2f}' for v in c)} |")
+    print()
+    print("one more run per plant, its plant calls timed (the wrapper adds ~0.2 us a call):")
+    print("| plant | real-time factor | tick [us] | plant step + state [us] | of it mj_step "
+          "alone [us] | allocator solve [us] | rest of the loop [us] | infeasible ticks |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name in names:
+        res, timed = timed_run(system, config(name))
+        n = len(res.log["t"])
+        tick = 1e-3 / res.summary["real_time_factor"] * 1e6  # wall per simulated ms
+        plant_us = timed.seconds / n * 1e6
+        alloc_us = float(np.sum(res.log["alloc_time"])) / n * 1e6
+        inner = timed.plant
+        step_alone = (f"{mj_step_alone(inner) * 1e6:.1f}" if isinstance(inner, MujocoPlant)
+                      else "")
+        print(f"| {name} | {res.summary['real_time_factor']:.2f} | {tick:.1f} | "
+              f"{plant_us:.1f} | {step_alone} | {alloc_us:.1f} | "
+              f"{tick - plant_us - alloc_us:.1f} | {res.summary['infeasible_ticks']} |")
+    print(f"real-time part: {_load()} (end)")
 
 
 def drift() -> None:

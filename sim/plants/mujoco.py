@@ -89,6 +89,16 @@ class MujocoModel:
             if pad is not None else -1
         self._no_force = np.zeros(system.n_e)
         self._no_force.setflags(write=False)
+        # views into mjData's arrays, made once (mj_resetData keeps the buffers): the
+        # per-step read-out then indexes them instead of building wrappers each time
+        d = self.data
+        self._qpos_robot = d.qpos[: self.nq_robot]
+        self._qvel_robot = d.qvel[: self.nv_robot]
+        self._tip_xpos = d.site_xpos[self.tip_site]
+        self._qfrc_constraint = d.qfrc_constraint
+        self._vel6 = np.empty(6)  # mj_objectVelocity's output
+        self._site_type = int(self.mj.mjtObj.mjOBJ_SITE)
+        self._object_velocity = self.mj.mj_objectVelocity
 
     # ------------------------------------------------------------ conversions
     def velocity_map(self, q: np.ndarray) -> np.ndarray:
@@ -107,10 +117,9 @@ class MujocoModel:
 
     def get_state(self) -> tuple[np.ndarray, np.ndarray]:
         """The ``(q, qd)`` of hctctrl from the robot's ``qpos, qvel``."""
-        d = self.data
-        if self.planar:
-            return d.qpos[: self.n_q].copy(), d.qvel[: self.n_q].copy()
-        qp, qv = d.qpos, d.qvel
+        if self.planar:  # qpos = q, qvel = qd
+            return self._qpos_robot.copy(), self._qvel_robot.copy()
+        qp, qv = self.data.qpos, self.data.qvel
         rot = np.empty(9)
         self.mj.mju_quat2Mat(rot, qp[3:7])
         r = FLIP @ rot.reshape(3, 3) @ FLIP
@@ -124,13 +133,11 @@ class MujocoModel:
 
     def tip(self) -> tuple[np.ndarray, np.ndarray]:
         """Tip position [m] and velocity [m/s] in hctctrl's world (n_e,) each."""
-        m, d = self.model, self.data
-        res = np.empty(6)
-        self.mj.mj_objectVelocity(m, d, self.mj.mjtObj.mjOBJ_SITE, self.tip_site, res, 0)
-        p, v = FLIP @ d.site_xpos[self.tip_site], FLIP @ res[3:]
-        if self.planar:
-            return p[[0, 2]], v[[0, 2]]
-        return p, v
+        res, xp = self._vel6, self._tip_xpos
+        self._object_velocity(self.model, self.data, self._site_type, self.tip_site, res, 0)
+        if self.planar:  # (x, z) of FLIP p = (p_x, -p_y, -p_z)
+            return np.array((xp[0], -xp[2])), np.array((res[3], -res[5]))
+        return FLIP @ xp, FLIP @ res[3:]
 
     def contact_force(self) -> np.ndarray:
         """World force the tip applies to the pad, hctctrl's frame (n_e,) [N].
@@ -144,7 +151,7 @@ class MujocoModel:
         if self.pad_dof < 0 or self.data.ncon == 0:
             return self._no_force
         out = np.zeros(self.system.n_e)
-        out[-1] = self.data.qfrc_constraint[self.pad_dof]  # along the slide, hctctrl's +z
+        out[-1] = self._qfrc_constraint[self.pad_dof]  # along the slide, hctctrl's +z
         return out
 
     def contact_force_from_contacts(self) -> np.ndarray:
@@ -212,17 +219,35 @@ class MujocoPlant:
                   y=0.0 if system.planar else float(tip0[1]))
         self.mm = MujocoModel(system, fluid=fluid, pad=pad, timestep=dt,
                               integrator=MUJOCO_INTEGRATOR[integrator])
-        m = self.mm.model
+        m, d = self.mm.model, self.mm.data
         self._pad_q = int(m.jnt_qposadr[m.joint("pad_z").id])
         self._pad_v = int(m.jnt_dofadr[m.joint("pad_z").id])
         self._tip_radius = TIP_RADIUS
+        # what step() touches, looked up once: MuJoCo's option struct, views of its
+        # arrays, the bad-acceleration warning counter (the binding's wrappers reference
+        # the model's and data's memory, so they stay current)
+        self._opt = m.opt
+        self._wind = m.opt.wind
+        self._ctrl = d.ctrl
+        self._qpos_spring = m.qpos_spring
+        self._qfrc_applied = d.qfrc_applied
+        self._bad_qacc = d.warning[self.mm.mj.mjtWarning.mjWARN_BADQACC]
+        self._mj_step = self.mm.mj.mj_step
         self.reset(system.default_configuration())
 
     def _move_pad(self, t: float) -> None:
         """Spring rest point at the task's pad face; damping relative to its motion."""
         z, zd = self.contact.z_ref(t)
-        self.mm.model.qpos_spring[self._pad_q] = z + self.contact.offset
-        self.mm.data.qfrc_applied[self._pad_v] = self.contact.p.damping * zd
+        self._qpos_spring[self._pad_q] = z + self.contact.offset
+        self._qfrc_applied[self._pad_v] = self.contact.p.damping * zd
+
+    def _set_wind(self, current: tuple[float, ...] | np.ndarray) -> None:
+        """MuJoCo's ``wind`` = hctctrl's current [m/s] (:func:`sim.mjcf.to_world`)."""
+        w = self._wind
+        if self.system.planar:  # (x, z) -> F (x, 0, z) = (x, 0, -z)
+            w[0], w[1], w[2] = current[0], 0.0, -current[1]
+        else:
+            w[:] = to_world(self.system, current)
 
     def reset(self, q: np.ndarray, qd: np.ndarray | None = None, t: float = 0.0) -> None:
         """Start from ``q`` [m, rad] and ``qd`` (default zero) at time ``t`` [s].
@@ -252,18 +277,17 @@ class MujocoPlant:
 
     def step(self, applied: np.ndarray, dt: float) -> None:
         """Advance by ``dt`` [s] under the applied actuator forces (n_a,) [N, N m]."""
-        mj, m, d = self.mm.mj, self.mm.model, self.mm.data
-        if m.opt.timestep != dt:
-            m.opt.timestep = dt
+        opt = self._opt
+        if opt.timestep != dt:
+            opt.timestep = dt
         if self.fluid and self.current_schedule is not None:
-            m.opt.wind[:] = to_world(self.system, self.current_schedule(self.t))
+            self._set_wind(self.current_schedule(self.t))
         elif self.fluid and self.current_params.amplitude:
-            cur = current_at(self.base_current, self.current_params, self.t)
-            m.opt.wind[:] = to_world(self.system, cur)
+            self._set_wind(current_at(self.base_current, self.current_params, self.t))
         self._move_pad(self.t)
-        d.ctrl[:] = applied
-        mj.mj_step(m, d)
-        if d.warning[mj.mjtWarning.mjWARN_BADQACC].number:
+        self._ctrl[:] = applied
+        self._mj_step(self.mm.model, self.mm.data)
+        if self._bad_qacc.number:
             raise SimulationError(f"MuJoCo's accelerations became non-finite at t = "
                                   f"{self.t:.4g} s (the model diverged)")
         self._steps += 1

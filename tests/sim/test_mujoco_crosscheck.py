@@ -205,3 +205,27 @@ def test_matched_physics_trajectories_agree(case, moving):
         motion = np.abs(ours[:, part] - ours[0, part]).max()
         assert motion > 0.05
         assert np.abs(theirs[:, part] - ours[:, part]).max() <= 1e-3 * motion
+
+
+def test_state_and_tip_read_out_match_our_kinematics(case):
+    """MujocoModel's read-out after MuJoCo's kinematics: (q, qd) back, tip = our x_e, J_e qd.
+
+    Random states near the case's posture, seeded; MuJoCo computes the tip site's
+    position and velocity (``mj_forward``, ``mj_objectVelocity``), our chain the same
+    from ``q`` and ``qd``.
+    """
+    system, q0 = case
+    mm = MujocoModel(system)
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        q = q0 + 0.2 * rng.standard_normal(system.n_q)
+        qd = 0.5 * rng.standard_normal(system.n_q)
+        mm.set_state(q, qd)
+        mujoco.mj_forward(mm.model, mm.data)
+        q_back, qd_back = mm.get_state()
+        np.testing.assert_allclose(q_back, q, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(qd_back, qd, rtol=0, atol=1e-12)
+        x_e, v_e = mm.tip()
+        assert x_e.shape == v_e.shape == (system.n_e,)
+        np.testing.assert_allclose(x_e, system.end_effector_position(q), rtol=0, atol=1e-10)
+        np.testing.assert_allclose(v_e, system.end_effector_jacobian(q) @ qd, rtol=0, atol=1e-10)

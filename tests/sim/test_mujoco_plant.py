@@ -73,3 +73,23 @@ def test_mujoco_plant_takes_the_truths_slow_current():
     lightweight = build(models.paper_planar(), SimConfig(duration=1.0, truth="perturbed", seed=3))
     assert lightweight.truth.current == current  # the same draw, the same water
     assert lightweight.plant.current_schedule == lightweight.truth.current.at
+
+
+def test_non_finite_accelerations_stop_the_plant_with_a_message():
+    """A NaN applied force makes MuJoCo's accelerations non-finite: the error names the time."""
+    import numpy as np
+
+    from hctctrl.exceptions import SimulationError
+    from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
+    from hctctrl.sim.plants.mujoco import MujocoPlant
+
+    system = models.paper_planar()
+    plant = MujocoPlant(system, MovingContact(ContactParams(), lambda t: (-1e3, 0.0)),
+                        CurrentParams())
+    for _ in range(3):
+        plant.step(np.zeros(system.n_a), 1e-3)  # finite: no error
+    plant.mm.data.qfrc_applied[0] = np.nan  # (a NaN ctrl MuJoCo zeroes with a warning)
+    with pytest.raises(SimulationError, match=r"non-finite at t = 0\.003 s"):
+        plant.step(np.zeros(system.n_a), 1e-3)
+    plant.reset(system.default_configuration())  # the warning counter starts again
+    plant.step(np.zeros(system.n_a), 1e-3)
