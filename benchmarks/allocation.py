@@ -8,7 +8,9 @@ bounds (feasible by construction). Per backend: median and p99 of the whole
 ``allocate()`` call (model evaluation and pre-check included); in the same
 run, on the same QPs, ``qpsolvers.solve_qp(..., solver="proxqp")`` (what a user
 would write) and the bare persistent DAQP call (the floor); the compiled tick
-called from a numba loop (``Allocator.compiled_tick()``), ``allocate_many``'s
+called from a numba loop (``Allocator.compiled_tick()``) and from Python (through
+numba's dispatcher and through the overload's entry point, as ``allocate()``
+calls it: ``allocate()`` minus the latter is its Python), ``allocate_many``'s
 throughput, the spatial example, and a spatial system with 40 actuators
 (construction time and tick). Issue 15's targets are checked at the end of
 the run ("met" / "MISSED" with the numbers).
@@ -17,6 +19,7 @@ the run ("met" / "MISSED" with the numbers).
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numba as nb
@@ -87,6 +90,38 @@ def time_compiled_tick(alloc: Allocator, qs: np.ndarray, fqs: np.ndarray) -> np.
         if bad:
             raise SystemExit(f"compiled tick: a tick in {start}..{start + CHUNK} not optimal")
     return np.array(out)
+
+
+def time_tick_from_python(alloc: Allocator, qs: np.ndarray, fqs: np.ndarray
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """Per-call time [s] of the compiled tick called from Python, interleaved two ways.
+
+    Tick ``i`` is made through numba's dispatcher (which types the six
+    arrays) on one copy of the allocator's workspace and through the
+    overload's entry point (:func:`hctctrl.allocation.tick.direct_entry`, as
+    ``allocate()`` calls it) on another; both copies see the same sequence.
+    ``allocate()`` minus the second is the Python around the kernel.
+    """
+    from hctctrl.allocation.tick import direct_entry
+
+    pair = [alloc.compiled_tick(), alloc.compiled_tick()]
+    bufs = [ct.buffers() for ct in pair]
+    func = pair[0].function
+    calls = [func, direct_entry(func, pair[1].workspace, qs[0], fqs[0], *bufs[1])]
+    clock = time.perf_counter
+    out = np.empty((2, len(qs)))
+    for i in range(len(qs)):
+        q, fq = qs[i], fqs[i]
+        for k in (0, 1):
+            f_prev, f_a, achieved = bufs[k]
+            call, ws = calls[k], pair[k].workspace
+            t0 = clock()
+            code, _ = call(ws, q, fq, f_prev, f_a, achieved)
+            out[k, i] = clock() - t0
+            if code != tick_codes.OPTIMAL:
+                raise SystemExit(f"compiled tick from Python: tick {i} not optimal ({code})")
+            f_prev[:] = f_a
+    return out[0], out[1]
 
 
 def time_allocate_many(alloc: Allocator, qs: np.ndarray, fqs: np.ndarray, rows: int = 200
@@ -343,6 +378,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--infeasible", type=int, default=1000,
                         help="infeasible requests per backend and mode (0: skip that table)")
     args = parser.parse_args(argv)
+    load_start = os.getloadavg()
     paper = models.paper_planar()
     qs, fqs = requests(args.ticks, args.lap)
     clock = time.perf_counter
@@ -390,9 +426,14 @@ def main(argv: list[str] | None = None) -> int:
         t_dn[i] = clock() - t0
     dn_med, dn_p99 = _stats(t_dn)
     ct_med, ct_p99 = _stats(time_compiled_tick(Allocator(paper), qs, fqs))
+    t_disp, t_entry = time_tick_from_python(Allocator(paper), np.ascontiguousarray(qs),
+                                            np.ascontiguousarray(fqs))
+    disp_med, disp_p99 = _stats(t_disp)
+    entry_med, entry_p99 = _stats(t_entry)
     many_rate, many_overall = time_allocate_many(Allocator(paper), qs, fqs)
     qps_med, qps_p99 = _stats(t_qps)
     bare_med, bare_p99 = _stats(t_bare)
+    dn_row_med = next(r for r in rows if r[0] == "dualnewton")[1]
     print(f"machine: {machine()}; {len(qs)} ticks at 1 kHz along the circle "
           f"({args.lap:g} s per lap), J_a^T new every tick\n")
     print("| call | median [us] | p99 [us] | vs solve_qp(proxqp), medians | pre-check share, "
@@ -410,8 +451,16 @@ def main(argv: list[str] | None = None) -> int:
           f"{qps_med / dn_med:.1f}x faster | - | - | - |")
     print(f"| compiled tick from a numba loop (per tick, {CHUNK}-tick chunks) | {us(ct_med)} | "
           f"{us(ct_p99)} | {qps_med / ct_med:.1f}x faster | - | - | - |")
+    print(f"| compiled tick called from Python, numba's dispatcher | {us(disp_med)} | "
+          f"{us(disp_p99)} | {qps_med / disp_med:.1f}x faster | - | - | - |")
+    print(f"| compiled tick called from Python, its entry point (as allocate() calls it) | "
+          f"{us(entry_med)} | {us(entry_p99)} | {qps_med / entry_med:.1f}x faster | - | - | - |")
     print(f"| Allocator.allocate_many (per row, median of 200-row batches) | "
           f"{us(1.0 / many_rate)} | - | {qps_med * many_rate:.1f}x faster | - | - | - |")
+    print(f"\nallocate() median {us(dn_row_med)} us = compiled tick through its entry point "
+          f"{us(entry_med)} us + {us(dn_row_med - entry_med)} us of Python around it "
+          f"(input checks, f_q copy, output arrays, the result); numba's dispatcher would add "
+          f"{us(disp_med - entry_med)} us")
     print(f"\nallocate_many: {many_rate:,.0f} allocations per second (median batch of 200 "
           f"rows); {many_overall:,.0f} per second over the whole sequence's wall time")
     # the spatial example (9 coordinates, 13 actuators)
@@ -475,7 +524,9 @@ def main(argv: list[str] | None = None) -> int:
         ("40 actuators: allocator built in <= 2 s", build <= 2.0, f"{build:.2f} s"),
         ("40 actuators: allocate() <= 30 us", g_med <= 30e-6, f"{us(g_med)} us"),
     ]
-    print("\nissue 15 targets, this run:\n")
+    load_end = os.getloadavg()[0]
+    print(f"\nissue 15 targets, this run (load average {load_start[0]:.2f} at the start, "
+          f"{load_end:.2f} here; 2 cores shared: medians move with it):\n")
     print("| target | this run | |")
     print("|---|---|---|")
     for text, ok, value in checks:

@@ -131,7 +131,7 @@ class Allocator(AllocatorState):
             achieved = _empty(n_q)
             code, iters = call(ws, q, fq, self._f_prev, x, achieved)
             if code == 0:
-                x.setflags(write=False)
+                x.setflags(False)  # type: ignore[call-arg]  # write=False, 80 ns less positional
                 self._f_prev = x  # read-only, as the f_prev setter makes it
                 self.ticks += 1
                 return _build(x, _OPT, True, fq, achieved, 1.0, solver, iters, _clock() - t0,
