@@ -209,6 +209,39 @@ def system_with_cables(args: argparse.Namespace, command: str, *, planar: bool) 
     return system
 
 
+def task_direction(args: argparse.Namespace, system: HCTSystem) -> list[float]:
+    """The ``--direction`` s of the task force (capability, workspace): n_e numbers, not all 0.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``direction`` (a list of :data:`DIRECTION` numbers, or None).
+    system : HCTSystem
+        The system, for ``n_e``.
+
+    Returns
+    -------
+    list of float
+        The direction as given (it is normalised where it is used), or the
+        default "up" (``0 -1`` planar, ``0 0 -1`` spatial: z points down).
+
+    Raises
+    ------
+    ConfigurationError
+        For a wrong count or the zero vector, naming the value and an example.
+    """
+    up = [0.0] * (system.n_e - 1) + [-1.0]
+    if args.direction is None:
+        return up
+    s = [float(v) for v in args.direction]
+    if len(s) != system.n_e or not any(s):
+        raise ConfigurationError(
+            f"--direction {' '.join(f'{v:g}' for v in s)} must be {system.n_e} numbers for "
+            f"{system.name} (n_e = {system.n_e}), not all zero; e.g. "
+            f"{' '.join(f'{v:g}' for v in up)} (up: z points down)")
+    return s
+
+
 def note_if_shorter_than_settling(total: float, settle: float) -> None:
     """Say on stderr that runs of ``total`` [s] end before the ``settle`` [s] metrics window.
 

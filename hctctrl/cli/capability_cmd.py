@@ -24,6 +24,7 @@ from hctctrl.cli._common import (
     progress_bar,
     staging,
     system_with_cables,
+    task_direction,
 )
 from hctctrl.exceptions import HCTError
 
@@ -69,12 +70,7 @@ def cmd_capability(args: argparse.Namespace) -> int:
         raise HCTError(f"--arm {','.join(f'{a:g}' for a in args.arm)} gives {len(args.arm)} "
                        f"angles; {hct.name} has n_m = {hct.n_m} joints: give {hct.n_m} "
                        f"comma-separated angles [rad], e.g. {','.join(['0'] * hct.n_m)}")
-    s = np.array(args.direction if args.direction is not None else
-                 [0.0] * (hct.n_e - 1) + [-1.0], dtype=float)
-    if s.size != hct.n_e or not np.all(np.isfinite(s)) or not np.any(s):
-        raise HCTError(f"--direction {args.direction} must be {hct.n_e} finite numbers for "
-                       f"{hct.name} (n_e = {hct.n_e}), not all zero (e.g. "
-                       f"{' '.join(['0'] * (hct.n_e - 1))} -1: up, z points down)")
+    s = np.array(task_direction(args, hct), dtype=float)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     free = hct.without_cables()

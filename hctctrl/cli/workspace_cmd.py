@@ -19,6 +19,7 @@ from hctctrl.cli._common import (
     staging,
     study_scheduler,
     system_from_args,
+    task_direction,
 )
 from hctctrl.exceptions import HCTError
 
@@ -41,12 +42,7 @@ def cmd_workspace(args: argparse.Namespace) -> int:
     scheduler = study_scheduler(args)
     system = system_from_args(args)
     grid = parse_grid(args.grid)
-    direction = args.direction if args.direction is not None else [0.0] * (system.n_e - 1) + [-1.0]
-    if len(direction) != system.n_e:
-        raise HCTError(f"--direction {' '.join(map(str, direction))} has {len(direction)} "
-                       f"numbers; model {system.name!r} needs {system.n_e}")
-    if not any(direction):
-        raise HCTError("--direction is the zero vector; give a direction, e.g. 0 -1")
+    direction = task_direction(args, system)
     # everything is staged, then moved into place with Ctrl-C held back: an interrupted
     # or failed run leaves the previous set (points/ and workspace.json agree)
     with staging(args.out) as stage:

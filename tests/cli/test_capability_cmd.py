@@ -81,12 +81,14 @@ def test_min_norm_plot_marks_empty_sets(tmp_path, capsys):
     (["--direction", "0", "1e9"], "argument --direction: '1e9' is out of range"),
     (["--points", "2.5"], "is not an integer"),
     (["--radius", "0"], "give a number > 0"),
-    (["--direction", "0", "0"], "--direction [0.0, 0.0] must be 2 finite numbers for paper_planar"),
-    (["--direction", "0", "-1", "0"], "must be 2 finite numbers"),
+    (["--direction", "0", "0"], "--direction 0 0 must be 2 numbers for paper_planar (n_e = 2), "
+     "not all zero; e.g. 0 -1 (up: z points down)"),
+    (["--direction", "0", "-1", "0"], "--direction 0 -1 0 must be 2 numbers"),
     (["--task", "nan"], "is not finite"),
     (["--path", "spiral"], "invalid choice: 'spiral'"),
     (["--model", "spatial_example", "--arm", "0,0"], "spatial_example has n_m = 3 joints"),
-    (["--model", "spatial_example", "--direction", "0", "-1"], "must be 3 finite numbers"),
+    (["--model", "spatial_example", "--direction", "0", "-1"],
+     "must be 3 numbers for spatial_example (n_e = 3), not all zero; e.g. 0 0 -1"),
     (["--model", "nope"], "--model 'nope' is unknown"),
 ])
 def test_bad_values_are_one_line_errors(tmp_path, capsys, args, message):

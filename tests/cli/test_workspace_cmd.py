@@ -32,8 +32,9 @@ def test_workspace_writes_data_summary_and_figures(tmp_path, capsys):
     (["--grid", "x=1:2"], "LO:HI:N"),
     (["--workers", "0"], "--workers"),
     (["--task", "nan"], "--task"),
-    (["--direction", "0", "0"], "zero vector"),
-    (["--direction", "0", "1", "1"], "needs 2"),
+    (["--direction", "0", "0"], "--direction 0 0 must be 2 numbers for paper_planar (n_e = 2), "
+     "not all zero; e.g. 0 -1"),
+    (["--direction", "0", "1", "1"], "--direction 0 1 1 must be 2 numbers"),
     (["--scheduler", "bogus"], "scheduler 'bogus'"),
     (["--chunk", "-3"], "--chunk"),
     (["--file", "/nonexistent/x.toml"], "x.toml"),
