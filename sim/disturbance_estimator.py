@@ -54,7 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hctctrl.sim.estimator import StateEstimator
+from hctctrl.sim.estimator import DIST_PRIOR_VAR, StateEstimator
 from hctctrl.sim.frames import PLANAR, PlanarFrame
 
 
@@ -89,9 +89,10 @@ class DisturbanceEstimatorParams:
 class DisturbanceEstimator(StateEstimator):
     """``filterpy`` Kalman filter on ``(q, qd, F, a_d, b)`` (dim_x = 3 n_q + 2).
 
-    A :class:`sim.estimator.StateEstimator` (the filter's layout, register,
-    knows, initialise, update, q, qd, force are its) with the disturbance and
-    bias states, its own sensors and :meth:`predict`.
+    A :class:`sim.estimator.StateEstimator` with its disturbance state (the
+    filter's layout, register, knows, initialise, set_contact_gain, predict,
+    q, qd, force, disturbance are its) and the bias state, its own sensors
+    and the consider :meth:`update`.
 
     Parameters
     ----------
@@ -110,9 +111,8 @@ class DisturbanceEstimator(StateEstimator):
         n = n_q
         p = params
         self._build_filter(n, dt, q0, f0, p.sigma_acc, p.sigma_force, (1e-3, 1e-4, 25.0),
-                           disturbance=(p.sigma_dist, 0.05), bias=(p.sigma_bias, p.bias_std**2))
-        self.f_d = float(f0)
-        self._g: np.ndarray | None = None  # contact gain, set by set_contact_gain
+                           disturbance=(p.sigma_dist, DIST_PRIOR_VAR),
+                           bias=(p.sigma_bias, p.bias_std**2))
         idx = np.arange(n)
         pos = idx[frame.position]
         pitch = frame.pose.start + 2
@@ -125,19 +125,6 @@ class DisturbanceEstimator(StateEstimator):
         self.register("force", [(self.i_f, self.i_b)], [p.force_std])  # z = F + b
         self.register("no_contact", [self.i_f], [p.no_contact_std])  # z = 0 when free
         self.use_compiled_steps()
-
-    def set_contact_gain(self, gain: np.ndarray) -> None:
-        """``g = -M^-1 J_e^T s`` (n_q,): the acceleration per newton of contact force error."""
-        n, dt, f = self.n, self.dt, self.kf.F
-        f[:n, self.i_f] = 0.5 * dt * dt * gain
-        f[n : 2 * n, self.i_f] = dt * gain
-        self._g = np.array(gain, dtype=float)
-
-    def predict(self, acc: np.ndarray) -> None:
-        """Time update with the predicted acceleration ``acc`` (n_q,)."""
-        g = self._g
-        u = acc if g is None else acc - g * self.f_d  # qdd = u + a_d + g (F - F_d)
-        self._time_update(u)  # x = F x + B u;  P = F P F' + Q
 
     def update(self, names: tuple[str, ...], z: np.ndarray) -> None:
         """Measurement update; in contact the bias is a *consider* state (Schmidt-Kalman).
@@ -162,8 +149,3 @@ class DisturbanceEstimator(StateEstimator):
     def force_bias(self) -> float:
         """Estimated force-sensor bias [N]."""
         return float(self.kf.x[self.i_b])
-
-    @property
-    def disturbance(self) -> np.ndarray:
-        """Estimated lumped disturbance acceleration a_d (n_q,) [m/s^2, rad/s^2]."""
-        return self.kf.x[self.i_d]

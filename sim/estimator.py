@@ -13,6 +13,26 @@ v``, ``v ~ N(0, R)``, with ``R`` from the estimator's own noise model
 one tick are fused in one update. Built in: ``"pose"`` (x, z, theta),
 ``"encoders"`` (joint angles), ``"force"`` (force along s);
 :meth:`StateEstimator.register` adds others.
+
+With ``disturbance=True`` the state is ``x = (q, qd, F, a_d)``: a lumped
+disturbance acceleration ``a_d`` (n_q,) [m/s^2, rad/s^2], a random walk at
+``sigma_dist``, the part of the true acceleration the nominal model does not
+predict (a plant whose hydrodynamics are not the model's, an unmodelled
+load), and the contact's share of the motion is modelled as in
+:mod:`sim.disturbance_estimator` (the same layout, :meth:`set_contact_gain`
+and :meth:`predict` are this class's)::
+
+    qdd = u + a_d + g (F - F_d)          g = -M^-1 J_e^T s
+
+so that a force error is not taken for a disturbance. The controller feeds
+``-M a_d`` forward (:mod:`sim.controller`). A spatial loop runs this filter
+with ``spatial_components(disturbance=True)`` (:mod:`sim.spatial_task`;
+without ``a_d`` by default); the planar honest loop runs
+:class:`sim.disturbance_estimator.DisturbanceEstimator` (with the force
+sensor's bias as well). The estimate's rise time to a step of true
+acceleration, noise-free samples of the default sensors: 2.9 s (63 %),
+8.2 s (95 %) here with ``sigma_dist = 0.006`` (:class:`EstimatorParams`),
+against 0.5 s and 1.0 s for the planar honest filter (0.05, with a DVL).
 """
 
 from __future__ import annotations
@@ -25,6 +45,10 @@ from filterpy.kalman import KalmanFilter
 
 from hctctrl.sim.frames import PLANAR, PlanarFrame
 
+#: Initial variance of each entry of the disturbance estimate [(m/s^2)^2, (rad/s^2)^2]
+#: (both filters with a disturbance state).
+DIST_PRIOR_VAR = 0.05
+
 
 @dataclass(frozen=True)
 class EstimatorParams:
@@ -34,10 +58,24 @@ class EstimatorParams:
     measurement standard deviations: pose position [m] and pitch [rad],
     encoders [rad], force [N] (by default equal to the true ones of
     :class:`sim.sensors.planar.SensorParams`, a well-tuned filter).
+
+    ``sigma_dist`` [m/s^2/s^0.5] is the rate noise of the disturbance state,
+    used when the filter has one. It follows the rule of the planar honest
+    filter (:class:`sim.disturbance_estimator.DisturbanceEstimatorParams`,
+    0.05): the estimate is slower than the actuators, and the noise it feeds
+    forward, seen at the tip through the feedback's low-frequency gain
+    ``1 / kp``, is the same fraction of the position sensor's noise. On the
+    sensors' noise alone (the filter run on noise-only samples, 30 s) the
+    planar filter's ``a_d`` fluctuates by 0.0095 m/s^2 in x and z, i.e.
+    ``0.0095 / 4 = 2.4 mm``, 7.9 % of its 3 cm USBL; here the pose sensor's
+    5 mm asks for ``0.079 * 5 mm * 4 = 0.0016 m/s^2``, which 0.006 gives
+    (0.05 would give 0.014 m/s^2, 70 %). Rise time of the estimate to a
+    step: the module notes.
     """
 
     sigma_acc: float = 0.5
     sigma_force: float = 200.0
+    sigma_dist: float = 0.006
     pose_position_std: float = 0.005
     pose_pitch_std: float = 0.002
     encoder_std: float = 1e-4
@@ -45,7 +83,7 @@ class EstimatorParams:
 
 
 class StateEstimator:
-    """Wraps :class:`filterpy.kalman.KalmanFilter` (dim_x = 2 n_q + 1).
+    """Wraps :class:`filterpy.kalman.KalmanFilter` (dim_x = 2 n_q + 1, or 3 n_q + 1).
 
     Parameters
     ----------
@@ -61,16 +99,22 @@ class StateEstimator:
         Process and assumed measurement noise.
     frame : PlanarFrame
         Which entries of ``q`` the pose and the encoders measure.
+    disturbance : bool
+        Add the lumped disturbance state ``a_d`` (module notes); ``f0`` is
+        then also the task force F_d of the contact term.
     """
 
     #: Sensors whose first sample sets the initial estimate of what they measure.
     initial_names: tuple[str, ...] = ("pose",)
 
     def __init__(self, n_q: int, dt: float, q0: np.ndarray, f0: float,
-                 params: EstimatorParams, frame: PlanarFrame = PLANAR) -> None:
+                 params: EstimatorParams, frame: PlanarFrame = PLANAR,
+                 disturbance: bool = False) -> None:
         n = n_q
         self._build_filter(n, dt, q0, f0, params.sigma_acc, params.sigma_force,
-                           (1e-4, 1e-4, 25.0))
+                           (1e-4, 1e-4, 25.0),
+                           disturbance=(params.sigma_dist, DIST_PRIOR_VAR) if disturbance
+                           else None)
         idx = np.arange(n)
         pos, pitch = params.pose_position_std, params.pose_pitch_std
         n_pos = len(idx[frame.position])
@@ -114,6 +158,9 @@ class StateEstimator:
         """
         self.n, self.dt = n, dt
         self.i_f = 2 * n
+        self.has_disturbance = disturbance is not None
+        self.f_d = float(f0)  # the task force of the contact term (with a disturbance state)
+        self._g: np.ndarray | None = None  # contact gain, set by set_contact_gain
         nd = n if disturbance is not None else 0
         self.i_d = slice(2 * n + 1, 2 * n + 1 + nd)
         self.i_b = 2 * n + 1 + nd if bias is not None else -1
@@ -180,9 +227,23 @@ class StateEstimator:
             h, _ = self.models[name]
             self.kf.x[np.argmax(h, axis=1)] = z
 
+    def set_contact_gain(self, gain: np.ndarray) -> None:
+        """``g = -M^-1 J_e^T s`` (n_q,): the acceleration per newton of contact force error.
+
+        For a filter with the disturbance state (the loop calls it when
+        :attr:`has_disturbance`): the contact force's share of the motion is
+        then modelled, so a force error is not learnt as a disturbance.
+        """
+        n, dt, f = self.n, self.dt, self.kf.F
+        f[:n, self.i_f] = 0.5 * dt * dt * gain
+        f[n : 2 * n, self.i_f] = dt * gain
+        self._g = np.array(gain, dtype=float)
+
     def predict(self, acc: np.ndarray) -> None:
         """Time update with the predicted acceleration ``acc`` (n_q,)."""
-        self._time_update(acc)  # x = F x + B u;  P = F P F' + Q
+        g = self._g
+        u = acc if g is None else acc - g * self.f_d  # qdd = u + a_d + g (F - F_d)
+        self._time_update(u)  # x = F x + B u;  P = F P F' + Q
 
     def update(self, names: tuple[str, ...], z: np.ndarray) -> None:
         """Measurement update with the samples of ``names``, concatenated in ``z``."""
@@ -233,3 +294,11 @@ class StateEstimator:
     def force(self) -> float:
         """Estimated contact force along s [N]."""
         return float(self.kf.x[self.i_f])
+
+    @property
+    def disturbance(self) -> np.ndarray:
+        """Estimated lumped disturbance acceleration a_d (n_q,) [m/s^2, rad/s^2].
+
+        Empty (0,) for a filter without the disturbance state.
+        """
+        return self.kf.x[self.i_d]

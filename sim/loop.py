@@ -57,6 +57,8 @@ SensorFactory = Callable[[HCTSystem, SimConfig, PlanarFrame], Sequence[Sensor]]
 TaskFactory = Callable[[np.ndarray, TaskParams, PlanarFrame], CircleTask]
 PostureFactory = Callable[[HCTSystem, np.ndarray, float, TaskParams, PlanarFrame],
                           tuple[np.ndarray, float]]
+EstimatorFactory = Callable[[HCTSystem, SimConfig, np.ndarray, float, PlanarFrame],
+                            StateEstimator]
 
 
 def lightweight_plant(system: HCTSystem, config: SimConfig, contact: MovingContact,
@@ -101,6 +103,34 @@ def default_sensors(system: HCTSystem, config: SimConfig, frame: PlanarFrame
     return planar_sensors(config.sensors, system.n_m, frame)
 
 
+def default_estimator(system: HCTSystem, config: SimConfig, q0: np.ndarray, force: float,
+                      frame: PlanarFrame) -> StateEstimator:
+    """The filter of the sensors (``config.sensor_model``), started at ``q0`` and ``force``.
+
+    ``"navigation"``: :class:`sim.disturbance_estimator.DisturbanceEstimator`
+    (lumped disturbance and force-sensor bias states, ``config.disturbance``);
+    ``"ideal"``: :class:`sim.estimator.StateEstimator` without a disturbance
+    state (``config.estimator``).
+    """
+    if config.sensor_model == "navigation":
+        return DisturbanceEstimator(system.n_q, config.dt, q0, force, config.disturbance, frame)
+    return StateEstimator(system.n_q, config.dt, q0, force, config.estimator, frame)
+
+
+def disturbance_estimator(system: HCTSystem, config: SimConfig, q0: np.ndarray, force: float,
+                          frame: PlanarFrame) -> StateEstimator:
+    """As :func:`default_estimator`, with the lumped disturbance state for the ideal sensors.
+
+    ``"ideal"``: :class:`sim.estimator.StateEstimator` with ``disturbance=True``
+    (``config.estimator``, whose ``sigma_dist`` is the planar honest filter's);
+    the controller then feeds the estimated unmodelled load forward.
+    """
+    if config.sensor_model == "navigation":
+        return default_estimator(system, config, q0, force, frame)
+    return StateEstimator(system.n_q, config.dt, q0, force, config.estimator, frame,
+                          disturbance=True)
+
+
 def planar_posture(system: HCTSystem, q_start: np.ndarray, force: float, params: TaskParams,
                    frame: PlanarFrame) -> tuple[np.ndarray, float]:
     """The default posture search: :func:`sim.task.capable_posture`."""
@@ -113,12 +143,14 @@ class Components:
 
     Each field is a factory called by :func:`build`; pass another one to swap
     the component, e.g. ``build(system, config, Components(plant=my_plant))``.
-    :func:`sim.spatial_task.spatial_components` selects the spatial task.
+    :func:`sim.spatial_task.spatial_components` selects the spatial task (and,
+    when asked, the filter with a disturbance state, :func:`disturbance_estimator`).
     """
 
     plant: PlantFactory = lightweight_plant
     actuators: ActuatorFactory = lag_actuators
     sensors: SensorFactory = default_sensors
+    estimator: EstimatorFactory = default_estimator
     frame: PlanarFrame = field(default_factory=lambda: PLANAR)
     task: TaskFactory = CircleTask
     posture: PostureFactory = planar_posture
@@ -154,7 +186,7 @@ class Loop:
 
     def __init__(self, system: HCTSystem, config: SimConfig, frame: PlanarFrame, plant: Plant,
                  actuators: ActuatorBank, sensors: Sequence[Sensor],
-                 estimator: StateEstimator | DisturbanceEstimator,
+                 estimator: StateEstimator,
                  controller: MotionForceController, allocator: AnyAllocator, task: CircleTask,
                  sensor_rngs: Sequence[np.random.Generator], q0: np.ndarray, alpha0: float,
                  label: str) -> None:
@@ -225,7 +257,7 @@ class Loop:
             sched.append((sensor, rng, every, sensor.name, lane))
         dt, substeps = cfg.dt, cfg.substeps
         # a filter with a lumped disturbance: fed forward by the controller
-        dist = est if isinstance(est, DisturbanceEstimator) else None
+        dist = est if est.has_disturbance else None
         sub_dt = dt / substeps
         l_t, l_q, l_qd, l_qe, l_qde = ch["t"], ch["q"], ch["qd"], ch["q_est"], ch["qd_est"]
         l_xe, l_xr, l_f, l_fe = ch["x_e"], ch["x_ref"], ch["force"], ch["force_est"]
@@ -354,8 +386,8 @@ def build(system: HCTSystem, config: SimConfig, components: Components | None = 
     config : SimConfig
         The run's configuration.
     components : Components, optional
-        Factories of the plant, actuators, sensors and the frame (default:
-        :class:`Components`).
+        Factories of the plant, actuators, sensors, filter and the frame
+        (default: :class:`Components`).
     label : str
         Name of the run (``hct``, ``cable_free``, ...).
     """
@@ -385,11 +417,7 @@ def build(system: HCTSystem, config: SimConfig, components: Components | None = 
     # one generator per sensor: adding a sensor leaves the others' noise unchanged
     rngs = [np.random.default_rng(c) for c in np.random.SeedSequence(cfg.seed).spawn(len(sensors))]
     st = plant.state()
-    est: StateEstimator | DisturbanceEstimator
-    if cfg.sensor_model == "navigation":
-        est = DisturbanceEstimator(system.n_q, cfg.dt, q0, force, cfg.disturbance, frame)
-    else:
-        est = StateEstimator(system.n_q, cfg.dt, q0, force, cfg.estimator, frame)
+    est = comp.estimator(system, cfg, q0, force, frame)
     est.initialise({s.name: s.measure(st, r) for s, r in zip(sensors, rngs)
                     if s.name in est.initial_names})
     ctrl = MotionForceController(system, alloc, q0, force, cfg.controller, frame)

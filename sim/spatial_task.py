@@ -138,11 +138,24 @@ def spatial_capable_posture(system: HCTSystem, q_start: np.ndarray, force: float
     return found.q, found.alpha_max
 
 
-def spatial_components() -> Any:
-    """:class:`sim.loop.Components` of a spatial run: this frame, task and posture search."""
-    from hctctrl.sim.loop import Components  # the loop imports the task modules, not the reverse
+def spatial_components(disturbance: bool = False) -> Any:
+    """:class:`sim.loop.Components` of a spatial run: this frame, task and posture search.
 
-    return Components(frame=SPATIAL, task=SpatialCircleTask, posture=spatial_posture)
+    Parameters
+    ----------
+    disturbance : bool
+        Run the filter with the lumped disturbance state
+        (:func:`sim.loop.disturbance_estimator`; the controller feeds the
+        estimated unmodelled load forward) instead of the plain one. Off by
+        default: on the spatial example it adds the estimate's noise on the
+        nominal plant, and on MuJoCo, whose bodies have no added mass (their
+        inertia down to 1/4.2 of the model's), the loop with it oscillates and
+        runs away (README, "The spatial example on MuJoCo").
+    """
+    from hctctrl.sim.loop import Components, default_estimator, disturbance_estimator
+
+    return Components(frame=SPATIAL, task=SpatialCircleTask, posture=spatial_posture,
+                      estimator=disturbance_estimator if disturbance else default_estimator)
 
 
 def spatial_posture(system: HCTSystem, q_start: np.ndarray, force: float, params: TaskParams,
