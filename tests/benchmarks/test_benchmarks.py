@@ -48,3 +48,12 @@ def test_closed_loop_benchmark_runs(capsys):
     assert closed_loop.main(["--duration", "0.2", "--repeat", "1"]) == 0
     out = capsys.readouterr().out
     assert "| spatial_example |" in out and "| paper_planar |" in out
+
+
+def test_spatial_disturbance_benchmark_runs(capsys):
+    from benchmarks import spatial_disturbance
+
+    assert spatial_disturbance.main(["--duration", "0.2", "--plants", "lightweight"]) == 0
+    out = capsys.readouterr().out
+    assert "| lightweight, plain |" in out and "| lightweight, disturbance |" in out
+    assert "spatial_example: eig(M_RB^-1 M)" in out and "| disturbance |" in out
