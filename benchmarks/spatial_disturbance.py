@@ -58,12 +58,12 @@ def _row(label: str, res: Any) -> str:
     s = res.summary
     qd = float(np.abs(res.log["qd"]).max()) if len(res.log["qd"]) else float("nan")
     return (f"| {label} | {s['status']} | {s['force_rms_error_N']:.3f} | "
-            f"{s['position_rms_error_m'] * 100:.2f} | {s['infeasible_ticks']} | {qd:.2f} | "
+            f"{s['position_rms_error_m'] * 1e3:.2f} | {s['infeasible_ticks']} | {qd:.2f} | "
             f"{s['real_time_factor']:.2f} |")
 
 
 def _header(first: str) -> None:
-    print(f"| {first} | status | force RMS [N] | path RMS [cm] | infeasible ticks | "
+    print(f"| {first} | status | force RMS [N] | path RMS [mm] | infeasible ticks | "
           "max abs(qd) | real-time factor |")
     print("|---|---|---|---|---|---|---|")
 
