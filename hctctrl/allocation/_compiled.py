@@ -93,7 +93,7 @@ def bind_precheck(ws, j_ref, bmax, normals, offsets, slack):  # pragma: no cover
     ws.slack = slack
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def linear_term(q, f_q, neg_wf, r, f_prev, g):  # pragma: no cover - compiled
     """``g = -W f_ref - R f_prev`` in place; returns ``f_q . f_q``, NaN if q or f_q is not finite.
 
@@ -136,7 +136,7 @@ def min_slack(normals, offsets, f_q, slack):  # pragma: no cover - compiled
     return low
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def clip_and_residual(x, lower, upper, j, f_q, achieved):  # pragma: no cover - compiled
     """Clip ``x`` to the box in place, ``achieved = J x``; returns ``|J x - f_q|^2``.
 

@@ -167,7 +167,7 @@ def _primal(dinv, g, a, b, lower, upper, y, atv, x, r, mag):  # pragma: no cover
     return rn, scale_x, scale
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _refine(dinv, g, a, b, lower, upper, y, x, atv, r, free, mat, dy, floor, rn, scale
             ):  # pragma: no cover - compiled
     """Primal refinement on the current free set: ``x_F += D_F^-1 A_F^T dy``, ``M dy = r``.

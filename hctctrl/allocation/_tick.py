@@ -14,7 +14,11 @@ The workspace is *one* float64 array (:func:`new_workspace`): a header of
 sizes, flags and offsets, then every array the tick reads or writes. One
 array because numba's dispatcher unboxes an array argument in about 0.2 us
 and a ``structref`` in about 2 us: the tick is called with six arrays and
-nothing else. Views into it are taken inside the compiled code (free).
+nothing else. Views into it are taken inside the compiled code as
+*borrowed* views (:func:`_v`: no reference count, no ``reshape`` helper;
+numba's own views cost about 12 ns each, ``reshape`` about 30 ns, and the
+tick takes some 25 of them), and the J_a^T fill writes its rotation and
+unit vectors into the workspace (no allocation per tick).
 
 Codes returned by :func:`tick` (defined in :mod:`hctctrl.allocation.tick`):
 :data:`OPTIMAL` (``f_a`` is the QP's certified optimum), :data:`BAD_INPUT`
@@ -36,6 +40,8 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 from hctctrl._validation import FloatArray
 from hctctrl.allocation import _dualnewton as dn
@@ -49,17 +55,18 @@ __all__ = ["BAD_INPUT", "FAILED", "INFEASIBLE", "OPTIMAL", "ZERO_CABLE", "new_wo
 # header: sizes and flags, then the offset of each array (in this order)
 _N_A, _N_Q, _N_T, _N_C, _N_W, _DIM, _SPATIAL, _HAS_RATE, _TOL2, _MAX_ITER = range(10)
 _ARRAYS = ("tw", "anchors", "attach", "jat", "neg_wf", "r", "g", "d", "work", "y", "kkt",
-           "lower", "upper", "rate", "lo", "hi")
+           "lower", "upper", "rate", "lo", "hi", "fill")
 _OFF = {name: 10 + k for k, name in enumerate(_ARRAYS)}
 HEADER = 10 + len(_ARRAYS)
 (_O_TW, _O_ANCHORS, _O_ATTACH, _O_JAT, _O_NEG_WF, _O_R, _O_G, _O_D, _O_WORK, _O_Y, _O_KKT,
- _O_LOWER, _O_UPPER, _O_RATE, _O_LO, _O_HI) = range(10, HEADER)
+ _O_LOWER, _O_UPPER, _O_RATE, _O_LO, _O_HI, _O_FILL) = range(10, HEADER)
 
 
 def _sizes(n_a: int, n_q: int, n_t: int, n_c: int, n_w: int, dim: int) -> dict[str, int]:
     nv = {name: n_a for name in ("neg_wf", "r", "g", "d", "lower", "upper", "rate", "lo", "hi")}
     return {"tw": n_w * n_t, "anchors": dim * n_c, "attach": dim * n_c, "jat": n_q * n_a,
-            "work": int(dn.work_size(n_a, n_q)), "y": n_q, "kkt": dn.N_INFO, **nv}
+            "work": int(dn.work_size(n_a, n_q)), "y": n_q, "kkt": dn.N_INFO,
+            "fill": 2 * dim * dim + 2 * dim, **nv}  # fill: the J_a^T fill's scratch
 
 
 def new_workspace(thruster_wrench: FloatArray, anchors: FloatArray, attach: FloatArray,
@@ -135,10 +142,57 @@ def set_box(ws: FloatArray, lower: FloatArray, upper: FloatArray) -> None:
     _view(ws, "upper")[:] = upper
 
 
+def _borrowed_view(context, builder, ws_type, ws, offset, shape):  # pragma: no cover
+    """LLVM: a C-contiguous float64 view of ``ws`` from ``offset`` with ``shape``, no reference."""
+    intp = context.get_value_type(types.intp)
+    parent = context.make_array(ws_type)(context, builder, value=ws)
+    out = context.make_array(types.Array(types.float64, len(shape), "C"))(context, builder)
+    dims = [builder.sext(s, intp) if s.type.width < intp.width else s for s in shape]
+    itemsize = context.get_constant(types.intp, 8)
+    strides = [itemsize]
+    for s in reversed(dims[1:]):
+        strides.insert(0, builder.mul(strides[0], s))
+    context.populate_array(out, data=builder.gep(parent.data, [offset]),
+                           shape=cgutils.pack_array(builder, dims, intp),
+                           strides=cgutils.pack_array(builder, strides, intp),
+                           itemsize=itemsize, meminfo=None)
+    return out._getvalue()
+
+
+@intrinsic
+def _view1(typingctx, ws, offset, n):  # pragma: no cover - compiled
+    """``ws[offset:offset + n]`` without reference counting (see :func:`_v`)."""
+    def codegen(context, builder, sig, args):
+        return _borrowed_view(context, builder, sig.args[0], args[0], args[1], [args[2]])
+    return types.Array(types.float64, 1, "C")(ws, offset, n), codegen
+
+
+@intrinsic
+def _view2(typingctx, ws, offset, rows, cols):  # pragma: no cover - compiled
+    """``ws[offset:offset + rows cols].reshape((rows, cols))`` without reference counting."""
+    def codegen(context, builder, sig, args):
+        return _borrowed_view(context, builder, sig.args[0], args[0], args[1],
+                              [args[2], args[3]])
+    return types.Array(types.float64, 2, "C")(ws, offset, rows, cols), codegen
+
+
 @nb.njit(cache=True, nogil=True, inline="always")
 def _v(ws, k, n):  # pragma: no cover - compiled
-    o = int(ws[k])
-    return ws[o:o + n]
+    """The workspace's array at header slot ``k`` (``n`` entries), a *borrowed* view.
+
+    A numba view keeps its parent alive with an atomic reference count
+    (about 12 ns per view) and ``reshape`` calls a C helper (about 30 ns);
+    the tick takes some 25 views per call. These views carry no reference
+    (their ``meminfo`` is null): valid while ``ws`` is, i.e. inside the
+    tick, and never returned.
+    """
+    return _view1(ws, int(ws[k]), n)  # type: ignore[call-arg]
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _v2(ws, k, rows, cols):  # pragma: no cover - compiled
+    """As :func:`_v`, the (rows, cols) C-ordered array at header slot ``k``."""
+    return _view2(ws, int(ws[k]), rows, cols)  # type: ignore[call-arg]
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -158,14 +212,18 @@ def tick(ws, q, f_q, f_prev, f_a, achieved):  # pragma: no cover - compiled
     if fq2 != fq2:
         return BAD_INPUT, 0
     n_t, n_c, n_w, dim = int(ws[_N_T]), int(ws[_N_C]), int(ws[_N_W]), int(ws[_DIM])
-    tw = _v(ws, _O_TW, n_w * n_t).reshape((n_w, n_t))
-    anchors = _v(ws, _O_ANCHORS, dim * n_c).reshape((dim, n_c))
-    attach = _v(ws, _O_ATTACH, dim * n_c).reshape((dim, n_c))
-    jat = _v(ws, _O_JAT, n_q * n_a).reshape((n_q, n_a))
+    tw = _v2(ws, _O_TW, n_w, n_t)
+    anchors = _v2(ws, _O_ANCHORS, dim, n_c)
+    attach = _v2(ws, _O_ATTACH, dim, n_c)
+    jat = _v2(ws, _O_JAT, n_q, n_a)
+    o = int(ws[_O_FILL])  # the fill's scratch: no allocation per tick
     if ws[_SPATIAL] != 0.0:
-        code = spatial_fill(q, tw, anchors, attach, jat)
+        code = spatial_fill(q, tw, anchors, attach, jat,
+                            _view2(ws, o, 3, 3), _view2(ws, o + 9, 3, 3),  # type: ignore[call-arg]
+                            _view1(ws, o + 18, 3), _view1(ws, o + 21, 3))  # type: ignore[call-arg]
     else:
-        code = planar_fill(q, tw, anchors, attach, jat)
+        code = planar_fill(q, tw, anchors, attach, jat,
+                           _view2(ws, o, 2, 2), _view1(ws, o + 4, 2))  # type: ignore[call-arg]
     if code != -1:
         return ZERO_CABLE, 0
     lo, hi = _v(ws, _O_LOWER, n_a), _v(ws, _O_UPPER, n_a)
@@ -185,11 +243,14 @@ def tick(ws, q, f_q, f_prev, f_a, achieved):  # pragma: no cover - compiled
         if y[i] != 0.0:
             warm = True
             break
-    status, iters = dn.solve(d, g, jat, f_q, lo, hi, y, f_a, work, kkt, max_iter)
-    if status > dn.INFEASIBLE and warm:  # not certified from the warm start: from y = 0
-        y[:] = 0.0
+    iters = 0
+    for _ in range(2):  # one call site: the solve is inlined here once
         status, more = dn.solve(d, g, jat, f_q, lo, hi, y, f_a, work, kkt, max_iter)
         iters += more
+        if status <= dn.INFEASIBLE or not warm:
+            break
+        warm = False  # not certified from the warm start: once more from y = 0
+        y[:] = 0.0
     if status != dn.SOLVED or not kkt[6] <= dn.WARM_LIMIT:
         y[:] = 0.0  # a ray, a failed run or huge multipliers are no warm start
     if status == dn.SOLVED:

@@ -36,7 +36,7 @@ def vehicle_rotation(q, spatial):  # pragma: no cover - compiled
     return rpy_matrix(q[3], q[4], q[5])
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def cable_unit(q, rot, anchors, attach, c, u):  # pragma: no cover - compiled
     """Unit vector from attachment point B_c to anchor A_c in the vehicle frame, into ``u``.
 
@@ -60,7 +60,7 @@ def cable_unit(q, rot, anchors, attach, c, u):  # pragma: no cover - compiled
     return length
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def pose_is_finite(q, spatial):  # pragma: no cover - compiled
     """Whether the vehicle pose ``q[:3]`` (planar) or ``q[:6]`` (spatial) is finite."""
     for i in range(6 if spatial else 3):
@@ -89,7 +89,8 @@ def cable_directions(q, anchors, attach, spatial, u, length):  # pragma: no cove
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover - compiled
+def planar_fill(q, thruster_wrench, anchors, attach, out, rot=None, u=None
+                ):  # pragma: no cover - compiled
     """Write the configuration-dependent entries of a planar J_a^T (eq. 8) into ``out``.
 
     Parameters
@@ -102,6 +103,9 @@ def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover -
         (2, n_c) cable anchors (world) and attachment points (vehicle) [m].
     out : numpy.ndarray
         (n_q, n_a) J_a^T whose constant entries are already written.
+    rot, u : numpy.ndarray, optional
+        (2, 2) and (2,) scratch, allocated when not given (the allocator's
+        compiled tick passes its workspace: no allocation per tick).
 
     Returns
     -------
@@ -111,14 +115,17 @@ def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover -
     """
     if not pose_is_finite(q, False):
         return -2
-    rot = vehicle_rotation(q, False)
+    if rot is None:
+        rot = np.empty((2, 2))
+    if u is None:
+        u = np.empty(2)
+    rot2(q[2], rot)
     c, s = rot[0, 0], rot[0, 1]
     nt = thruster_wrench.shape[1]
     for k in range(nt):
         a, b = thruster_wrench[0, k], thruster_wrench[1, k]
         out[0, k] = c * a + s * b  # R(theta) with R = [[c, s], [-s, c]]
         out[1, k] = c * b - s * a
-    u = np.empty(2)
     for j in range(anchors.shape[1]):
         if cable_unit(q, rot, anchors, attach, j, u) < 1e-9:
             return j
@@ -132,7 +139,8 @@ def planar_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover -
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover - compiled
+def spatial_fill(q, thruster_wrench, anchors, attach, out, rot=None, t=None, u=None, mom=None
+                 ):  # pragma: no cover - compiled
     """Write the configuration-dependent entries of a spatial J_a^T (eq. 8) into ``out``.
 
     Forces are rotated to the world frame by ``R = Rz(yaw) Ry(pitch) Rx(roll)``;
@@ -149,6 +157,9 @@ def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover 
         (3, n_c) cable anchors (world) and attachment points (vehicle) [m].
     out : numpy.ndarray
         (n_q, n_a) J_a^T whose constant entries are already written.
+    rot, t, u, mom : numpy.ndarray, optional
+        (3, 3), (3, 3), (3,), (3,) scratch, allocated when not given (as
+        :func:`planar_fill`).
 
     Returns
     -------
@@ -157,8 +168,16 @@ def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover 
     """
     if not pose_is_finite(q, True):
         return -2
-    rot = rpy_matrix(q[3], q[4], q[5])
-    t = euler_rate_matrix(q[3], q[4])
+    if rot is None:
+        rot = np.empty((3, 3))
+    if t is None:
+        t = np.empty((3, 3))
+    if u is None:
+        u = np.empty(3)
+    if mom is None:
+        mom = np.empty(3)
+    rpy_matrix(q[3], q[4], q[5], rot)
+    euler_rate_matrix(q[3], q[4], t)
     nt = thruster_wrench.shape[1]
     for k in range(nt):
         for i in range(3):
@@ -168,8 +187,6 @@ def spatial_fill(q, thruster_wrench, anchors, attach, out):  # pragma: no cover 
                 m += t[j, i] * thruster_wrench[3 + j, k]
             out[i, k] = f
             out[3 + i, k] = m
-    u = np.empty(3)
-    mom = np.empty(3)
     for c in range(anchors.shape[1]):
         if cable_unit(q, rot, anchors, attach, c, u) < 1e-9:
             return c

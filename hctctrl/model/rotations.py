@@ -15,38 +15,56 @@ with ``eta = (roll, pitch, yaw)``.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from hctctrl._validation import FloatArray
 
 
-def rot2(phi: float) -> FloatArray:
-    """Planar rotation about y (z down, x forward): ``[[c, s], [-s, c]]`` [-]."""
+def rot2(phi: float, out: Any = None) -> FloatArray:
+    """Planar rotation about y (z down, x forward): ``[[c, s], [-s, c]]`` [-].
+
+    ``out`` (2, 2), when given, receives it and is returned (no allocation:
+    the compiled J_a^T fill of the allocator's tick passes its workspace).
+    """
     c, s = math.cos(phi), math.sin(phi)
-    out = np.empty((2, 2))
+    if out is None:
+        out = np.empty((2, 2))
     out[0, 0], out[0, 1] = c, s
     out[1, 0], out[1, 1] = -s, c
     return out
 
 
-def rpy_matrix(roll: float, pitch: float, yaw: float) -> FloatArray:
-    """Rotation ``Rz(yaw) Ry(pitch) Rx(roll)`` (body to world, marine zyx convention) [-]."""
+def rpy_matrix(roll: float, pitch: float, yaw: float, out: Any = None) -> FloatArray:
+    """Rotation ``Rz(yaw) Ry(pitch) Rx(roll)`` (body to world, marine zyx convention) [-].
+
+    ``out`` (3, 3), when given, receives it and is returned (no allocation).
+    """
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(pitch), math.sin(pitch)
     cy, sy = math.cos(yaw), math.sin(yaw)
-    out = np.empty((3, 3))
+    if out is None:
+        out = np.empty((3, 3))
     out[0, 0], out[0, 1], out[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
     out[1, 0], out[1, 1], out[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
     out[2, 0], out[2, 1], out[2, 2] = -sp, cp * sr, cp * cr
     return out
 
 
-def euler_rate_matrix(roll: float, pitch: float) -> FloatArray:
-    """``T`` (3, 3) with the body angular velocity ``omega_b = T @ (roll, pitch, yaw)_dot``."""
+def euler_rate_matrix(roll: float, pitch: float, out: Any = None) -> FloatArray:
+    """``T`` (3, 3) with the body angular velocity ``omega_b = T @ (roll, pitch, yaw)_dot``.
+
+    ``out`` (3, 3), when given, receives it (every entry) and is returned (no allocation).
+    """
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(pitch), math.sin(pitch)
-    out = np.zeros((3, 3))
+    if out is None:
+        out = np.zeros((3, 3))
+    else:
+        out[0, 1] = 0.0
+        out[1, 0] = 0.0
+        out[2, 0] = 0.0
     out[0, 0], out[0, 2] = 1.0, -sp
     out[1, 1], out[1, 2] = cr, sr * cp
     out[2, 1], out[2, 2] = -sr, cr * cp
