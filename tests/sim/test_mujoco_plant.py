@@ -75,14 +75,18 @@ def test_mujoco_plant_takes_the_truths_slow_current():
     assert lightweight.plant.current_schedule == lightweight.truth.current.at
 
 
-def test_non_finite_accelerations_stop_the_plant_with_a_message():
-    """A NaN applied force makes MuJoCo's accelerations non-finite: the error names the time."""
+def test_non_finite_accelerations_stop_the_plant_with_a_message(tmp_path, monkeypatch):
+    """A NaN applied force makes MuJoCo's accelerations non-finite: the error names the time.
+
+    (MuJoCo appends its warning to MUJOCO_LOG.TXT in the working directory: a temporary one.)
+    """
     import numpy as np
 
     from hctctrl.exceptions import SimulationError
     from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
     from hctctrl.sim.plants.mujoco import MujocoPlant
 
+    monkeypatch.chdir(tmp_path)
     system = models.paper_planar()
     plant = MujocoPlant(system, MovingContact(ContactParams(), lambda t: (-1e3, 0.0)),
                         CurrentParams())
