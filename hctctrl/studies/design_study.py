@@ -364,7 +364,8 @@ def study_from_dict(data: dict, source: str = "<study>", root: Path | None = Non
         lower = float(_number(var, "lower", wv))
         upper = float(_number(var, "upper", wv))
         if not lower < upper:
-            raise StudyError(f"{wv}: lower = {lower:g} must be below upper = {upper:g}")
+            raise StudyError(f"{wv}: lower = {lower:g} must be below upper = {upper:g}; "
+                             "swap them, or give a range of positive width")
         steps = int(_number(var, "steps", wv, 5, low=2, integer=True))
         extra = sorted(set(var) - {"name", "lower", "upper", "steps", "targets", "scale",
                                    "offset"})

@@ -106,6 +106,10 @@ def parse_grid(text: str) -> WorkspaceGrid:
     x, depth, pitch = axes["x"], axes["depth"], axes["pitch"]
     if x is None or depth is None or pitch is None:  # pragma: no cover - filled above
         raise GridError("internal: missing axis")
+    if depth.min() < 0.0:
+        raise GridError(f"--grid depth reaches {depth.min():g} m, above the surface (depth is "
+                        "positive down and the models assume a submerged vehicle); give "
+                        "depth=LO:HI:N with LO >= 0")
     return WorkspaceGrid(x, depth, pitch, axes["arm"])
 
 

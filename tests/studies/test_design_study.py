@@ -107,7 +107,7 @@ def test_apply_sets_the_targets_and_base_values_recover_the_paper():
     ({"search__shrink": 1.5}, "shrink"),
     ({"variables": []}, "no [[variables]]"),
     ({"variables": [{"name": "v", "lower": 1.0, "upper": 0.0, "targets": [
-        "cables.cable_1.f_max"]}]}, "must be below upper"),
+        "cables.cable_1.f_max"]}]}, "must be below upper = 0; swap them"),
     ({"variables": [{"name": "v", "lower": 0.0, "upper": 1.0, "targets": [
         "cables.cable_9.anchor.x"]}]}, "no cable 'cable_9'; its cables: cable_1, cable_2"),
     ({"variables": [{"name": "v", "lower": 0.0, "upper": 1.0, "targets": [

@@ -35,7 +35,8 @@ def test_grid_parsing_and_chunks_cover_every_configuration(paper):
     assert set(qs[:, 0]) == set(g.x) and set(qs[:, 1]) == set(g.depth)
     assert parse_grid("arm=fixed").arm is None
     for bad, msg in (("x=1:2", "LO:HI:N"), ("y=1:2:3", "AXIS"), ("x=1:2:0", "between"),
-                     ("x=nan", "finite"), ("x=1,x=2", "twice"), ("pitch=a:b:3", "numbers")):
+                     ("x=nan", "finite"), ("x=1,x=2", "twice"), ("pitch=a:b:3", "numbers"),
+                     ("depth=-5:0:3", "above the surface.*LO >= 0")):
         with pytest.raises(GridError, match=msg):
             parse_grid(bad)
 
