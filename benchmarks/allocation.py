@@ -107,7 +107,12 @@ def time_tick_from_python(alloc: Allocator, qs: np.ndarray, fqs: np.ndarray
     pair = [alloc.compiled_tick(), alloc.compiled_tick()]
     bufs = [ct.buffers() for ct in pair]
     func = pair[0].function
-    calls = [func, direct_entry(func, pair[1].workspace, qs[0], fqs[0], *bufs[1])]
+    spare = alloc.compiled_tick()  # compile or load these types' overload, on a third copy
+    func(spare.workspace, qs[0], fqs[0], *spare.buffers())
+    entry = direct_entry(func, pair[1].workspace, qs[0], fqs[0], *bufs[1])
+    if entry is func:
+        raise SystemExit("compiled tick from Python: numba gave no entry point to time")
+    calls = [func, entry]
     clock = time.perf_counter
     out = np.empty((2, len(qs)))
     for i in range(len(qs)):
