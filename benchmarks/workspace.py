@@ -9,8 +9,13 @@
 2. the default workspace map (119,952 configurations x 2 systems) through
    :func:`hctctrl.studies.workspace.run_workspace` in this process
    (``synchronous``) and on a local Dask cluster with 1 and 2 workers, as
-   threads (``local``) and as processes (``processes``); cluster start-up is
-   reported separately and excluded from the map's rate;
+   threads (``local``) and as processes (``processes``); cluster start-up and
+   close are reported separately and excluded from the map's time; the CPU
+   outside the chunks per process; the 2 / 1 worker ratios;
+   2b. the same on a denser map of the same study (``--dense K``: x and depth
+   steps divided by K, built as a ``--grid`` spec; K = 3 gives 1,031,632
+   configurations, a few seconds of chunk CPU, where Dask's fixed cost per map
+   is a smaller share);
 3. how the batch's cost per configuration grows with the number of actuators
    (paper_planar with extra thrusters and cables: F_q has C(m, 2) facet pairs
    for m actuators on the vehicle's 3 rows).
@@ -35,10 +40,12 @@ from hctctrl.capability.batch import capability_batch
 from hctctrl.model.description import Thruster
 from hctctrl.model.system import HCTSystem
 from hctctrl.studies.workspace import (
+    CHUNK_TARGET,
     DEFAULT_GRID,
     chunk_configurations,
     chunks_of,
     parse_grid,
+    refine_grid_spec,
     run_workspace,
 )
 
@@ -81,94 +88,171 @@ def bigger(system: HCTSystem, extra_t: int, extra_c: int) -> HCTSystem:
     return HCTSystem(dataclasses.replace(d, thrusters=tuple(ts), cables=tuple(cs)))
 
 
+def _summary_key(summary: dict) -> tuple:
+    """What must not depend on the engine: points, shares, quantiles."""
+    return (summary["points_evaluated"], repr(summary["share_task_fits"]),
+            repr(summary["share_cells_task_fits_some_pose"]),
+            repr(summary["alpha_max_quantiles_N"]))
+
+
+def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[tuple[str, int | None]],
+            sizes: list[int], repeat: int) -> None:
+    """Time the map of grid ``spec`` on every engine and chunk size, interleaved, and print it.
+
+    Per engine: the map's wall time (submit to last result, no cluster start or
+    close; median [min, max] of ``repeat`` rounds), CPU per chunk in the worker,
+    and where the CPU outside the chunks went (this process: client, scheduler,
+    thread workers, a local cluster's nannies; worker processes beyond their
+    chunks); then the
+    2 / 1 worker ratios, of medians and per round.
+    """
+    grid = parse_grid(spec)  # the path of hctctrl workspace --grid
+    n = grid.size(system)
+    keys = [(c, e) for c in sizes for e in engines]
+    print(f"grid {spec}: {n:,} configurations x 2 systems; chunk targets "
+          f"{', '.join(str(c) for c in sizes)}; load before: {_load()}")
+    runs: dict[tuple[int, tuple[str, int | None]], list[dict]] = {k: [] for k in keys}
+    results: set[tuple] = set()
+    for _ in range(repeat):  # interleaved: every engine and chunk size once per round
+        for size, (scheduler, workers) in keys:
+            t0 = time.perf_counter()
+            res = run_workspace(system, grid, s, 150.0, scheduler, workers, chunk_size=size)
+            total = time.perf_counter() - t0
+            eng = res.summary["engine"]
+            results.add(_summary_key(res.summary))
+            runs[(size, (scheduler, workers))].append(
+                {"map": eng["map_s"], "start": eng["startup_s"],
+                 "rest": total - eng["startup_s"] - eng["map_s"],
+                 "cpu": np.asarray(eng["chunk_cpu_s"]), "wall": np.asarray(eng["chunk_wall_s"]),
+                 "client": eng["client_cpu_s"], "workers": np.asarray(eng["worker_cpu_s"])})
+    print(f"load after:  {_load()}")
+    print("results (points, task-fit shares, alpha_M quantiles) equal on every engine and chunk "
+          f"size: {'yes' if len(results) == 1 else f'NO ({len(results)} different)'}")
+    print(f"map wall time: submit to last result (no cluster start/close), median [min, max] of "
+          f"{repeat} interleaved rounds; chunk CPU: thread time in the worker; outside CPU per "
+          "map: this process (client, scheduler, a local cluster's nannies; thread workers with "
+          "their chunks' CPU subtracted), worker processes beyond their chunks")
+    for (size, (scheduler, workers)), rs in runs.items():
+        maps = np.array([r["map"] for r in rs])
+        cpu = np.concatenate([r["cpu"] for r in rs])
+        w = workers or 1
+        busy = np.median([r["wall"].sum() / (w * r["map"]) for r in rs])
+        outside = np.median([r["map"] - r["cpu"].sum() / w for r in rs])
+        threads = scheduler != "processes"
+        here = np.median([r["client"] - (r["cpu"].sum() if threads else 0.0) for r in rs])
+        extra = np.median([r["workers"].sum() - r["cpu"].sum() if r["workers"].size else 0.0
+                           for r in rs])
+        print(f"chunks {size:6d} x{len(rs[0]['cpu']):4d}  {scheduler:11s} workers={w}: map "
+              f"{np.median(maps):6.3f} s [{maps.min():6.3f}, {maps.max():6.3f}] "
+              f"({n / np.median(maps):10,.0f} configurations/s x 2 systems); start-up "
+              f"{np.median([r['start'] for r in rs]):5.2f} s, close "
+              f"{np.median([r['rest'] for r in rs]):5.2f} s")
+        print(f"    per chunk CPU median {np.median(cpu) * 1e3:6.1f} ms, all chunks "
+              f"{np.median([r['cpu'].sum() for r in rs]):5.2f} s; workers busy {busy:4.0%}; "
+              f"map minus chunk CPU per worker {outside:5.3f} s; CPU outside the chunks per map: "
+              f"this process {here:5.3f} s, worker processes {extra:5.3f} s")
+    kinds = [k for k in ("local", "processes") if (k, 2) in engines]
+    for size in sizes:
+        for kind in kinds:
+            one = np.array([r["map"] for r in runs[(size, (kind, 1))]])
+            two = np.array([r["map"] for r in runs[(size, (kind, 2))]])
+            paired = one / two
+            print(f"speed-up {kind} 2 workers / 1 worker, chunks {size}, {n:,} "
+                  f"configurations: {np.median(one) / np.median(two):.2f}x (ratio of medians); "
+                  f"per round {np.median(paired):.2f}x [{paired.min():.2f}, {paired.max():.2f}] "
+                  f"(os.cpu_count() = {os.cpu_count()})")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--loop", type=int, default=300, help="configurations of the loop")
     parser.add_argument("--batch", type=int, default=20000, help="configurations of the batch")
     parser.add_argument("--repeat", type=int, default=3, help="runs per timing (median)")
+    parser.add_argument("--dense", type=int, default=3,
+                        help="also time the Dask scaling on the study's grid with x and depth "
+                             "steps divided by this factor (3: 1,031,632 configurations; "
+                             "1: the default map only)")
+    parser.add_argument("--chunk-sizes", default=str(CHUNK_TARGET),
+                        help="comma-separated chunk targets to compare, interleaved "
+                             f"(default {CHUNK_TARGET}, the engine's)")
+    parser.add_argument("--parts", default="1,2,3",
+                        help="comma-separated parts to run (default all: 1,2,3)")
     parser.add_argument("--quick", action="store_true",
                         help="small sizes, no worker processes (smoke test)")
     args = parser.parse_args(argv)
+    if args.dense < 1:
+        parser.error(f"--dense {args.dense}: give a refinement factor >= 1 (1: no dense map)")
     if args.quick:
         args.loop, args.batch, args.repeat = 20, 500, 1
     rng = np.random.default_rng(0)
     paper = models.paper_planar()
     s = np.array([0.0, -1.0])
     print(f"# workspace benchmark: {machine()}; the machine may be shared (noisy timings)")
+    parts = {p.strip() for p in args.parts.split(",")}
+    if "1" in parts:
+        loop_vs_batch(paper, s, args.loop, args.batch, args.repeat, rng)
+    if "2" in parts:
+        scaling_parts(paper, s, args.quick, args.dense, args.chunk_sizes, args.repeat)
+    if "3" in parts:
+        actuators(paper, s, max(200, args.batch // 10), args.repeat, rng)
+    return 0
+
+
+def loop_vs_batch(paper: HCTSystem, s: np.ndarray, loop: int, batch: int, repeat: int,
+                  rng: np.random.Generator) -> None:
+    """Part 1: configurations per second of the Python loop and the batch on one core."""
     print("## 1. one core: Python loop vs batch (paper_planar, default-grid configurations)")
-    qs = _grid_configs(paper, max(args.loop, args.batch), rng)
+    qs = _grid_configs(paper, max(loop, batch), rng)
     capability_batch(paper, qs[:10], s)  # compile / load the kernel once
-    loop_q = qs[: args.loop]
+    loop_q = qs[:loop]
     rate_loop = _median_rate(lambda: [end_effector_force_set(paper, q).ray_range(s)
-                                      for q in loop_q], loop_q.shape[0], args.repeat)
-    batch_q = qs[: args.batch]
+                                      for q in loop_q], loop_q.shape[0], repeat)
+    batch_q = qs[:batch]
     rate_batch = _median_rate(lambda: capability_batch(paper, batch_q, s, [0.0, -150.0]),
-                              batch_q.shape[0], args.repeat)
+                              batch_q.shape[0], repeat)
     capability_batch(paper, qs[:10], s, compiled=True)
     rate_compiled = _median_rate(
         lambda: capability_batch(paper, batch_q, s, [0.0, -150.0], compiled=True),
-        batch_q.shape[0], args.repeat)
-    print(f"loop  {rate_loop:12,.0f} configurations/s ({args.loop} configurations)")
-    print(f"batch {rate_batch:12,.0f} configurations/s ({args.batch} configurations; alpha, "
+        batch_q.shape[0], repeat)
+    print(f"loop  {rate_loop:12,.0f} configurations/s ({loop} configurations)")
+    print(f"batch {rate_batch:12,.0f} configurations/s ({batch} configurations; alpha, "
           "margin and binding limits)")
     print(f"batch, compiled {rate_compiled:12,.0f} configurations/s (compiled=True: one "
           "nogil kernel call, what the workspace engine runs)")
     print(f"speed-up batch / loop: {rate_batch / rate_loop:.1f}x; compiled batch / loop: "
           f"{rate_compiled / rate_loop:.1f}x")
 
-    print("## 2. the default map (HCT + cable-free) through the engine")
-    grid = parse_grid("x=1:49:11,depth=2:22:5,pitch=-0.3:0.3:7,arm=-1.2:1.2:4") if args.quick \
-        else parse_grid(DEFAULT_GRID)
-    n = grid.size(paper)
-    engines = [("synchronous", None), ("local", 1), ("local", 2)]
-    if not args.quick:  # worker processes take seconds to start: not in the smoke test
-        engines += [("processes", 1), ("processes", 2)]
-    print(f"load before: {_load()}")
-    runs: dict[tuple[str, int | None], list[dict]] = {e: [] for e in engines}
-    for _ in range(args.repeat):  # interleaved: every engine once per round
-        for scheduler, workers in engines:
-            t0 = time.perf_counter()
-            res = run_workspace(paper, grid, s, 150.0, scheduler, workers)
-            total = time.perf_counter() - t0
-            eng = res.summary["engine"]
-            runs[(scheduler, workers)].append(
-                {"map": total - eng["startup_s"], "start": eng["startup_s"],
-                 "cpu": np.asarray(eng["chunk_cpu_s"]), "wall": np.asarray(eng["chunk_wall_s"])})
-    print(f"load after:  {_load()}")
-    print(f"{len(runs[engines[0]][0]['cpu'])} chunks; map wall time: median [min, max] of "
-          f"{args.repeat} interleaved runs; chunk CPU: thread time in the worker")
-    for (scheduler, workers), rs in runs.items():
-        maps = np.array([r["map"] for r in rs])
-        cpu = np.concatenate([r["cpu"] for r in rs])
-        busy = np.median([r["wall"].sum() / ((workers or 1) * r["map"]) for r in rs])
-        outside = np.median([r["map"] - r["cpu"].sum() / (workers or 1) for r in rs])
-        print(f"{scheduler:12s} workers={workers or 1}: map {np.median(maps):6.3f} s "
-              f"[{maps.min():6.3f}, {maps.max():6.3f}] ({n / np.median(maps):10,.0f} "
-              f"configurations/s x 2 systems); per chunk CPU median "
-              f"{np.median(cpu) * 1e3:6.1f} ms, "
-              f"CPU of all chunks {np.median([r['cpu'].sum() for r in rs]):5.2f} s; workers busy "
-              f"{busy:4.0%} of the map; map minus chunk CPU per worker {outside:5.3f} s; "
-              f"start-up {np.median([r['start'] for r in rs]):5.2f} s")
-    for kind in ("local",) if args.quick else ("local", "processes"):
-        one = np.array([r["map"] for r in runs[(kind, 1)]])
-        two = np.array([r["map"] for r in runs[(kind, 2)]])
-        paired = one / two
-        print(f"speed-up {kind} 2 workers / 1 worker: {np.median(one) / np.median(two):.2f}x "
-              f"(ratio of medians); per round {np.median(paired):.2f}x "
-              f"[{paired.min():.2f}, {paired.max():.2f}] (os.cpu_count() = {os.cpu_count()})")
 
+def scaling_parts(paper: HCTSystem, s: np.ndarray, quick: bool, factor: int, chunk_sizes: str,
+                  repeat: int) -> None:
+    """Part 2: the Dask scaling on the default map and (``factor`` > 1) on the dense map."""
+    print("## 2. the default map (HCT + cable-free) through the engine")
+    spec = "x=1:49:11,depth=2:22:5,pitch=-0.3:0.3:7,arm=-1.2:1.2:4" if quick else DEFAULT_GRID
+    engines = [("synchronous", None), ("local", 1), ("local", 2)]
+    if not quick:  # worker processes take seconds to start: not in the smoke test
+        engines += [("processes", 1), ("processes", 2)]
+    sizes = [int(v) for v in chunk_sizes.split(",")]
+    scaling(paper, spec, s, engines, sizes, repeat)
+    if factor > 1:
+        dense = refine_grid_spec(spec, factor)
+        print(f"## 2b. the dense map: the same study, x and depth steps / {factor} "
+              f"(--dense {factor}; hctctrl workspace --grid {dense})")
+        scaling(paper, dense, s, engines, sizes, repeat)
+
+
+def actuators(paper: HCTSystem, s: np.ndarray, k: int, repeat: int,
+              rng: np.random.Generator) -> None:
+    """Part 3: the batch's cost per configuration against the number of actuators."""
     print("## 3. batch cost against the number of actuators (one core)")
-    k = max(200, args.batch // 10)
     for et, ec in ((0, 0), (2, 0), (4, 2), (8, 4), (14, 6), (22, 8)):
         sysb = bigger(paper, et, ec)
         qb = _grid_configs(sysb, k, rng)
         capability_batch(sysb, qb[:5], s)
-        rate = _median_rate(lambda sb=sysb, q=qb: capability_batch(sb, q, s), k, args.repeat)
+        rate = _median_rate(lambda sb=sysb, q=qb: capability_batch(sb, q, s), k, repeat)
         m = sysb.n_t + sysb.n_c
         print(f"n_a = {sysb.n_a:3d} (vehicle actuators m = {m:2d}, facet pairs C(m,2) = "
               f"{math.comb(m, 2):4d}): {1e6 / rate:8.1f} us/configuration")
-    return 0
 
 
 if __name__ == "__main__":

@@ -101,7 +101,7 @@ def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
 
 @dataclass(frozen=True)
 class MapTimes:
-    """Where a map's time went, chunk by chunk (in the order of the chunks).
+    """Where a map's time went, chunk by chunk (in the order of the chunks) and per process.
 
     Attributes
     ----------
@@ -111,10 +111,30 @@ class MapTimes:
         each other down (memory bandwidth, clock frequency).
     wall_s : tuple of float
         Wall time of each chunk in its worker [s].
+    map_s : float
+        Wall time of the whole map in this process [s]: from submitting the
+        first chunk to the last result handled (no cluster start or close).
+    client_cpu_s : float
+        CPU time of this process over the map [s] (``time.process_time``): the
+        client, the scheduler of a local cluster and, for thread workers, the
+        workers with their chunks.
+    worker_cpu_s : tuple of float
+        CPU time of each worker process over the map [s] (empty when the
+        workers are threads of this process, or without Dask): the chunks plus
+        the worker's event loop and communication.
+    nanny_cpu_s : tuple of float
+        CPU time over the map of each distinct parent process of the worker
+        processes other than this one [s] (the nanny of a worker of a real
+        cluster; empty for a local cluster, whose nannies run in this process
+        and are counted in ``client_cpu_s``).
     """
 
     cpu_s: tuple[float, ...]
     wall_s: tuple[float, ...]
+    map_s: float = 0.0
+    client_cpu_s: float = 0.0
+    worker_cpu_s: tuple[float, ...] = ()
+    nanny_cpu_s: tuple[float, ...] = ()
 
 
 def timed_call(func: Callable[..., Any], chunk: Any, *args: Any) -> tuple[float, float, Any]:
@@ -122,6 +142,47 @@ def timed_call(func: Callable[..., Any], chunk: Any, *args: Any) -> tuple[float,
     c0, w0 = time.thread_time(), time.perf_counter()
     out = func(chunk, *args)
     return time.thread_time() - c0, time.perf_counter() - w0, out
+
+
+def process_cpu() -> tuple[int, float, int, float]:
+    """``(pid, CPU time of this process [s], parent pid, CPU time of the parent [s])``.
+
+    Run in a worker (``client.run``) to account a map's CPU per process; the
+    parent's time is nan when it cannot be read (``psutil``, a dependency of
+    ``distributed``, reads it).
+    """
+    parent = float("nan")
+    try:
+        import psutil
+
+        t = psutil.Process(os.getppid()).cpu_times()
+        parent = t.user + t.system
+    except Exception:  # psutil missing, or the parent gone / not readable (psutil.Error)
+        pass
+    return os.getpid(), time.process_time(), os.getppid(), parent
+
+
+def _worker_cpu(client: Any) -> dict[str, tuple[int, float, int, float]]:
+    """:func:`process_cpu` of every worker that is not this process, by worker address."""
+    here = os.getpid()
+    return {k: v for k, v in client.run(process_cpu).items() if v[0] != here}
+
+
+def _cpu_deltas(before: dict[str, tuple[int, float, int, float]],
+                after: dict[str, tuple[int, float, int, float]],
+                ) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """CPU over the map [s] of each worker process, and of each distinct parent process.
+
+    A parent that is this process (a local cluster's nannies run in it) is not
+    listed: its time is already in ``client_cpu_s``.
+    """
+    keys = [k for k in before if k in after and after[k][0] == before[k][0]]
+    workers = tuple(after[k][1] - before[k][1] for k in keys)
+    parents: dict[int, float] = {}
+    for k in keys:
+        if before[k][2] != os.getpid() and after[k][2] == before[k][2]:
+            parents[before[k][2]] = after[k][3] - before[k][3]
+    return workers, tuple(parents.values())
 
 
 def map_chunks(
@@ -134,7 +195,8 @@ def map_chunks(
     cluster (``client.map``, results gathered as they complete). The shared
     ``args`` are sent to every worker once (``client.scatter(broadcast=True)``)
     and the tasks refer to them, instead of carrying a pickled copy each.
-    Returns the CPU and wall time of every chunk in its worker.
+    Returns the CPU and wall time of every chunk in its worker, the map's wall
+    time and the CPU time of this process and of the worker processes over it.
     """
     cpu, wall = [0.0] * len(chunks), [0.0] * len(chunks)
 
@@ -143,10 +205,14 @@ def map_chunks(
         done(i, timed[2])
 
     if client is None:
+        c0, w0 = time.process_time(), time.perf_counter()
         for i, c in enumerate(chunks):
             record(i, timed_call(func, c, *args))
-        return MapTimes(tuple(cpu), tuple(wall))
+        return MapTimes(tuple(cpu), tuple(wall), time.perf_counter() - w0,
+                        time.process_time() - c0)
     distributed = require_dask()
+    before = _worker_cpu(client)
+    c0, w0 = time.process_time(), time.perf_counter()
     shared = [client.scatter(a, broadcast=True, hash=False) for a in args]
     n = len(chunks)
     futures = client.map(timed_call, [func] * n, list(chunks), *[[a] * n for a in shared],
@@ -155,4 +221,6 @@ def map_chunks(
     for fut in distributed.as_completed(futures):
         record(index[fut.key], fut.result())
         fut.release()
-    return MapTimes(tuple(cpu), tuple(wall))
+    map_s, client_cpu = time.perf_counter() - w0, time.process_time() - c0
+    after = _worker_cpu(client)
+    return MapTimes(tuple(cpu), tuple(wall), map_s, client_cpu, *_cpu_deltas(before, after))

@@ -113,6 +113,58 @@ def parse_grid(text: str) -> WorkspaceGrid:
     return WorkspaceGrid(x, depth, pitch, axes["arm"])
 
 
+def refine_grid_spec(text: str, factor: int, axes: tuple[str, ...] = ("x", "depth")) -> str:
+    """A ``--grid`` spec of the same ranges with ``factor`` times finer steps along ``axes``.
+
+    Every ``LO:HI:N`` axis named in ``axes`` gets ``factor * (N - 1) + 1``
+    values (the same ends, the step divided by ``factor``), so the refined grid
+    holds every point of the original one; the other axes, and axes of one
+    value, stay as they are. Axes missing from ``text`` are taken from
+    :data:`DEFAULT_GRID`, as :func:`parse_grid` does. The result is the text
+    to give ``hctctrl workspace --grid`` (or :func:`parse_grid`).
+
+    Parameters
+    ----------
+    text : str
+        A grid spec (see :func:`parse_grid`).
+    factor : int
+        Refinement factor (>= 1; 1 returns the grid unchanged).
+    axes : tuple of str
+        Names of the axes to refine (from :data:`AXES`).
+
+    Returns
+    -------
+    str
+        The refined spec, axes in the order of :data:`AXES`.
+    """
+    if isinstance(factor, bool) or not isinstance(factor, int) or factor < 1:
+        raise GridError(f"factor = {factor!r} must be an integer >= 1 (1 keeps the grid)")
+    unknown = [a for a in axes if a not in AXES]
+    if unknown:
+        raise GridError(f"axes = {list(axes)!r}: {unknown[0]!r} is not one of {', '.join(AXES)}")
+    parse_grid(text)  # the same checks and messages as --grid
+    items = dict(_items(DEFAULT_GRID))
+    items.update(_items(text))
+    out = []
+    for name in AXES:
+        value = items[name]
+        bits = value.split(":")
+        if name in axes and len(bits) == 3 and int(bits[2]) > 1:
+            value = f"{bits[0]}:{bits[1]}:{factor * (int(bits[2]) - 1) + 1}"
+        out.append(f"{name}={value}")
+    return ",".join(out)
+
+
+def _items(text: str) -> list[tuple[str, str]]:
+    """``(axis, value)`` pairs of a spec that :func:`parse_grid` accepts."""
+    pairs = []
+    for part in [p.strip() for p in str(text).split(",") if p.strip()]:
+        m = _AXIS.match(part)
+        if m is not None:
+            pairs.append((m.group(1), m.group(2)))
+    return pairs
+
+
 def _axis(name: str, value: str) -> FloatArray:
     bits = value.split(":")
     try:
@@ -387,7 +439,11 @@ def run_workspace(
         "engine": {"scheduler": scheduler, "workers": workers,
                    "startup_s": t1 - t0,  # cluster start and worker warm-up
                    "elapsed_s": elapsed,
+                   "map_s": times.map_s,  # the map alone: no cluster start or close
                    "chunk_cpu_s": list(times.cpu_s),  # in the worker, per chunk
-                   "chunk_wall_s": list(times.wall_s)},
+                   "chunk_wall_s": list(times.wall_s),
+                   "client_cpu_s": times.client_cpu_s,  # this process, over the map
+                   "worker_cpu_s": list(times.worker_cpu_s),  # worker processes, over the map
+                   "nanny_cpu_s": list(times.nanny_cpu_s)},
     }
     return WorkspaceResult(summary, maps, grid)

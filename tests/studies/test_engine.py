@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import os
+import time
 
 import pytest
 
-from hctctrl.studies.engine import TRIM, client_for
+from hctctrl.studies.engine import TRIM, client_for, map_chunks
 
 
 def _trim() -> str | None:
@@ -21,3 +22,31 @@ def test_worker_processes_keep_glibcs_dynamic_mmap_threshold(monkeypatch):
         values = list(client.run(_trim).values())
     assert values == [None]
     assert _trim() is None  # and this process was not given it either
+
+
+def _spin(seconds: float) -> float:
+    """Burn ``seconds`` of this thread's CPU time; return it."""
+    t0 = time.thread_time()
+    while time.thread_time() - t0 < seconds:
+        pass
+    return seconds
+
+
+def test_map_accounts_the_cpu_of_each_process():
+    """Worker processes: their CPU over the map holds their chunks' CPU; threads: none listed."""
+    pytest.importorskip("distributed", reason="needs the scale extra: pip install 'hctctrl[scale]'")
+    chunks = [0.05] * 4
+    got: list[float] = []
+    with client_for("processes", 1) as client:
+        t = map_chunks(client, _spin, chunks, done=lambda i, r: got.append(r))
+    assert sorted(got) == chunks
+    assert len(t.worker_cpu_s) == 1
+    assert t.nanny_cpu_s == ()  # a local cluster's nannies run in this process: client_cpu_s
+    assert t.worker_cpu_s[0] >= sum(t.cpu_s) >= 0.2
+    assert t.map_s >= sum(t.wall_s) >= 0.2
+    assert 0.0 <= t.client_cpu_s < t.map_s  # the chunks ran in the worker, not here
+    with client_for("local", 2) as client:  # threads of this process: no worker process
+        t = map_chunks(client, _spin, chunks, done=lambda i, r: None)
+    assert t.worker_cpu_s == () and t.client_cpu_s >= sum(t.cpu_s) >= 0.2
+    t = map_chunks(None, _spin, chunks, done=lambda i, r: None)
+    assert t.worker_cpu_s == () and t.client_cpu_s >= sum(t.cpu_s) >= 0.2

@@ -4,14 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hctctrl.capability import end_effector_force_set
 from hctctrl.studies.workspace import (
+    DEFAULT_GRID,
     GridError,
     chunk_configurations,
     chunks_of,
     evaluate_chunk,
     parse_grid,
+    refine_grid_spec,
     run_workspace,
 )
 
@@ -93,3 +97,58 @@ def test_local_cluster_equals_single_process(paper):
         cpu, wall = r.summary["engine"]["chunk_cpu_s"], r.summary["engine"]["chunk_wall_s"]
         assert len(cpu) == len(wall) == r.summary["chunks"]
         assert all(c > 0.0 for c in cpu) and all(w > 0.0 for w in wall)
+
+
+@settings(max_examples=60, deadline=None)
+@given(lo=st.floats(-50, 50), width=st.floats(0.5, 50), n=st.integers(2, 60),
+       factor=st.integers(1, 7))
+def test_a_refined_spec_holds_the_grid_with_steps_divided(lo, width, n, factor):
+    """--grid refined by K: K(N-1)+1 values per refined axis, every K-th the old grid's."""
+    spec = f"x={lo!r}:{lo + width!r}:{n},depth=2:22:{n},pitch=-0.3:0.3:{n},arm=fixed"
+    coarse, fine = parse_grid(spec), parse_grid(refine_grid_spec(spec, factor))
+    for axis in ("x", "depth"):
+        a, b = getattr(coarse, axis), getattr(fine, axis)
+        assert b.size == factor * (n - 1) + 1
+        np.testing.assert_allclose(b[::factor], a, rtol=0, atol=1e-12 * (1 + abs(a).max()))
+        np.testing.assert_allclose(np.diff(b), np.diff(a).mean() / factor, rtol=1e-9)
+    np.testing.assert_array_equal(fine.pitch, coarse.pitch)
+    assert fine.arm is None
+
+
+def test_the_dense_default_grid_refines_the_default(paper):
+    """--dense K of the benchmark: K(N-1)+1 values of x and depth, pitch and arm unchanged."""
+    assert refine_grid_spec(DEFAULT_GRID, 1) == DEFAULT_GRID
+    dense = parse_grid(refine_grid_spec(DEFAULT_GRID, 3))
+    assert dense.size(paper) == 151 * 61 * 7 * 16 == 1_031_632
+    base = parse_grid(DEFAULT_GRID)
+    assert set(np.round(base.x, 9)) <= set(np.round(dense.x, 9))
+    np.testing.assert_array_equal(dense.arm, base.arm)
+    assert refine_grid_spec("pitch=0,arm=fixed", 2).endswith(",pitch=0,arm=fixed")
+    for bad, msg in ((0, "factor = 0 must be an integer >= 1"),
+                     (1.5, "factor = 1.5 must be an integer")):
+        with pytest.raises(GridError, match=msg):
+            refine_grid_spec(DEFAULT_GRID, bad)
+    with pytest.raises(GridError, match="'y' is not one of x, depth"):
+        refine_grid_spec(DEFAULT_GRID, 2, axes=("y",))
+    with pytest.raises(GridError, match="is not AXIS=LO:HI:N"):
+        refine_grid_spec("y=1:2:3", 2)
+
+
+def test_a_refined_map_gives_the_coarse_maps_values_at_its_points(paper):
+    """The dense map evaluated by the engine: at the coarse grid's points, the coarse values."""
+    def columns(spec):
+        got: list[dict] = []
+        run_workspace(paper, parse_grid(spec), scheduler="synchronous", chunk_size=20,
+                      on_chunk=lambda c, cols: got.append(cols))
+        return {k: np.concatenate([g[k] for g in got]) for k in got[0]}
+
+    coarse, fine = columns(SMALL), columns(refine_grid_spec(SMALL, 3))
+    assert fine["x"].size == 10 * 7 * 3 * 4
+    keys = ["x", "depth", "pitch"] + [k for k in coarse if k.startswith("arm_")]
+    assert len(keys) == 5
+    where = {tuple(np.round([fine[k][i] for k in keys], 9)): i for i in range(fine["x"].size)}
+    rows = [where[tuple(np.round([coarse[k][i] for k in keys], 9))]
+            for i in range(coarse["x"].size)]
+    for k in ("hct_alpha_max", "hct_alpha_min", "free_alpha_max", "hct_margin"):
+        np.testing.assert_allclose(fine[k][rows], coarse[k], rtol=1e-9, atol=1e-9, err_msg=k)
+    np.testing.assert_array_equal(fine["hct_fits"][rows], coarse["hct_fits"])
