@@ -15,7 +15,8 @@
    2b. the same on a denser map of the same study (``--dense K``: x and depth
    steps divided by K, built as a ``--grid`` spec; K = 3 gives 1,031,632
    configurations, a few seconds of chunk CPU, where Dask's fixed cost per map
-   is a smaller share);
+   is a smaller share), with the engine's chunks and with chunks of 32768
+   (``--dense-chunk-sizes``; Dask's CPU per chunk against the workers' balance);
 3. how the batch's cost per configuration grows with the number of actuators
    (paper_planar with extra thrusters and cables: F_q has C(m, 2) facet pairs
    for m actuators on the vehicle's 3 rows).
@@ -108,7 +109,8 @@ def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[tuple[str
     """
     grid = parse_grid(spec)  # the path of hctctrl workspace --grid
     n = grid.size(system)
-    keys = [(c, e) for c in sizes for e in engines]
+    keys = [(c, e) for c in sizes for e in engines  # synchronous once: it has no Dask cost
+            if c == sizes[0] or e[0] != "synchronous"]
     print(f"grid {spec}: {n:,} configurations x 2 systems; chunk targets "
           f"{', '.join(str(c) for c in sizes)}; load before: {_load()}")
     runs: dict[tuple[int, tuple[str, int | None]], list[dict]] = {k: [] for k in keys}
@@ -176,6 +178,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--chunk-sizes", default=str(CHUNK_TARGET),
                         help="comma-separated chunk targets to compare, interleaved "
                              f"(default {CHUNK_TARGET}, the engine's)")
+    parser.add_argument("--dense-chunk-sizes", default=f"{CHUNK_TARGET},32768",
+                        help="chunk targets to compare on the dense map, interleaved (default "
+                             f"{CHUNK_TARGET},32768: does a quarter of the chunks' Dask cost "
+                             "pay on a map of a million configurations?)")
     parser.add_argument("--parts", default="1,2,3",
                         help="comma-separated parts to run (default all: 1,2,3)")
     parser.add_argument("--quick", action="store_true",
@@ -193,7 +199,8 @@ def main(argv: list[str] | None = None) -> int:
     if "1" in parts:
         loop_vs_batch(paper, s, args.loop, args.batch, args.repeat, rng)
     if "2" in parts:
-        scaling_parts(paper, s, args.quick, args.dense, args.chunk_sizes, args.repeat)
+        scaling_parts(paper, s, args.quick, args.dense, args.chunk_sizes,
+                      args.dense_chunk_sizes, args.repeat)
     if "3" in parts:
         actuators(paper, s, max(200, args.batch // 10), args.repeat, rng)
     return 0
@@ -225,20 +232,20 @@ def loop_vs_batch(paper: HCTSystem, s: np.ndarray, loop: int, batch: int, repeat
 
 
 def scaling_parts(paper: HCTSystem, s: np.ndarray, quick: bool, factor: int, chunk_sizes: str,
-                  repeat: int) -> None:
+                  dense_chunk_sizes: str, repeat: int) -> None:
     """Part 2: the Dask scaling on the default map and (``factor`` > 1) on the dense map."""
     print("## 2. the default map (HCT + cable-free) through the engine")
     spec = "x=1:49:11,depth=2:22:5,pitch=-0.3:0.3:7,arm=-1.2:1.2:4" if quick else DEFAULT_GRID
     engines = [("synchronous", None), ("local", 1), ("local", 2)]
     if not quick:  # worker processes take seconds to start: not in the smoke test
         engines += [("processes", 1), ("processes", 2)]
-    sizes = [int(v) for v in chunk_sizes.split(",")]
-    scaling(paper, spec, s, engines, sizes, repeat)
+    scaling(paper, spec, s, engines, [int(v) for v in chunk_sizes.split(",")], repeat)
     if factor > 1:
         dense = refine_grid_spec(spec, factor)
         print(f"## 2b. the dense map: the same study, x and depth steps / {factor} "
               f"(--dense {factor}; hctctrl workspace --grid {dense})")
-        scaling(paper, dense, s, engines, sizes, repeat)
+        scaling(paper, dense, s, engines, [int(v) for v in dense_chunk_sizes.split(",")],
+                repeat)
 
 
 def actuators(paper: HCTSystem, s: np.ndarray, k: int, repeat: int,
