@@ -31,10 +31,18 @@ from hctctrl.model.system import HCTSystem
 #: Axis names of a grid spec, in the order of the grid.
 AXES = ("x", "depth", "pitch", "arm")
 
-#: Configurations per chunk (a chunk holds whole (x, depth) cells). On the quiet machine
-#: (2026-12-17, 2 cores) 8192 and 2048 cost the same with one worker, but with 2 thread
-#: workers 2048 scaled 1.36x against 1.58-1.79x for 8192 (many short numpy calls contend for
-#: the GIL); an earlier choice of 2048 came from CPU times measured at load 7-11.
+#: Configurations per chunk (a chunk holds whole (x, depth) cells). A chunk of 8192 is about
+#: 40 ms of CPU in the worker (both systems, one nogil compiled call; the GIL contention of
+#: the earlier numpy path, which argued against 2048, is gone). What the size trades now is
+#: Dask's own CPU per chunk against the balance of the workers at the end of the map: per
+#: chunk about 5-11 ms in this process (client, scheduler, a local cluster's nannies) and,
+#: with worker processes, 6-12 ms in the worker beyond the chunk (2026-12-17, load 2.6-5), i.e.
+#: 15-20 % on top of the chunk's CPU with threads and 35-60 % with processes. 32768 halved
+#: that CPU on a map of 1,031,632 configurations (34 chunks instead of 128) and was faster
+#: there in absolute terms, but leaves the default map with 6 chunks and was slower on it with
+#: 2 workers in the same interleaved run (load 4-5, noisy); 8192 is kept until an idle-machine
+#: run of ``python -m benchmarks.workspace`` (which compares both on the dense map) says
+#: otherwise.
 CHUNK_TARGET = 8192
 
 
