@@ -26,6 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hctctrl._validation import FloatArray
+from hctctrl.allocation.backends.base import BackendStatus
 
 #: A facet binds at ``p`` when its slack is below this times ``|d| + |e^T p|`` [-].
 BIND_TOL = 1e-9
@@ -109,8 +110,23 @@ def certified_on_active_set(hessian: FloatArray, g: FloatArray, a: FloatArray, b
     returned only when it is in the box and every fixed actuator's gradient
     ``(H x + g + A^T y)_i`` points out of the box (to rounding), which
     makes it the QP's optimum (the KKT conditions suffice: the QP is convex).
-    None otherwise.
+    When ``x``'s active set fails that test, the face QP (diagonal ``H``,
+    equalities, a box: the allocator's own class) is solved exactly by the
+    dual Newton solver, whose answer carries its own KKT certificate. None
+    when neither certifies (e.g. a face that misses the box).
     """
+    guess = _on_guessed_set(hessian, g, a, b, lower, upper, x)
+    if guess is not None:
+        return guess
+    from hctctrl.allocation.backends.dualnewton_ import DualNewtonBackend
+
+    res = DualNewtonBackend(g.size, b.size).solve(hessian, g, a, b, lower, upper, True)
+    return res.x if res.status is BackendStatus.SOLVED else None
+
+
+def _on_guessed_set(hessian: FloatArray, g: FloatArray, a: FloatArray, b: FloatArray,
+                    lower: FloatArray, upper: FloatArray, x: FloatArray) -> FloatArray | None:
+    """The face QP's optimum on ``x``'s active set, or None."""
     span = np.maximum(1.0, upper - lower)
     at_lo, at_hi = x <= lower + 1e-6 * span, x >= upper - 1e-6 * span
     y = np.where(at_lo, lower, np.where(at_hi, upper, x))

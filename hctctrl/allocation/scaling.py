@@ -91,7 +91,7 @@ def _on_face(qp: TickQP, precheck: FqPrecheck, chain: BackendChain, lam: float, 
                 failures.append(f"{name} on the face failed ({res.detail or res.status})")
                 continue
             failures.append(f"{name} stopped on the face ({res.detail or res.status}), "
-                            "its active set certified")
+                            "finished exactly and certified")
         if xf is not None and np.isfinite(xf @ xf):
             x[free] = xf
             out = _checked(x, qp, p, tol, name, res.iterations, lam)
