@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"{name} must be >= 1, got {value}")
     if args.systems < 0:
         parser.error(f"--systems must be >= 0, got {args.systems}")
-    systems = [models.paper_planar(), models.spatial_example()]
+    systems = [models.paper_planar(), models.spatial_example(), models.work_class()]
     tests = Path(__file__).resolve().parent.parent / "tests"
     if args.systems and (tests / "random_systems.py").exists():
         sys.path.insert(0, str(tests))
