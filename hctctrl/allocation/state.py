@@ -136,13 +136,10 @@ class AllocatorState:
         """
         q = np.array(self.system.default_configuration(), dtype=float)
         f_q = self.actuation_matrix(q) @ np.clip(self.f_ref, self._lower, self._upper)
-        self._fast_tick = None
-        fast, self._fast = self._fast, False
-        try:
-            for _ in range(2):
-                self.allocate(q, f_q)
-        finally:
-            self._fast = fast
+        self._fast_tick = None  # allocate() takes the general path until it is bound
+        fast = self._fast
+        for _ in range(2):
+            self.allocate(q, f_q)
         if fast:
             self._bind_fast_tick(q, f_q, PrecheckVerdict.CERTIFIED)
             for _ in range(2):
