@@ -54,21 +54,26 @@ class FaultSpec:
     delay: float | None = None
 
     @classmethod
-    def parse(cls, text: str) -> FaultSpec:
-        """``NAME@T`` or ``NAME@T:DELAY`` (seconds), e.g. ``cable_1@20:0.05``."""
+    def parse(cls, text: str, label: str = "fault") -> FaultSpec:
+        """``NAME@T`` or ``NAME@T:DELAY`` (seconds), e.g. ``cable_1@20:0.05``.
+
+        ``label`` is how a message names the value: ``fault`` (the default), or
+        the option the user typed (``--fault`` from the command line).
+        """
         m = _SPEC.match(text.strip())
         if m is None:
-            raise ConfigurationError(f"fault {text!r}: write NAME@T or NAME@T:DELAY, e.g. "
-                                  "cable_1@20:0.05")
+            raise ConfigurationError(f"{label} {text!r}: write NAME@T or NAME@T:DELAY, e.g. "
+                                     "cable_1@20:0.05")
         try:
             t = float(m["t"])
             delay = None if m["delay"] is None else float(m["delay"])
         except ValueError:
-            raise ConfigurationError(f"fault {text!r}: T and DELAY must be numbers of seconds, "
-                                  "e.g. thruster_3@30:0.05") from None
+            raise ConfigurationError(f"{label} {text!r}: T and DELAY must be numbers of "
+                                     "seconds, e.g. thruster_3@30:0.05") from None
         if not (math.isfinite(t) and t >= 0) or (delay is not None
                                                  and not (math.isfinite(delay) and delay >= 0)):
-            raise ConfigurationError(f"fault {text!r}: T and DELAY must be finite and >= 0 [s]")
+            raise ConfigurationError(f"{label} {text!r}: T and DELAY must be finite and >= 0 "
+                                     "[s]")
         return cls(m["name"], t, delay)
 
 

@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-from hctctrl.exceptions import ConfigurationError, ModelError
+from hctctrl.exceptions import ConfigurationError, HCTError, ModelError
 from hctctrl.model.system import HCTSystem, load_system
 
 #: Exit status of ``simulate``, ``campaign`` and ``sweep-force`` when a run the user
@@ -240,6 +240,55 @@ def task_direction(args: argparse.Namespace, system: HCTSystem) -> list[float]:
             f"{system.name} (n_e = {system.n_e}), not all zero; e.g. "
             f"{' '.join(f'{v:g}' for v in up)} (up: z points down)")
     return s
+
+
+def run_length(args: argparse.Namespace) -> float:
+    """The simulated time of each run [s] from ``--duration`` (and ``--control-rate``), checked.
+
+    A run has at most :data:`sim.config.MAX_TICKS` control ticks and at least
+    one; :class:`sim.config.SimConfig` refuses more or less too, but names its
+    fields (``dt``), so the command line checks first and names the options.
+    Without ``--control-rate`` (campaign, sweep-force) the rate is the
+    configuration's.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``duration`` [s] (None: the default run) and, optionally,
+        ``control_rate`` [Hz].
+
+    Returns
+    -------
+    float
+        The duration of each run [s].
+
+    Raises
+    ------
+    ConfigurationError
+        Naming ``--duration`` (and ``--control-rate``), the tick count and the
+        longest or shortest duration allowed.
+    """
+    from hctctrl.sim.config import MAX_TICKS, SimConfig
+
+    base = SimConfig()
+    total = base.total_time() if args.duration is None else float(args.duration)
+    rate = getattr(args, "control_rate", None)
+    hz = 1.0 / base.dt if rate is None else float(rate)
+    given = (f"--duration {total:g} s" if args.duration is not None
+             else f"the default duration ({total:g} s)")
+    at = f"at --control-rate {hz:g} Hz" if rate is not None else f"at the {hz:g} Hz control rate"
+    n = total * hz
+    if n > MAX_TICKS:
+        raise ConfigurationError(
+            f"{given} {at} is {n:.3g} control ticks, more than a run's {MAX_TICKS:.0e}; give "
+            f"--duration {MAX_TICKS / hz:g} or less"
+            + (" or a lower --control-rate" if rate is not None else ""))
+    if round(n) < 1:
+        raise ConfigurationError(
+            f"{given} {at} is shorter than one control period ({1.0 / hz:g} s); give "
+            f"--duration {1.0 / hz:g} or more" + (" or a higher --control-rate" if rate is not None
+                                                   else ""))
+    return total
 
 
 def note_if_shorter_than_settling(total: float, settle: float) -> None:
@@ -495,8 +544,8 @@ def input_file(text: str) -> Path:
 def add_study_args(p: argparse.ArgumentParser) -> None:
     """``--out DIR --scheduler --workers --no-progress`` of the Dask studies (workspace, design).
 
-    Read back with :func:`study_scheduler`; the outputs go into ``--out`` as a
-    set (:func:`staging`, :func:`commit_with_json`).
+    Read back with :func:`study_scheduler` (then :func:`require_study_engine`); the
+    outputs go into ``--out`` as a set (:func:`staging`, :func:`commit_with_json`).
     """
     p.add_argument("--out", required=True, type=output_dir, metavar="DIR",
                    help="output directory (created if needed; the set of an earlier run there "
@@ -511,21 +560,38 @@ def add_study_args(p: argparse.ArgumentParser) -> None:
 
 
 def study_scheduler(args: argparse.Namespace) -> str:
-    """The checked ``--scheduler`` of :func:`add_study_args`, with Dask unless ``synchronous``.
+    """The ``--scheduler`` of :func:`add_study_args`, checked by name only (nothing imported).
 
     Raises
     ------
     HCTError
-        For a scheduler that is neither a known name nor an address, or
-        (:class:`~hctctrl.studies.engine.EngineNotAvailable`) when Dask, the
-        ``scale`` extra, is not installed; each message names the fix.
+        For a scheduler that is neither a known name nor an address (the
+        class of :func:`hctctrl.studies.engine.check_scheduler`), naming
+        ``--scheduler``, the value and the choices.
     """
-    from hctctrl.studies.engine import check_scheduler, require_dask
+    from hctctrl.studies.engine import SCHEDULERS, check_scheduler
 
-    scheduler = check_scheduler(args.scheduler)
+    try:
+        return check_scheduler(args.scheduler)
+    except HCTError as exc:  # the API's message names its argument, scheduler
+        raise type(exc)(f"--scheduler {args.scheduler!r} is not one of {', '.join(SCHEDULERS)} "
+                        "nor an address like tcp://host:8786; e.g. --scheduler synchronous (this "
+                        "process, no Dask)") from None
+
+
+def require_study_engine(scheduler: str) -> None:
+    """Dask, unless ``scheduler`` is ``synchronous``; checked after the cheap checks.
+
+    Raises
+    ------
+    EngineNotAvailable
+        When Dask, the ``scale`` extra, is not installed; the message names
+        the fix.
+    """
     if scheduler != "synchronous":
+        from hctctrl.studies.engine import require_dask
+
         require_dask()
-    return scheduler
 
 
 def add_batch_args(p: argparse.ArgumentParser) -> None:

@@ -19,6 +19,7 @@ from hctctrl.cli._common import (
     int_in,
     note_if_shorter_than_settling,
     progress_bar,
+    run_length,
     system_with_cables,
     write_result_set,
 )
@@ -26,6 +27,7 @@ from hctctrl.cli._common import (
 
 def cmd_campaign(args: argparse.Namespace) -> int:
     """Run the campaign (see :mod:`sim.campaign`)."""
+    run_length(args)  # the option checks before the imports and the system
     from hctctrl.sim.campaign import (
         campaign_figure,
         run_campaign,

@@ -71,14 +71,13 @@ def cmd_capability(args: argparse.Namespace) -> int:
                        f"angles; {hct.name} has n_m = {hct.n_m} joints: give {hct.n_m} "
                        f"comma-separated angles [rad], e.g. {','.join(['0'] * hct.n_m)}")
     s = np.array(task_direction(args, hct), dtype=float)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    free = hct.without_cables()
-    t0 = time.perf_counter()
-    q0 = posture(hct, args.depth, args.pitch, args.arm)
     if args.plane == "xy" and (hct.planar or path_kind == "vehicle"):
         raise HCTError("--plane xy (the horizontal circle of the spatial task) needs a spatial "
                        "model and --path min-norm; drop --plane or change the model/path")
+    out = Path(args.out)  # created by the staging, once the sets are computed
+    free = hct.without_cables()
+    t0 = time.perf_counter()
+    q0 = posture(hct, args.depth, args.pitch, args.arm)
     if path_kind == "vehicle":
         path = vehicle_circle_path(hct, q0, radius=args.radius, n_points=args.points)
     else:

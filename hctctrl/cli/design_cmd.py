@@ -11,6 +11,7 @@ from hctctrl.cli._common import (
     add_study_args,
     commit_with_json,
     progress_bar,
+    require_study_engine,
     staging,
     study_scheduler,
 )
@@ -38,7 +39,8 @@ def cmd_design(args: argparse.Namespace) -> int:
     from hctctrl.studies.design_study import read_study
 
     scheduler = study_scheduler(args)
-    study = read_study(args.study)
+    study = read_study(args.study)  # the file's problems before Dask is imported
+    require_study_engine(scheduler)
     out: Path = args.out
     grid = 1
     for v in study.variables:

@@ -30,9 +30,10 @@ from hctctrl.cli._common import (
     output_dir,
     output_file,
     progress_bar,
+    run_length,
     system_from_args,
 )
-from hctctrl.exceptions import ConfigurationError
+from hctctrl.exceptions import ConfigurationError, SolverNotAvailable
 
 #: Exit status of an interrupted run (as :mod:`hctctrl.cli` uses for Ctrl-C).
 _INTERRUPTED = 130
@@ -100,12 +101,79 @@ def _config(args: argparse.Namespace, planar: bool = True) -> Any:
         force = DEMO_FORCE
     if force is not None:
         overrides["contact"] = ContactParams(force=force)
-    config = SimConfig(**overrides)
-    if args.settle is not None and args.settle >= config.total_time():
+    return SimConfig(**overrides)
+
+
+def _check_options(args: argparse.Namespace) -> list[Any]:
+    """Every check of the options that needs no system, allocator or run; the parsed faults.
+
+    Run first by :func:`cmd_simulate`, so a bad value is refused in the time
+    the imports take, before the system is built and the allocator compiled.
+    Each message names the option as typed, its value and the fix.
+
+    Returns
+    -------
+    list of sim.faults.FaultSpec
+        The ``--fault`` values, parsed (their actuator names are checked once
+        the system is known).
+
+    Raises
+    ------
+    ConfigurationError
+        A malformed or repeated ``--fault``, one at or after the end of the
+        run, ``--solver`` without ``--allocator qp``, ``--video`` without
+        ``--plant mujoco``, ``--frames`` without ``--video``, a run of more
+        than ``MAX_TICKS`` ticks or less than one, ``--settle`` not before
+        the end.
+    SolverNotAvailable
+        A ``--solver`` that is not available here (the API's error class).
+    """
+    from hctctrl.sim.faults import FaultSpec
+
+    faults = [FaultSpec.parse(f, label="--fault") for f in args.fault]
+    if len({f.name for f in faults}) < len(faults):
+        raise ConfigurationError(f"--fault {' --fault '.join(args.fault)}: an actuator breaks "
+                                 "once; give one --fault per actuator")
+    if args.solver is not None:
+        if args.allocator != "qp":
+            raise ConfigurationError(f"--solver {args.solver} applies to --allocator qp only; "
+                                     f"--allocator {args.allocator} solves no QP: drop --solver")
+        check_solver_option(args.solver)
+    if args.video is not None and args.plant != "mujoco":
+        raise ConfigurationError(f"--video {args.video} renders MuJoCo's scene: add --plant "
+                                 "mujoco")
+    if args.frames is not None and args.video is None:
+        raise ConfigurationError(f"--frames {args.frames} saves frames of the video: add "
+                                 "--video FILE (and --plant mujoco)")
+    total = run_length(args)
+    if args.settle is not None and args.settle >= total:
         raise ConfigurationError(f"--settle {args.settle:g} s is not before the end of the "
-                                 f"run ({config.total_time():g} s): give --settle below the "
-                                 "duration")
-    return config
+                                 f"run ({total:g} s): give --settle below the duration")
+    for f in faults:
+        if f.time >= total:  # it would never happen: a slip, not an experiment
+            raise ConfigurationError(
+                f"--fault {f.name}@{f.time:g} is at or after the end of the run "
+                f"({total:g} s), so it would never happen; give a time below "
+                "the duration or a longer --duration")
+    return faults
+
+
+def check_solver_option(name: str) -> str:
+    """``--solver NAME``: a QP backend available here (:class:`SolverNotAvailable` if not).
+
+    Checked by name against :func:`hctctrl.allocation.backends.available_backends`,
+    without building a backend; the message names ``--solver`` (the API's
+    says ``solver = ``).
+    """
+    from hctctrl.allocation.backends import available_backends
+
+    names = available_backends()
+    if name not in names:
+        raise SolverNotAvailable(
+            f"--solver {name!r} is not available here; give one of {', '.join(names)} "
+            "(daqp, proxsuite and osqp come with hctctrl; more qpsolvers backends with pip "
+            "install 'hctctrl[benchmark]')")
+    return name
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -136,6 +204,7 @@ def _simulate(args: argparse.Namespace, written: list[Path], video_written: list
     ``written`` receives the outputs once they are in place, ``video_written``
     the clip once it is (it is written at the end of the first run).
     """
+    faults = _check_options(args)  # everything that needs no system, before it is built
     from hctctrl.allocation.baselines import make_allocator
     from hctctrl.sim.runner import run, write_outputs
 
@@ -145,43 +214,26 @@ def _simulate(args: argparse.Namespace, written: list[Path], video_written: list
         from hctctrl.sim.spatial_task import spatial_components
 
         components = spatial_components()
-    if args.solver is not None and args.allocator != "qp":
-        raise ConfigurationError(f"--solver {args.solver} applies to --allocator qp only; "
-                                 f"--allocator {args.allocator} solves no QP: drop --solver")
     config = _config(args, hct.planar)
+    for f in faults:
+        if f.name not in hct.actuator_names:
+            raise ConfigurationError(f"--fault {f.name}@...: no actuator {f.name!r}; use one of "
+                                     f"{list(hct.actuator_names)}")
+        if args.which == "cable_free" and f.name not in hct.without_cables().actuator_names:
+            raise ConfigurationError(f"--fault {f.name}@{f.time:g}: --no-cables runs the "
+                                     f"cable-free system only, which has no {f.name}; drop "
+                                     "--no-cables or the fault")
     if config.plant == "mujoco":
         from hctctrl.sim.plants.mujoco import import_mujoco
 
         if args.video is not None:  # MuJoCo picks its GL backend when first imported
             os.environ.setdefault("MUJOCO_GL", "egl")
         import_mujoco()  # missing: one line saying what to install, before any run
-    elif args.video is not None:
-        raise ConfigurationError(f"--video {args.video} renders MuJoCo's scene: add --plant "
-                                 "mujoco")
-    if args.frames is not None and args.video is None:
-        raise ConfigurationError(f"--frames {args.frames} saves frames of the video: add "
-                                 "--video FILE (and --plant mujoco)")
-    make_allocator(config.allocator, hct, config.solver)  # a bad solver fails now, not later
-    # the faults are checked before anything is said or run, so a bad one is the only line
-    from hctctrl.sim.faults import FaultHook, FaultSpec
+    # the one expensive check (numba compiles the allocator on a cold cache), so the last:
+    # an allocator this system cannot have (size guard, backend) fails now, not in the run
+    make_allocator(config.allocator, hct, config.solver)
+    from hctctrl.sim.faults import FaultHook
 
-    faults = [FaultSpec.parse(f) for f in args.fault]
-    for f in faults:
-        if f.name not in hct.actuator_names:
-            raise ConfigurationError(f"--fault {f.name}@...: no actuator {f.name!r}; use one of "
-                                     f"{list(hct.actuator_names)}")
-        if f.time >= config.total_time():  # it would never happen: a slip, not an experiment
-            raise ConfigurationError(
-                f"--fault {f.name}@{f.time:g} is at or after the end of the run "
-                f"({config.total_time():g} s), so it would never happen; give a time below "
-                "the duration or a longer --duration")
-        if args.which == "cable_free" and f.name not in hct.without_cables().actuator_names:
-            raise ConfigurationError(f"--fault {f.name}@{f.time:g}: --no-cables runs the "
-                                     f"cable-free system only, which has no {f.name}; drop "
-                                     "--no-cables or the fault")
-    if len({f.name for f in faults}) < len(faults):
-        raise ConfigurationError(f"--fault {' --fault '.join(args.fault)}: an actuator breaks "
-                                 "once; give one --fault per actuator")
     out = Path(args.out)
     if (out / "summary.json").exists():
         print(f"note: {out / 'summary.json'} exists; this run replaces the outputs of the "

@@ -21,6 +21,7 @@ from hctctrl.cli._common import (
     int_in,
     note_if_shorter_than_settling,
     progress_bar,
+    run_length,
     system_with_cables,
     write_result_set,
 )
@@ -44,6 +45,7 @@ def force_range(text: str) -> list[float]:
 
 def cmd_sweep_force(args: argparse.Namespace) -> int:
     """Run the sweep (see :mod:`sim.sweep`)."""
+    run_length(args)  # the option checks before the imports and the system
     from hctctrl.sim.config import SimConfig
     from hctctrl.sim.sweep import (
         CRITERION,

@@ -16,6 +16,7 @@ from hctctrl.cli._common import (
     commit_with_json,
     int_in,
     progress_bar,
+    require_study_engine,
     staging,
     study_scheduler,
     system_from_args,
@@ -38,11 +39,14 @@ def cmd_workspace(args: argparse.Namespace) -> int:
     """Evaluate the grid, write Parquet chunks, workspace.json and the figures (as a set)."""
     from hctctrl.studies.workspace import parse_grid
 
-    pq = _require_pyarrow()
+    # the cheap checks first (names, the grid spec, the system and the direction), then
+    # the imports of what is missing (pyarrow, Dask), then the cluster
     scheduler = study_scheduler(args)
-    system = system_from_args(args)
     grid = parse_grid(args.grid)
+    system = system_from_args(args)
     direction = task_direction(args, system)
+    pq = _require_pyarrow()
+    require_study_engine(scheduler)
     # everything is staged, then moved into place with Ctrl-C held back: an interrupted
     # or failed run leaves the previous set (points/ and workspace.json agree)
     with staging(args.out) as stage:

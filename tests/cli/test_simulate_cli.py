@@ -48,8 +48,13 @@ BAD = [
     (["--duration", "inf"], "argument --duration: 'inf' is not finite"),
     (["--duration", "1e9"], "argument --duration: '1e9' is out of range; give a number > 0 and "
      "<= 10000 s"),
-    (["--duration", "5000"], "a run of 5000 s at dt = 0.001 s is 5e+06 ticks, more than 1e+06"),
-    (["--duration", "1e-5"], "a run of 1e-05 s is shorter than one control period"),
+    # SimConfig said "a run of 5000 s at dt = 0.001 s": dt is no option of the command line
+    (["--duration", "5000"], "--duration 5000 s at --control-rate 1000 Hz is 5e+06 control "
+     "ticks, more than a run's 1e+06; give --duration 1000 or less or a lower --control-rate"),
+    (["--control-rate", "1e5"], "the default duration (50 s) at --control-rate 100000 Hz is "
+     "5e+06 control ticks"),
+    (["--duration", "1e-5"], "--duration 1e-05 s at --control-rate 1000 Hz is shorter than one "
+     "control period (0.001 s); give --duration 0.001 or more"),
     (["--control-rate", "inf"], "argument --control-rate: 'inf' is not finite"),
     (["--control-rate", "0"], "argument --control-rate: '0' is out of range; give a number "
      "between 1 and 100000 Hz"),
@@ -76,7 +81,8 @@ BAD = [
      "10000 s"),
     (["--settle", "60"], "--settle 60 s is not before the end of the run (50 s)"),
     (["--duration", "5", "--settle", "5"], "--settle 5 s is not before the end of the run (5 s)"),
-    (["--solver", "nosuch"], "solver = 'nosuch' is not available"),
+    # the allocator's message names its argument (solver = 'nosuch'), not the option
+    (["--solver", "nosuch"], "--solver 'nosuch' is not available here; give one of "),
 ]
 
 
@@ -219,19 +225,33 @@ def test_bad_fault_or_frames_is_one_line_even_over_an_earlier_run(tmp_path, caps
     assert line.startswith("hctctrl simulate: error: ") and message in line
 
 
-def test_the_api_and_the_cli_give_the_same_error(tmp_path, capsys, no_simulation):
-    """A bad value is a ConfigurationError (a ValueError) with one message, from either side."""
-    from hctctrl.exceptions import ConfigurationError
+def test_the_api_and_the_cli_give_the_same_error_class(tmp_path, capsys, no_simulation):
+    """A bad value is the same error class from either side; each message names what was typed.
+
+    The API names its argument (``SimConfig``'s field, ``fault``, ``solver =``), the
+    command line the option (``--duration``, ``--fault``, ``--solver``).
+    """
+    from hctctrl import Allocator, models
+    from hctctrl.exceptions import ConfigurationError, SolverNotAvailable
     from hctctrl.sim.config import SimConfig
     from hctctrl.sim.faults import FaultSpec
 
-    for call, argv in [(lambda: SimConfig(duration=5000.0), ["--duration", "5000"]),
-                       (lambda: FaultSpec.parse("cable_1@x"), ["--fault", "cable_1@x"])]:
-        with pytest.raises(ConfigurationError) as info:
+    cases = [
+        (lambda: SimConfig(duration=5000.0), ["--duration", "5000"], ConfigurationError,
+         "a run of 5000 s at dt = 0.001 s", "--duration 5000 s at --control-rate 1000 Hz"),
+        (lambda: FaultSpec.parse("cable_1@x"), ["--fault", "cable_1@x"], ConfigurationError,
+         "fault 'cable_1@x'", "--fault 'cable_1@x': T and DELAY must be numbers"),
+        (lambda: Allocator(models.paper_planar(), solver="nosuch"), ["--solver", "nosuch"],
+         SolverNotAvailable, "solver = 'nosuch'", "--solver 'nosuch'"),
+    ]
+    for call, argv, cls, api_says, cli_says in cases:
+        with pytest.raises(cls) as info:
             call()
-        assert isinstance(info.value, ValueError) and not isinstance(info.value, RuntimeError)
+        assert str(info.value).startswith(api_says), info.value
         assert _status(["simulate", "--out", str(tmp_path), "--no-progress", *argv]) == 2
-        assert _one_line(capsys.readouterr().err) == f"hctctrl simulate: error: {info.value}"
+        line = _one_line(capsys.readouterr().err)
+        assert line.startswith(f"hctctrl simulate: error: {cli_says}"), line
+
 
 def test_simulate_runs_a_planar_system_with_the_honest_models(tmp_path):
     """``sim.config.HONEST_MODELS`` (what the benchmarks time) is what simulate runs by default."""
