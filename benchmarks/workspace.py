@@ -9,14 +9,17 @@
 2. the default workspace map (119,952 configurations x 2 systems) through
    :func:`hctctrl.studies.workspace.run_workspace` in this process
    (``synchronous``) and on a local Dask cluster with 1 and 2 workers, as
-   threads (``local``) and as processes (``processes``); cluster start-up and
-   close are reported separately and excluded from the map's time; the CPU
-   outside the chunks per process; the 2 / 1 worker ratios;
+   threads (``local``) and as processes (``processes``); the 1-worker run both
+   on its own chunks (cut for 1 worker, as ``hctctrl workspace --workers 1``
+   does) and on the 2-worker run's chunks (the same map in the same chunks);
+   cluster start-up and close are reported separately and excluded from the
+   map's time; the CPU outside the chunks per process; the 2 / 1 worker ratios;
    2b. the same on a denser map of the same study (``--dense K``: x and depth
    steps divided by K, built as a ``--grid`` spec; K = 3 gives 1,031,632
    configurations, a few seconds of chunk CPU, where Dask's fixed cost per map
-   is a smaller share), with the engine's chunks and with chunks of 32768
+   is a smaller share), with the engine's largest chunk and with 8192
    (``--dense-chunk-sizes``; Dask's CPU per chunk against the workers' balance);
+   then the issue's target (2 / 1 workers on the default map >= 1.7x) line by line;
 3. how the batch's cost per configuration grows with the number of actuators
    (paper_planar with extra thrusters and cables: F_q has C(m, 2) facet pairs
    for m actuators on the vehicle's 3 rows).
@@ -42,6 +45,7 @@ from hctctrl.model.description import Thruster
 from hctctrl.model.system import HCTSystem
 from hctctrl.studies.workspace import (
     CHUNK_TARGET,
+    CHUNKS_PER_WORKER,
     DEFAULT_GRID,
     chunk_configurations,
     chunks_of,
@@ -96,37 +100,53 @@ def _summary_key(summary: dict) -> tuple:
             repr(summary["alpha_max_quantiles_N"]))
 
 
-def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[tuple[str, int | None]],
-            sizes: list[int], repeat: int) -> None:
+Engine = tuple[str, "int | None", "int | None"]  # scheduler, workers, chunks balanced over
+
+
+def _label(engine: Engine) -> str:
+    scheduler, workers, balance = engine
+    same = f", chunks of {balance} workers" if balance else ""
+    return f"{scheduler:11s} workers={workers or 1}{same}"
+
+
+def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[Engine],
+            sizes: list[int], repeat: int) -> dict[tuple[int, str, str], tuple[float, str]]:
     """Time the map of grid ``spec`` on every engine and chunk size, interleaved, and print it.
 
-    Per engine: the map's wall time (submit to last result, no cluster start or
-    close; median [min, max] of ``repeat`` rounds), CPU per chunk in the worker,
-    and where the CPU outside the chunks went (this process: client, scheduler,
-    thread workers, a local cluster's nannies; worker processes beyond their
-    chunks); then the
-    2 / 1 worker ratios, of medians and per round.
+    An engine is (scheduler, workers, balance): ``balance`` None cuts the chunks
+    for the engine's own workers (what ``hctctrl workspace`` does), a number
+    cuts them for that many workers (1 worker on the 2-worker chunks: the same
+    map, the same chunks). Per engine: the map's wall time (submit to last
+    result, no cluster start or close; median [min, max] of ``repeat``
+    rounds), CPU per chunk in the worker, and where the CPU outside the chunks
+    went (this process: client, scheduler, thread workers, a local cluster's
+    nannies; worker processes beyond their chunks); then the 2 / 1 worker
+    ratios, of medians and per round. Returns the ratios of medians by
+    (chunk target, kind, "own" or "same") with a description of the chunks.
     """
     grid = parse_grid(spec)  # the path of hctctrl workspace --grid
     n = grid.size(system)
     keys = [(c, e) for c in sizes for e in engines  # synchronous once: it has no Dask cost
             if c == sizes[0] or e[0] != "synchronous"]
-    print(f"grid {spec}: {n:,} configurations x 2 systems; chunk targets "
-          f"{', '.join(str(c) for c in sizes)}; load before: {_load()}")
-    runs: dict[tuple[int, tuple[str, int | None]], list[dict]] = {k: [] for k in keys}
+    print(f"grid {spec}: {n:,} configurations x 2 systems; largest chunk "
+          f"{', '.join(str(c) for c in sizes)}, at least {CHUNKS_PER_WORKER} chunks per worker; "
+          f"load before: {_load()}")
+    runs: dict[tuple[int, Engine], list[dict]] = {k: [] for k in keys}
     results: set[tuple] = set()
     for _ in range(repeat):  # interleaved: every engine and chunk size once per round
-        for size, (scheduler, workers) in keys:
+        for size, (scheduler, workers, balance) in keys:
             t0 = time.perf_counter()
-            res = run_workspace(system, grid, s, 150.0, scheduler, workers, chunk_size=size)
+            res = run_workspace(system, grid, s, 150.0, scheduler, workers, chunk_size=size,
+                                balance=balance)
             total = time.perf_counter() - t0
             eng = res.summary["engine"]
             results.add(_summary_key(res.summary))
-            runs[(size, (scheduler, workers))].append(
+            runs[(size, (scheduler, workers, balance))].append(
                 {"map": eng["map_s"], "start": eng["startup_s"],
                  "rest": total - eng["startup_s"] - eng["map_s"],
                  "cpu": np.asarray(eng["chunk_cpu_s"]), "wall": np.asarray(eng["chunk_wall_s"]),
-                 "client": eng["client_cpu_s"], "workers": np.asarray(eng["worker_cpu_s"])})
+                 "client": eng["client_cpu_s"], "workers": np.asarray(eng["worker_cpu_s"]),
+                 "sizes": res.summary["chunk_plan"]["configurations_per_chunk"]})
     print(f"load after:  {_load()}")
     print("results (points, task-fit shares, alpha_M quantiles) equal on every engine and chunk "
           f"size: {'yes' if len(results) == 1 else f'NO ({len(results)} different)'}")
@@ -134,7 +154,8 @@ def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[tuple[str
           f"{repeat} interleaved rounds; chunk CPU: thread time in the worker; outside CPU per "
           "map: this process (client, scheduler, a local cluster's nannies; thread workers with "
           "their chunks' CPU subtracted), worker processes beyond their chunks")
-    for (size, (scheduler, workers)), rs in runs.items():
+    for (size, engine), rs in runs.items():
+        scheduler, workers = engine[0], engine[1]
         maps = np.array([r["map"] for r in rs])
         cpu = np.concatenate([r["cpu"] for r in rs])
         w = workers or 1
@@ -144,8 +165,9 @@ def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[tuple[str
         here = np.median([r["client"] - (r["cpu"].sum() if threads else 0.0) for r in rs])
         extra = np.median([r["workers"].sum() - r["cpu"].sum() if r["workers"].size else 0.0
                            for r in rs])
-        print(f"chunks {size:6d} x{len(rs[0]['cpu']):4d}  {scheduler:11s} workers={w}: map "
-              f"{np.median(maps):6.3f} s [{maps.min():6.3f}, {maps.max():6.3f}] "
+        sz = rs[0]["sizes"]
+        print(f"largest {size:6d}: {len(sz):4d} chunks of {min(sz)}-{max(sz)}  {_label(engine)}: "
+              f"map {np.median(maps):6.3f} s [{maps.min():6.3f}, {maps.max():6.3f}] "
               f"({n / np.median(maps):10,.0f} configurations/s x 2 systems); start-up "
               f"{np.median([r['start'] for r in rs]):5.2f} s, close "
               f"{np.median([r['rest'] for r in rs]):5.2f} s")
@@ -153,16 +175,26 @@ def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[tuple[str
               f"{np.median([r['cpu'].sum() for r in rs]):5.2f} s; workers busy {busy:4.0%}; "
               f"map minus chunk CPU per worker {outside:5.3f} s; CPU outside the chunks per map: "
               f"this process {here:5.3f} s, worker processes {extra:5.3f} s")
-    kinds = [k for k in ("local", "processes") if (k, 2) in engines]
+    ratios: dict[tuple[int, str, str], tuple[float, str]] = {}
+    kinds = [k for k in ("local", "processes") if (k, 2, None) in engines]
     for size in sizes:
         for kind in kinds:
-            one = np.array([r["map"] for r in runs[(size, (kind, 1))]])
-            two = np.array([r["map"] for r in runs[(size, (kind, 2))]])
-            paired = one / two
-            print(f"speed-up {kind} 2 workers / 1 worker, chunks {size}, {n:,} "
-                  f"configurations: {np.median(one) / np.median(two):.2f}x (ratio of medians); "
-                  f"per round {np.median(paired):.2f}x [{paired.min():.2f}, {paired.max():.2f}] "
-                  f"(os.cpu_count() = {os.cpu_count()})")
+            two = np.array([r["map"] for r in runs[(size, (kind, 2, None))]])
+            for tag, one_key in (("own", (kind, 1, None)), ("same", (kind, 1, 2))):
+                if (size, one_key) not in runs:
+                    continue
+                one = np.array([r["map"] for r in runs[(size, one_key)]])
+                paired = one / two
+                n1 = len(runs[(size, one_key)][0]["cpu"])
+                n2 = len(runs[(size, (kind, 2, None))][0]["cpu"])
+                what = (f"{n1} / {n2} chunks (each cut for its workers)" if tag == "own"
+                        else f"{n2} chunks both (cut for 2 workers)")
+                ratios[(size, kind, tag)] = (float(np.median(one) / np.median(two)), what)
+                print(f"speed-up {kind} 2 workers / 1 worker, largest chunk {size}, {what}, "
+                      f"{n:,} configurations: {np.median(one) / np.median(two):.2f}x (ratio of "
+                      f"medians); per round {np.median(paired):.2f}x [{paired.min():.2f}, "
+                      f"{paired.max():.2f}] (os.cpu_count() = {os.cpu_count()})")
+    return ratios
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -176,12 +208,12 @@ def main(argv: list[str] | None = None) -> int:
                              "steps divided by this factor (3: 1,031,632 configurations; "
                              "1: the default map only)")
     parser.add_argument("--chunk-sizes", default=str(CHUNK_TARGET),
-                        help="comma-separated chunk targets to compare, interleaved "
+                        help="comma-separated largest chunks to compare, interleaved "
                              f"(default {CHUNK_TARGET}, the engine's)")
-    parser.add_argument("--dense-chunk-sizes", default=f"{CHUNK_TARGET},32768",
-                        help="chunk targets to compare on the dense map, interleaved (default "
-                             f"{CHUNK_TARGET},32768: does a quarter of the chunks' Dask cost "
-                             "pay on a map of a million configurations?)")
+    parser.add_argument("--dense-chunk-sizes", default=f"{CHUNK_TARGET},8192",
+                        help="largest chunks to compare on the dense map, interleaved (default "
+                             f"{CHUNK_TARGET},8192: the engine's and the earlier 8192, four "
+                             "times the chunks and their Dask cost)")
     parser.add_argument("--parts", default="1,2,3",
                         help="comma-separated parts to run (default all: 1,2,3)")
     parser.add_argument("--quick", action="store_true",
@@ -236,16 +268,25 @@ def scaling_parts(paper: HCTSystem, s: np.ndarray, quick: bool, factor: int, chu
     """Part 2: the Dask scaling on the default map and (``factor`` > 1) on the dense map."""
     print("## 2. the default map (HCT + cable-free) through the engine")
     spec = "x=1:49:11,depth=2:22:5,pitch=-0.3:0.3:7,arm=-1.2:1.2:4" if quick else DEFAULT_GRID
-    engines = [("synchronous", None), ("local", 1), ("local", 2)]
+    engines: list[Engine] = [("synchronous", None, None), ("local", 1, None), ("local", 1, 2),
+                             ("local", 2, None)]
     if not quick:  # worker processes take seconds to start: not in the smoke test
-        engines += [("processes", 1), ("processes", 2)]
-    scaling(paper, spec, s, engines, [int(v) for v in chunk_sizes.split(",")], repeat)
+        engines += [("processes", 1, None), ("processes", 1, 2), ("processes", 2, None)]
+    sizes = [int(v) for v in chunk_sizes.split(",")]
+    ratios = scaling(paper, spec, s, engines, sizes, repeat)
     if factor > 1:
         dense = refine_grid_spec(spec, factor)
         print(f"## 2b. the dense map: the same study, x and depth steps / {factor} "
               f"(--dense {factor}; hctctrl workspace --grid {dense})")
         scaling(paper, dense, s, engines, [int(v) for v in dense_chunk_sizes.split(",")],
                 repeat)
+    print(f"## the issue's target: 2 / 1 workers of the local Dask cluster on the default map "
+          f"({parse_grid(spec).size(paper):,} configurations) >= 1.7x; {_load()}")
+    for (size, kind, _tag), (ratio, what) in ratios.items():
+        name = ("threads: --scheduler local, the default of hctctrl workspace" if kind == "local"
+                else "processes: --scheduler processes")
+        print(f"TARGET {kind:9s} ({name}), largest chunk {size}, {what}: {ratio:.2f}x "
+              f"{'(met)' if ratio >= 1.7 else '(missed)'}")
 
 
 def actuators(paper: HCTSystem, s: np.ndarray, k: int, repeat: int,

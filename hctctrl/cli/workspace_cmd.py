@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
 from pathlib import Path
@@ -60,24 +61,30 @@ def _workspace(args: argparse.Namespace, system: Any, grid: Any, direction: list
     import pyarrow as pa
 
     from hctctrl.studies.figures import alpha_map_figure, fit_region_figure
-    from hctctrl.studies.workspace import chunks_of, run_workspace
+    from hctctrl.studies.workspace import run_workspace
 
     points = stage / "points"
     points.mkdir()
-    n_chunks = len(chunks_of(grid, system, args.chunk))
-    header = [f"hctctrl workspace: {grid.size(system):,} configurations x 2 systems (HCT, "
-              f"cable-free) in {n_chunks} chunks, scheduler {scheduler}"]
+    n_chunks = 0
     t0 = time.perf_counter()
-    with progress_bar(n_chunks, "chunks", enable=not args.no_progress) as update:
+    with contextlib.ExitStack() as bars:
+        update: list[Any] = []
+
+        def plan(chunks: list) -> None:  # once the scheduler answered: a refusal stays alone
+            nonlocal n_chunks
+            n_chunks = len(chunks)
+            print(f"hctctrl workspace: {grid.size(system):,} configurations x 2 systems (HCT, "
+                  f"cable-free) in {n_chunks} chunks, scheduler {scheduler}", file=sys.stderr)
+            update.append(bars.enter_context(
+                progress_bar(n_chunks, "chunks", enable=not args.no_progress)))
+
         def write(chunk: object, cols: dict) -> None:
-            if header:  # said once the scheduler answered: a refusal stays the only line
-                print(header.pop(), file=sys.stderr)
             table = pa.table({k: np.asarray(v) for k, v in cols.items()})
             pq.write_table(table, points / f"chunk-{chunk.index:05d}.parquet")  # type: ignore[attr-defined]
-            update(1)
+            update[0](1)
 
         result = run_workspace(system, grid, direction, args.task, scheduler, args.workers,
-                               args.chunk, on_chunk=write)
+                               args.chunk, on_chunk=write, on_plan=plan)
     wall = time.perf_counter() - t0
     summary = dict(result.summary)
     summary["wall_time_s"] = wall
@@ -100,7 +107,7 @@ def _workspace(args: argparse.Namespace, system: Any, grid: Any, direction: list
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``workspace`` subcommand."""
-    from hctctrl.studies.workspace import CHUNK_TARGET, DEFAULT_GRID
+    from hctctrl.studies.workspace import CHUNK_TARGET, CHUNKS_PER_WORKER, DEFAULT_GRID
 
     p = sub.add_parser(
         "workspace", help="wrench-feasible workspace map over vehicle poses (Dask)",
@@ -123,5 +130,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     # a chunk's arrays are built at once by one worker: a million configurations is
     # already hundreds of MB, and more gives no speed (see CHUNK_TARGET for the default)
     p.add_argument("--chunk", type=int_in(1, 1_000_000), default=CHUNK_TARGET,
-                   help="configurations per chunk (whole x-depth cells)")
+                   help="largest chunk [configurations; whole x-depth cells]; the chunks are "
+                   f"equal, at least {CHUNKS_PER_WORKER} per worker and their number a "
+                   f"multiple of the workers (default {CHUNK_TARGET})")
     p.set_defaults(func=cmd_workspace)

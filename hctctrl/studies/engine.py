@@ -15,6 +15,15 @@ temporary of a chunk was a fresh ``mmap`` and page faults (measured 2026-12-17:
 about 39,000 page faults and 162 ms of CPU per chunk of 8192 configurations
 with it, 8,200 and 124 ms without). A value in the environment is still
 passed on.
+
+A local cluster also starts without Dask's diagnostics for the dashboard, which
+it does not open (``dashboard_address=None``): :data:`QUIET` switches off the
+worker's statistical profiler (a sample of the running task's stack every
+10 ms) and slows the event-loop tick, the system monitor and the memory monitor
+(20 ms, 0.5 s, 0.1 s by default). An idle local cluster of 1-2 worker threads
+used 30-80 ms of CPU per second with Dask's defaults and 3-5 ms/s with these
+(2026-12-17, load 2.3); in a map of 0.3-0.6 s that CPU competes with the
+workers for the two cores. A real cluster keeps its own configuration.
 """
 
 from __future__ import annotations
@@ -33,6 +42,15 @@ SCHEDULERS = ("local", "processes", "synchronous")
 
 #: The glibc variable Dask's nanny sets in worker processes; not set by this engine.
 TRIM = "MALLOC_TRIM_THRESHOLD_"
+
+#: Dask configuration of a local cluster: no profiler, slower diagnostics (no dashboard).
+QUIET: dict[str, Any] = {
+    f"distributed.nanny.pre-spawn-environ.{TRIM}": None,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 class EngineNotAvailable(HCTError, ImportError):
@@ -76,12 +94,12 @@ def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
     if scheduler in ("local", "processes"):
         import dask
 
-        with dask.config.set({f"distributed.nanny.pre-spawn-environ.{TRIM}": None}):
+        with dask.config.set(QUIET):  # read when the servers start (and by worker processes)
             cluster = distributed.LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=scheduler == "processes",
                 dashboard_address=None, silence_logs=40,
             )
-        client = distributed.Client(cluster)
+            client = distributed.Client(cluster)
         try:
             yield client
         finally:
@@ -97,6 +115,13 @@ def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
             yield client
         finally:
             client.close()
+
+
+def worker_threads(client: Any) -> int:
+    """Threads of all workers of ``client``'s cluster (1 without Dask: ``client=None``)."""
+    if client is None:
+        return 1
+    return max(1, sum(client.nthreads().values()))
 
 
 @dataclass(frozen=True)
@@ -218,8 +243,8 @@ def map_chunks(
     futures = client.map(timed_call, [func] * n, list(chunks), *[[a] * n for a in shared],
                          pure=False)
     index = {f.key: i for i, f in enumerate(futures)}
-    for fut in distributed.as_completed(futures):
-        record(index[fut.key], fut.result())
+    for fut, timed in distributed.as_completed(futures, with_results=True):
+        record(index[fut.key], timed)  # fetched by the client's event loop as each finished
         fut.release()
     map_s, client_cpu = time.perf_counter() - w0, time.process_time() - c0
     after = _worker_cpu(client)

@@ -31,19 +31,19 @@ from hctctrl.model.system import HCTSystem
 #: Axis names of a grid spec, in the order of the grid.
 AXES = ("x", "depth", "pitch", "arm")
 
-#: Configurations per chunk (a chunk holds whole (x, depth) cells). A chunk of 8192 is about
-#: 40 ms of CPU in the worker (both systems, one nogil compiled call; the GIL contention of
-#: the earlier numpy path, which argued against 2048, is gone). What the size trades now is
-#: Dask's own CPU per chunk against the balance of the workers at the end of the map: per
-#: chunk about 5-11 ms in this process (client, scheduler, a local cluster's nannies) and,
-#: with worker processes, 6-12 ms in the worker beyond the chunk (2026-12-17, load 2.6-5), i.e.
-#: 15-20 % on top of the chunk's CPU with threads and 35-60 % with processes. 32768 halved
-#: that CPU on a map of 1,031,632 configurations (34 chunks instead of 128) and was faster
-#: there in absolute terms, but leaves the default map with 6 chunks and was slower on it with
-#: 2 workers in the same interleaved run (load 4-5, noisy); 8192 is kept until an idle-machine
-#: run of ``python -m benchmarks.workspace`` (which compares both on the dense map) says
-#: otherwise.
-CHUNK_TARGET = 8192
+#: Largest chunk [configurations] (a chunk holds whole (x, depth) cells). A chunk of 8192 is
+#: about 40 ms of CPU in the worker (both systems, nogil compiled calls) and Dask costs a few ms
+#: of CPU per chunk besides (client, scheduler, worker event loop; 3-5 ms with threads at load
+#: 2-4, 2026-12-17), which with 2 workers on 2 cores competes with the chunks. On the map of
+#: 1,031,632 configurations the idle-machine run of 2026-12-17 22:34 scaled 1.87x / 1.71x
+#: (threads / processes) with chunks of 32768 against 1.74x / 1.68x with 8192. A chunk of
+#: 32768 configurations holds about 3 MB of result columns and some 10 MB of temporaries.
+CHUNK_TARGET = 32768
+
+#: Chunks per worker at least, so the map does not end on a long chunk running alone while
+#: the other workers idle (the default map of 119,952 configurations: 16 chunks with 2
+#: workers, not the 4 that CHUNK_TARGET alone gives).
+CHUNKS_PER_WORKER = 8
 
 
 class GridError(HCTError, ValueError):
@@ -207,22 +207,45 @@ class Chunk:
     stop: int
 
 
-def chunks_of(grid: WorkspaceGrid, system: HCTSystem, target: int = CHUNK_TARGET) -> list[Chunk]:
-    """The grid cut into chunks of about ``target`` configurations (whole cells).
+def chunks_of(grid: WorkspaceGrid, system: HCTSystem, target: int = CHUNK_TARGET,
+              workers: int = 1, per_worker: int = CHUNKS_PER_WORKER) -> list[Chunk]:
+    """The grid cut into equal chunks of whole cells, their number a multiple of ``workers``.
 
-    The cells of the last two chunks are cut into four chunks of half the size, so
-    the map does not end on one full chunk running alone while the other workers
-    idle (the tail is at most half a chunk).
+    The number of chunks is the smallest multiple of ``workers`` that is at
+    least ``per_worker * workers`` and keeps every chunk at or below ``target``
+    configurations (no more than the cells; a cell larger than ``target`` is a
+    chunk of its own); the cells are shared out as evenly as possible (chunk
+    sizes differ by at most one cell). Equal chunks
+    in a multiple of the workers end the map with every worker busy to the
+    last chunk, unless the workers' speeds differ.
+
+    Parameters
+    ----------
+    grid : WorkspaceGrid
+    system : HCTSystem
+        The system (its arm's joints give the postures per cell).
+    target : int
+        Largest chunk [configurations] (a cell is never split: a cell larger than
+        ``target`` is one chunk).
+    workers : int
+        Workers (threads of the cluster) the chunks are balanced over (>= 1).
+    per_worker : int
+        Chunks per worker at least (>= 1).
+
+    Returns
+    -------
+    list of Chunk
+        In order of the cells, indexed from 0.
     """
+    for name, value in (("target", target), ("workers", workers), ("per_worker", per_worker)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise HCTError(f"{name} = {value!r} must be an integer >= 1")
     per_cell = grid.pitch.size * grid.postures(system).shape[0]
     cells = grid.x.size * grid.depth.size
-    step = max(1, target // per_cell)
-    starts = list(range(0, cells, step))
-    if len(starts) > 2 and step > 1:
-        tail = starts[-2]
-        half = -(-step // 2)
-        starts = starts[:-2] + list(range(tail, cells, half))
-    return [Chunk(i, a, b) for i, (a, b) in enumerate(zip(starts, starts[1:] + [cells]))]
+    n = max(-(-cells // max(1, target // per_cell)), per_worker * workers)
+    n = min(-(-n // workers) * workers, cells)
+    bounds = [cells * i // n for i in range(n + 1)]
+    return [Chunk(i, a, b) for i, (a, b) in enumerate(zip(bounds[:-1], bounds[1:]))]
 
 
 def chunk_configurations(grid: WorkspaceGrid, system: HCTSystem, chunk: Chunk) -> FloatArray:
@@ -357,7 +380,8 @@ class WorkspaceResult:
 def run_workspace(
     system: HCTSystem, grid: WorkspaceGrid, direction: Any = (0.0, -1.0), task: float = 150.0,
     scheduler: str = "local", workers: int | None = None, chunk_size: int = CHUNK_TARGET,
-    on_chunk: Any = None,
+    on_chunk: Any = None, balance: int | None = None, per_worker: int = CHUNKS_PER_WORKER,
+    on_plan: Any = None,
 ) -> WorkspaceResult:
     """Evaluate the grid on ``system`` and its cable-free version with the engine.
 
@@ -375,9 +399,18 @@ def run_workspace(
     workers : int, optional
         Workers of a local cluster (default: the number of cores).
     chunk_size : int
-        Target configurations per chunk.
+        Largest chunk [configurations] (see :func:`chunks_of`).
     on_chunk : callable, optional
         ``on_chunk(chunk, columns)`` as each chunk finishes (e.g. to write it).
+    balance : int, optional
+        Workers the chunks are balanced over (default: the worker threads of the
+        cluster once connected, 1 for ``synchronous``). Give the same value to
+        compare clusters of different sizes on the same chunks.
+    per_worker : int
+        Chunks per worker at least (see :func:`chunks_of`).
+    on_plan : callable, optional
+        ``on_plan(chunks)`` with the list of chunks, once the scheduler answered and
+        before the first chunk is submitted (e.g. to size a progress bar).
 
     Returns
     -------
@@ -386,7 +419,7 @@ def run_workspace(
     import time
 
     from hctctrl.model.toml_io import description_to_toml
-    from hctctrl.studies.engine import client_for, map_chunks
+    from hctctrl.studies.engine import client_for, map_chunks, worker_threads
 
     s = np.asarray(direction, dtype=float).ravel()
     if s.size != system.n_e or not np.all(np.isfinite(s)) or not np.any(s):
@@ -399,7 +432,7 @@ def run_workspace(
     study = StudyArgs(description_to_toml(system.description),
                       description_to_toml(system.without_cables().description),
                       grid, tuple(float(v) for v in s), float(task))
-    chunks = chunks_of(grid, system, chunk_size)
+    chunks: list[Chunk] = []
     maps = CellMaps.empty(grid)
     alpha: dict[str, list[np.ndarray]] = {"hct": [], "free": []}
     fits = {"hct": 0, "free": 0, "both": 0}
@@ -418,12 +451,17 @@ def run_workspace(
 
     t0 = time.perf_counter()
     with client_for(scheduler, workers) as client:
+        threads = worker_threads(client)
+        chunks[:] = chunks_of(grid, system, chunk_size, balance or threads, per_worker)
+        if on_plan is not None:
+            on_plan(chunks)
         if client is not None:  # each worker imports, builds the systems, loads the kernels
             client.run(_warm_worker, study)
         t1 = time.perf_counter()
         times = map_chunks(client, evaluate_chunk, chunks, study, done=done)
     elapsed = time.perf_counter() - t0
     share = {k: v / points if points else float("nan") for k, v in fits.items()}
+    per_cell = grid.pitch.size * grid.postures(system).shape[0]
     summary = {
         "system": system.name,
         "points_evaluated": points,
@@ -444,7 +482,11 @@ def run_workspace(
         "grid_shape": [grid.x.size, grid.depth.size, grid.pitch.size,
                        grid.postures(system).shape[0]],
         "chunks": len(chunks),
-        "engine": {"scheduler": scheduler, "workers": workers,
+        "chunk_plan": {"largest_chunk": chunk_size, "balanced_over_workers": balance or threads,
+                       "chunks_per_worker_at_least": per_worker,
+                       "configurations_per_chunk": [(c.stop - c.start) * per_cell
+                                                    for c in chunks]},
+        "engine": {"scheduler": scheduler, "workers": workers, "worker_threads": threads,
                    "startup_s": t1 - t0,  # cluster start and worker warm-up
                    "elapsed_s": elapsed,
                    "map_s": times.map_s,  # the map alone: no cluster start or close

@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from hctctrl.studies.engine import TRIM, client_for, map_chunks
+from hctctrl.studies.engine import TRIM, client_for, map_chunks, worker_threads
 
 
 def _trim() -> str | None:
@@ -22,6 +22,21 @@ def test_worker_processes_keep_glibcs_dynamic_mmap_threshold(monkeypatch):
         values = list(client.run(_trim).values())
     assert values == [None]
     assert _trim() is None  # and this process was not given it either
+
+
+def _diagnostics(dask_worker) -> tuple[bool, bool]:
+    """(the task profiler runs, the event-loop tick is at Dask's 20 ms) in this worker."""
+    return "profile" in dask_worker.periodic_callbacks, dask_worker._tick_interval < 0.1
+
+
+@pytest.mark.parametrize("kind", ["local", "processes"])
+def test_a_local_cluster_runs_without_the_dashboards_diagnostics(kind):
+    """No task profiler and a slow tick in every worker, threads or processes; thread count."""
+    pytest.importorskip("distributed", reason="needs the scale extra: pip install 'hctctrl[scale]'")
+    with client_for(kind, 2) as client:
+        assert list(client.run(_diagnostics).values()) == [(False, False)] * 2
+        assert worker_threads(client) == 2
+    assert worker_threads(None) == 1
 
 
 def _spin(seconds: float) -> float:

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hctctrl.capability import end_effector_force_set
+from hctctrl.exceptions import HCTError
 from hctctrl.studies.workspace import (
     DEFAULT_GRID,
     GridError,
@@ -45,18 +46,40 @@ def test_grid_parsing_and_chunks_cover_every_configuration(paper):
             parse_grid(bad)
 
 
-def test_the_last_chunks_are_halved(paper):
-    """Whole cells in order, none twice; the cells of the last two chunks in four halves."""
-    g = parse_grid("x=1:49:51,depth=2:22:21,pitch=-0.3:0.3:7,arm=-1.2:1.2:4")
-    chunks = chunks_of(g, paper, target=8192)
-    step = 8192 // (7 * 16)
+@settings(max_examples=200, deadline=None)
+@given(n_x=st.integers(1, 30), n_depth=st.integers(1, 30), n_pitch=st.integers(1, 5),
+       target=st.integers(1, 400), workers=st.integers(1, 5), per_worker=st.integers(1, 10))
+def test_chunks_are_equal_whole_cells_in_a_multiple_of_the_workers(paper, n_x, n_depth,
+                                                                    n_pitch, target, workers,
+                                                                    per_worker):
+    """Cells in order, none twice; sizes within one cell; the fewest chunks the rules allow."""
+    g = parse_grid(f"x=1:49:{n_x},depth=2:22:{n_depth},pitch=-0.3:0.3:{n_pitch},arm=fixed")
+    cells, per_cell = n_x * n_depth, n_pitch
+    chunks = chunks_of(g, paper, target=target, workers=workers, per_worker=per_worker)
     sizes = [c.stop - c.start for c in chunks]
+    assert chunks[0].start == 0 and chunks[-1].stop == cells
     assert [c.start for c in chunks[1:]] == [c.stop for c in chunks[:-1]]
-    assert chunks[0].start == 0 and chunks[-1].stop == 51 * 21
-    assert sizes[:-4] == [step] * (len(chunks) - 4)
-    assert max(sizes[-4:]) == -(-step // 2) and sum(sizes[-4:]) == 51 * 21 - step * (
-        len(chunks) - 4)
     assert [c.index for c in chunks] == list(range(len(chunks)))
+    assert min(sizes) >= 1 and max(sizes) - min(sizes) <= 1
+    assert max(sizes) * per_cell <= max(target, per_cell)  # never above target but a lone cell
+    n = len(chunks)
+    assert n == cells or (n % workers == 0 and n >= per_worker * workers)
+    fewer = n - workers  # the next multiple down breaks a rule
+    assert n == cells or fewer < per_worker * workers or -(-cells // fewer) * per_cell > max(
+        target, per_cell)
+
+
+def test_the_default_map_is_cut_for_the_workers(paper):
+    """119,952 configurations: 16 chunks of 67 or 66 cells for 2 workers, 8 for 1; errors."""
+    g = parse_grid(DEFAULT_GRID)
+    two = chunks_of(g, paper, workers=2)
+    assert len(two) == 16 and {c.stop - c.start for c in two} == {66, 67}
+    assert len(chunks_of(g, paper, workers=1)) == 8
+    for kw, msg in (({"workers": 0}, "workers = 0 must be an integer >= 1"),
+                    ({"target": 0.5}, "target = 0.5 must be an integer >= 1"),
+                    ({"per_worker": True}, "per_worker = True must be")):
+        with pytest.raises(HCTError, match=msg):
+            chunks_of(g, paper, **kw)
 
 
 def test_chunk_equals_the_point_by_point_force_sets(paper):
