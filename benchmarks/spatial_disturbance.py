@@ -1,14 +1,17 @@
-"""The spatial loop with and without the filter's disturbance state, on both plants.
+"""The spatial loop's sensor sets and filters, on both plants.
 
-Run: ``python -m benchmarks.spatial_disturbance [--duration S] [--plants P,P]``
-(MuJoCo needs the ``[mujoco]`` extra). Three measurements on the spatial
-example, HCT system, the spatial defaults of ``hctctrl simulate`` (nominal
-truth, lags, ideal sensors, 150 N, seed 0):
+Run: ``python -m benchmarks.spatial_disturbance [--duration S] [--plants P,P]
+[--configs C,C]`` (MuJoCo needs the ``[mujoco]`` extra). Three measurements
+on the spatial example, HCT system, the spatial settings of ``hctctrl
+simulate`` (nominal truth, lags, ideal sensors, 150 N, seed 0):
 
 1. **Tracking**: force and path RMS error after settling, infeasible ticks,
-   the largest speed, for the plain filter (the default,
-   ``spatial_components()``) and the one with the lumped disturbance state
-   (``spatial_components(disturbance=True)``), on each plant.
+   the largest speed, for each configuration of :data:`CONFIGS` (the sensor
+   set: the pose sensor alone, or with the DVL and the gyro,
+   ``spatial_components(velocity=...)``; the filter: plain, or with the
+   lumped disturbance state, ``disturbance=...``; and the observer inertia
+   of its feed-forward, ``ControllerParams.disturbance_inertia``: the
+   model's M or the rigid bodies' M_RB), on each plant.
 2. **Inertia ratio**: the eigenvalues of ``M_RB^-1 M`` at the start posture,
    ``M`` the controller's mass matrix (added mass included) and ``M_RB`` the
    rigid bodies' alone, which is MuJoCo's (its fluid model adds no added
@@ -17,8 +20,9 @@ truth, lags, ideal sensors, 150 N, seed 0):
    observer that feeds ``-M a_d`` forward with a model inertia above the
    plant's turns the inertia error into a lagged copy of its own command.
 3. **Diagnosis on our own plant**: the lightweight plant with the added mass
-   removed (drag and current kept; the controller's model unchanged), both
-   filters: whether the inertia error alone reproduces what MuJoCo shows.
+   removed (drag and current kept; the controller's model unchanged), each
+   configuration: whether the inertia error alone reproduces what MuJoCo
+   shows.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ import numpy as np
 from benchmarks._timing import machine
 from hctctrl import HCTSystem, models
 from hctctrl.sim.config import SimConfig
+from hctctrl.sim.controller import ControllerParams
 from hctctrl.sim.environment import MovingContact
 from hctctrl.sim.frames import PlanarFrame
 from hctctrl.sim.plants.base import Plant
@@ -40,7 +45,23 @@ from hctctrl.sim.plants.lightweight import LightweightPlant
 from hctctrl.sim.runner import run
 from hctctrl.sim.spatial_task import spatial_components
 
-FILTERS = {"plain": False, "disturbance": True}
+#: name -> (velocity sensors, disturbance state, observer inertia)
+CONFIGS: dict[str, tuple[bool, bool, str]] = {
+    "pose, plain": (False, False, "model"),
+    "pose, disturbance M": (False, True, "model"),
+    "pose, disturbance M_RB": (False, True, "rigid"),
+    "pose+dvl+gyro, plain": (True, False, "model"),
+    "pose+dvl+gyro, disturbance M": (True, True, "model"),
+    "pose+dvl+gyro, disturbance M_RB": (True, True, "rigid"),
+}
+
+
+def _setup(name: str, duration: float | None, **config: Any) -> tuple[SimConfig, Any]:
+    """``(SimConfig, Components)`` of the configuration ``name`` of :data:`CONFIGS`."""
+    velocity, disturbance, inertia = CONFIGS[name]
+    cfg = SimConfig(duration=duration, controller=ControllerParams(disturbance_inertia=inertia),
+                    **config)
+    return cfg, spatial_components(disturbance=disturbance, velocity=velocity)
 
 
 def rigid_bodies(system: HCTSystem) -> HCTSystem:
@@ -68,14 +89,14 @@ def _header(first: str) -> None:
     print("|---|---|---|---|---|---|---|")
 
 
-def tracking(plants: list[str], duration: float | None) -> None:
-    """Both filters on each plant."""
+def tracking(plants: list[str], configs: list[str], duration: float | None) -> None:
+    """Each configuration on each plant."""
     system = models.spatial_example()
-    _header("plant, filter")
+    _header("plant, sensors, filter")
     for plant in plants:
-        for name, dist in FILTERS.items():
-            cfg = SimConfig(duration=duration, plant=plant)
-            res = run(system, cfg, "hct", components=spatial_components(disturbance=dist))
+        for name in configs:
+            cfg, comp = _setup(name, duration, plant=plant)
+            res = run(system, cfg, "hct", components=comp)
             print(_row(f"{plant}, {name}", res), flush=True)
 
 
@@ -93,18 +114,18 @@ def inertia_ratio() -> None:
               f"{', '.join(f'{v:.2f}' for v in np.sort(ev))} (largest {ev.max():.2f})")
 
 
-def diagnosis(duration: float | None) -> None:
-    """The lightweight plant without added mass, both filters."""
+def diagnosis(configs: list[str], duration: float | None) -> None:
+    """The lightweight plant without added mass, each configuration."""
     system = models.spatial_example()
     true = rigid_bodies(system)
 
     def plant(s: HCTSystem, c: SimConfig, ct: MovingContact, f: PlanarFrame) -> Plant:
         return LightweightPlant(true, ct, c.current, c.integrator, f)
 
-    _header("lightweight without added mass, filter")
-    for name, dist in FILTERS.items():
-        comp = dataclasses.replace(spatial_components(disturbance=dist), plant=plant)
-        res = run(system, SimConfig(duration=duration), "hct", components=comp)
+    _header("lightweight without added mass: sensors, filter")
+    for name in configs:
+        cfg, comp = _setup(name, duration)
+        res = run(system, cfg, "hct", components=dataclasses.replace(comp, plant=plant))
         print(_row(name, res), flush=True)
 
 
@@ -115,13 +136,18 @@ def main(argv: list[str] | None = None) -> int:
                    help="simulated time per run [s] (default: the task's, 50 s)")
     p.add_argument("--plants", default="lightweight,mujoco",
                    help="comma-separated plants (lightweight, mujoco)")
+    p.add_argument("--configs", default=",".join(str(i) for i in range(len(CONFIGS))),
+                   help="comma-separated indices into CONFIGS (default all: "
+                   + "; ".join(f"{i} {n}" for i, n in enumerate(CONFIGS)) + ")")
     args = p.parse_args(argv)
+    names = list(CONFIGS)
+    configs = [names[int(i)] for i in args.configs.split(",") if i]
     print(machine(), f"load average {os.getloadavg()[0]:.2f}")
-    tracking([s for s in args.plants.split(",") if s], args.duration)
+    tracking([s for s in args.plants.split(",") if s], configs, args.duration)
     print()
     inertia_ratio()
     print()
-    diagnosis(args.duration)
+    diagnosis(configs, args.duration)
     print(f"load average at the end {os.getloadavg()[0]:.2f}")
     return 0
 

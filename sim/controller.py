@@ -25,6 +25,21 @@ Every tick, at the estimated state ``(q, qd)`` and force ``F``:
    (campaign seed 4: 18 N of force RMS error before, 5.6 N with this step
    alone, 0.8 N with the posture re-planning as well).
 
+With a filter that estimates a lumped disturbance acceleration ``a_d``, the
+controller feeds ``-M_o a_d`` forward and hands the filter the acceleration
+of its process model, ``M_o^-1 (f_q - C qd - D - Q - J_e^T f_e^d)``, with
+the *observer inertia* ``M_o`` of ``ControllerParams.disturbance_inertia``:
+``"model"`` (default), ``M_o = M``, the controller's own mass matrix;
+``"rigid"``, ``M_o = M_RB``, the rigid bodies' alone (no added mass), the
+lower bound of the plant's inertia whatever its added mass. That is the
+robust disturbance-observer rule: with ``a_d`` read through an inertia
+above the plant's, the observer learns part of the controller's own
+command as a disturbance, late, and feeds it back (a plant without added
+mass, MuJoCo's, runs away: README); with one below it, the part it
+learns is the missing inertia, fed forward with a lag. With ``"rigid"``
+the contact gain handed to the filter is ``-M_RB^-1 J_e^T s`` as well, and
+the anti-windup step uses ``M_RB^-1``.
+
 The null-space posture can be moved smoothly
 (:meth:`MotionForceController.move_posture`), which the posture re-planner
 does from the filter's disturbance estimate (:mod:`sim.posture_replan`).
@@ -38,13 +53,24 @@ import numpy as np
 
 from hctctrl.allocation import AllocationResult
 from hctctrl.allocation.baselines import AnyAllocator
+from hctctrl.exceptions import ConfigurationError
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.frames import PLANAR, PlanarFrame
+
+#: ``ControllerParams.disturbance_inertia``: the observer inertia of the disturbance
+#: feed-forward (module notes).
+DISTURBANCE_INERTIAS = ("model", "rigid")
 
 
 @dataclass(frozen=True)
 class ControllerParams:
-    """Gains: task PD [1/s^2, 1/s], force loop [m/s^2/N, m/s^3/N], posture PD."""
+    """Gains: task PD [1/s^2, 1/s], force loop [m/s^2/N, m/s^3/N], posture PD.
+
+    ``disturbance_inertia`` is the inertia the disturbance feed-forward and
+    the filter's process model read ``a_d`` through (one of
+    :data:`DISTURBANCE_INERTIAS`, module notes); it matters only with a
+    filter that has the disturbance state.
+    """
 
     kp: float = 4.0
     kd: float = 4.0
@@ -55,6 +81,13 @@ class ControllerParams:
     weights: tuple[float, ...] = (1.0, 1.0, 10.0, 10.0, 10.0)
     integral_limit: float = 2000.0  # [N s]
     model_every: int = 4  # refresh M and C qd + D + Q every N ticks (250 Hz at 1 kHz)
+    disturbance_inertia: str = "model"
+
+    def __post_init__(self) -> None:  # noqa: D105
+        if self.disturbance_inertia not in DISTURBANCE_INERTIAS:
+            raise ConfigurationError(
+                f"ControllerParams.disturbance_inertia = {self.disturbance_inertia!r} is "
+                f"unknown; use one of {list(DISTURBANCE_INERTIAS)}")
 
 
 def law_gains(params: ControllerParams, force: float) -> np.ndarray:
@@ -104,6 +137,14 @@ class MotionForceController:
         self.refreshed = False
         self.contact_gain = np.zeros(n)
         self.m_inv: np.ndarray = np.eye(n)
+        # the observer inertia M_o of the disturbance feed-forward (module notes): None is M
+        self._rigid: HCTSystem | None = None
+        if params.disturbance_inertia == "rigid":
+            from hctctrl.model.pinocchio_model import rigid_part  # its M is M_RB
+
+            self._rigid = rigid_part(system)
+        self.m_obs: np.ndarray = np.eye(n)
+        self.m_obs_inv: np.ndarray = np.eye(n)
         # a posture move in progress (move_posture): start, goal, start tick, duration [ticks]
         self._move: tuple[np.ndarray, np.ndarray, int, int] | None = None
         self.windup_ticks = 0  # ticks the force integral was held (allocation infeasible)
@@ -182,7 +223,10 @@ class MotionForceController:
         ``-M a_d`` is fed forward (step 3b): the commanded acceleration is
         ``qdd - a_d``, so that with the disturbance the vehicle moves as the
         law asks; the predicted acceleration handed to the filter is then
-        ``qdd - a_d`` too (the filter adds its own ``a_d``).
+        ``qdd - a_d`` too (the filter adds its own ``a_d``). With the observer
+        inertia ``M_o = M_RB`` (``disturbance_inertia="rigid"``, module notes)
+        ``-M_RB a_d`` is fed forward and the filter is handed
+        ``M_RB^-1 M qdd - a_d``, its process model's response to that f_q.
         """
         p = self.p
         if self._move is not None:
@@ -191,8 +235,13 @@ class MotionForceController:
         if self.refreshed:
             self.mm, self.nonlin, x_e, j_e, jdqd = self.ev.evaluate(q, qd)
             self.m_inv = np.linalg.inv(self.mm)
-            # acceleration per newton of contact force along s: -M^-1 J_e^T s
-            self.contact_gain = -self.m_inv @ (j_e.T @ self.s)
+            if self._rigid is None:
+                self.m_obs, self.m_obs_inv = self.mm, self.m_inv
+            else:
+                self.m_obs = self._rigid.mass_matrix(q)
+                self.m_obs_inv = np.linalg.inv(self.m_obs)
+            # acceleration per newton of contact force along s: -M_o^-1 J_e^T s
+            self.contact_gain = -self.m_obs_inv @ (j_e.T @ self.s)
         else:
             x_e, j_e, jdqd = self.ev.end_effector(q, qd)
         self.ticks += 1
@@ -200,9 +249,15 @@ class MotionForceController:
         integral = self._law(q, qd, f_meas, ref, self.mm, self.nonlin, x_e, j_e, jdqd,
                              self.gains, dt, self.w_inv, self.posture, self.kp_vec,
                              self.integral, qdd, f_q)
+        m_inv = self.m_inv  # the inverse inertia of the filter's process model
         if disturbance is not None:
-            f_q -= self.mm @ disturbance
-            qdd -= disturbance
+            if self._rigid is None:
+                f_q -= self.mm @ disturbance
+                qdd -= disturbance
+            else:  # M_o = M_RB: f_q - M_RB a_d, handed M_RB^-1 (M qdd - M_RB a_d)
+                f_q -= self.m_obs @ disturbance
+                qdd = self.m_obs_inv @ (self.mm @ qdd) - disturbance
+                m_inv = self.m_obs_inv
         res = self.alloc.allocate(q, f_q)
         if res.feasible:
             self.integral = integral
@@ -212,6 +267,6 @@ class MotionForceController:
             # is the one the *achieved* f_q gives, qdd + M^-1 (f_q,achieved - f_q): the
             # part the allocator could not deliver is not a disturbance to learn
             self.windup_ticks += 1
-            qdd += self.m_inv @ (res.achieved - f_q)
+            qdd += m_inv @ (res.achieved - f_q)
         self.last_acc = qdd
         return f_q, res

@@ -11,7 +11,10 @@ with white acceleration noise ``sigma_acc`` and force random-walk noise
 v``, ``v ~ N(0, R)``, with ``R`` from the estimator's own noise model
 (:class:`EstimatorParams`, not the sensors' truth); the samples that arrive in
 one tick are fused in one update. Built in: ``"pose"`` (x, z, theta),
-``"encoders"`` (joint angles), ``"force"`` (force along s);
+``"encoders"`` (joint angles), ``"force"`` (force along s), and the velocity
+sensors ``"dvl"`` (the rates of the position entries) and ``"gyro"`` (the
+rates of the attitude entries) of the spatial set
+(:mod:`sim.sensors.spatial`), fused when such a sensor is in the run;
 :meth:`StateEstimator.register` adds others.
 
 With ``disturbance=True`` the state is ``x = (q, qd, F, a_d)``: a lumped
@@ -25,14 +28,16 @@ and :meth:`predict` are this class's)::
     qdd = u + a_d + g (F - F_d)          g = -M^-1 J_e^T s
 
 so that a force error is not taken for a disturbance. The controller feeds
-``-M a_d`` forward (:mod:`sim.controller`). A spatial loop runs this filter
-with ``spatial_components(disturbance=True)`` (:mod:`sim.spatial_task`;
-without ``a_d`` by default); the planar honest loop runs
+``-M_o a_d`` forward, ``M_o`` its observer inertia (:mod:`sim.controller`).
+A spatial loop runs this filter by default (:func:`sim.spatial_task.spatial_components`,
+with the DVL and the gyro); the planar honest loop runs
 :class:`sim.disturbance_estimator.DisturbanceEstimator` (with the force
 sensor's bias as well). The estimate's rise time to a step of true
-acceleration, noise-free samples of the default sensors: 2.9 s (63 %),
-8.2 s (95 %) here with ``sigma_dist = 0.006`` (:class:`EstimatorParams`),
-against 0.5 s and 1.0 s for the planar honest filter (0.05, with a DVL).
+acceleration applied after 10 s (the filter settled), noise-free samples of
+the pose, encoders and force sensor: 2.9 s (63 %), 8.2 s (95 %) here with
+``sigma_dist = 0.006`` (:class:`EstimatorParams`); with the DVL and the gyro
+as well 2.75 s and 8.0 s; against 0.5 s and 1.0 s for the planar honest
+filter (0.05, with a DVL).
 """
 
 from __future__ import annotations
@@ -69,8 +74,15 @@ class EstimatorParams:
     planar filter's ``a_d`` fluctuates by 0.0095 m/s^2 in x and z, i.e.
     ``0.0095 / 4 = 2.4 mm``, 7.9 % of its 3 cm USBL; here the pose sensor's
     5 mm asks for ``0.079 * 5 mm * 4 = 0.0016 m/s^2``, which 0.006 gives
-    (0.05 would give 0.014 m/s^2, 70 %). Rise time of the estimate to a
-    step: the module notes.
+    (0.05 would give 0.014 m/s^2, 70 %). With the spatial set's DVL and gyro
+    as well the fluctuation at 0.006 is 0.0011-0.0013 m/s^2 (the rule would
+    allow about 0.008; 0.006 is kept, one value for both sets). Rise time of
+    the estimate to a step: the module notes.
+
+    ``dvl_std`` [m/s] and ``rate_std`` [rad/s] are the velocity sensors'
+    (the spatial set's DVL and gyro): the planar honest filter's figures
+    (:class:`sim.disturbance_estimator.DisturbanceEstimatorParams`, the gyro's
+    bias drift included).
     """
 
     sigma_acc: float = 0.5
@@ -80,6 +92,8 @@ class EstimatorParams:
     pose_pitch_std: float = 0.002
     encoder_std: float = 1e-4
     force_std: float = 1.0
+    dvl_std: float = 0.005
+    rate_std: float = 0.002
 
 
 class StateEstimator:
@@ -123,6 +137,10 @@ class StateEstimator:
         joints = idx[frame.joints]
         self.register("encoders", joints, [params.encoder_std] * len(joints))
         self.register("force", [self.i_f], [params.force_std])
+        vel = idx[frame.position] + n  # the velocity sensors read qd
+        self.register("dvl", vel, [params.dvl_std] * len(vel))
+        rates = idx[frame.attitude] + n
+        self.register("gyro", rates, [params.rate_std] * len(rates))
         self.use_compiled_steps()
 
     def use_compiled_steps(self) -> None:

@@ -30,7 +30,10 @@ import numpy as np
 
 from hctctrl.model.collision import check_collisions
 from hctctrl.model.system import HCTSystem
+from hctctrl.sim.config import SimConfig
 from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.sensors.base import Sensor
+from hctctrl.sim.sensors.spatial import spatial_sensors
 from hctctrl.sim.task import CircleTask, TaskParams, search_posture
 
 
@@ -138,24 +141,48 @@ def spatial_capable_posture(system: HCTSystem, q_start: np.ndarray, force: float
     return found.q, found.alpha_max
 
 
-def spatial_components(disturbance: bool = False) -> Any:
-    """:class:`sim.loop.Components` of a spatial run: this frame, task and posture search.
+def spatial_components(disturbance: bool = True, velocity: bool = True) -> Any:
+    """:class:`sim.loop.Components` of a spatial run: this frame, task, posture search, sensors.
+
+    The defaults (what ``hctctrl simulate`` runs on a spatial system) are the
+    pose sensor with the DVL and the gyro, fused by the filter with the lumped
+    disturbance state, whose estimate the controller feeds forward through its
+    observer inertia (``ControllerParams.disturbance_inertia``, the model's M
+    by default). Measured on both plants (README, "The spatial example on
+    MuJoCo", 50 s): MuJoCo, whose fluid loads are 2.5-4 times the model's
+    and whose bodies have no added mass, 1.4 cm of path RMS with them against
+    8.8 cm with the pose sensor and the plain filter; the lightweight plant as
+    good as before.
 
     Parameters
     ----------
     disturbance : bool
         Run the filter with the lumped disturbance state
         (:func:`sim.loop.disturbance_estimator`; the controller feeds the
-        estimated unmodelled load forward) instead of the plain one. Off by
-        default: on the spatial example it adds the estimate's noise on the
-        nominal plant, and on MuJoCo, whose bodies have no added mass (their
-        inertia down to 1/4.2 of the model's), the loop with it oscillates and
-        runs away (README, "The spatial example on MuJoCo").
+        estimated unmodelled load forward) instead of the plain one. Without
+        a velocity sensor and with the model's M as observer inertia it makes
+        MuJoCo run away (the model's inertia is up to 4.2 times MuJoCo's):
+        there the rigid bodies' M_RB is the observer inertia that holds.
+    velocity : bool
+        Add the velocity sensors, a DVL and a gyro (:mod:`sim.sensors.spatial`),
+        to the pose, encoders and force sensor; the filter fuses them.
     """
-    from hctctrl.sim.loop import Components, default_estimator, disturbance_estimator
+    from hctctrl.sim.loop import (
+        Components,
+        default_estimator,
+        default_sensors,
+        disturbance_estimator,
+    )
 
     return Components(frame=SPATIAL, task=SpatialCircleTask, posture=spatial_posture,
-                      estimator=disturbance_estimator if disturbance else default_estimator)
+                      estimator=disturbance_estimator if disturbance else default_estimator,
+                      sensors=velocity_sensors if velocity else default_sensors)
+
+
+def velocity_sensors(system: HCTSystem, config: SimConfig, frame: PlanarFrame
+                     ) -> list[Sensor]:
+    """The sensor factory of ``spatial_components(velocity=True)``: with the DVL and gyro."""
+    return spatial_sensors(config.sensors, config.navigation, system.n_m, frame, velocity=True)
 
 
 def spatial_posture(system: HCTSystem, q_start: np.ndarray, force: float, params: TaskParams,

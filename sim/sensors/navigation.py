@@ -1,4 +1,4 @@
-"""Realistic planar navigation and wrist sensors: USBL, DVL, IMU, depth, encoders, force.
+"""Realistic navigation and wrist sensors: USBL, DVL, IMU (and its gyro), depth, encoders, force.
 
 Each sensor measures the *true* state (:class:`sim.plants.base.PlantState`) at
 its own rate with its own noise; drifting biases are random walks advanced by
@@ -25,6 +25,11 @@ encoders    250 Hz   joint angles, 1.1e-4 rad                             14-bit
 force       250 Hz   force along s, 0.5 N + bias: N(0, 0.5 N) left after  sealed 6-axis wrist
                      the tare, random walk 0.02 N/s^0.5                   sensor (assumption)
 ==========  =======  ==================================================  =====================
+
+The planar set is :func:`navigation_sensors`. The DVL and the gyro (the
+IMU's rate channel alone, :class:`GyroSensor`) also serve the spatial frame:
+:func:`sim.sensors.spatial.spatial_sensors` adds them to the spatial pose
+sensor, with these rates and noise figures.
 """
 
 from __future__ import annotations
@@ -99,13 +104,19 @@ class UsblSensor:
 
 
 class DvlSensor:
-    """Vehicle velocity (x, z) in the world [m/s] (``name = "dvl"``)."""
+    """Vehicle velocity in the world [m/s] (``name = "dvl"``).
+
+    The rates of the frame's position entries: (x, z) for the planar frame,
+    (x, y, z) for the spatial one; the DVL's body-frame velocity turned into
+    the world by its AHRS, as the module table says, ``dvl_std`` per axis.
+    """
 
     name = "dvl"
 
     def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
         self.frame, self.rate = frame, float(params.dvl_rate)
-        self.noise = GaussianNoise([params.dvl_std] * 2)
+        n_pos = frame.position.stop - frame.position.start
+        self.noise = GaussianNoise([params.dvl_std] * n_pos)
 
     def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
         """Velocity plus noise."""
@@ -128,6 +139,32 @@ class ImuSensor:
         b = self.bias.advance(state.t, rng)
         i = self.index
         return np.array([state.q[i], state.qd[i]]) + b + self.noise.sample(rng)
+
+
+class GyroSensor:
+    """Attitude rates [rad/s] with drifting biases (``name = "gyro"``): the IMU's rate channel.
+
+    The rates of the frame's attitude entries (roll, pitch and yaw rates for
+    the spatial frame, the AHRS's body rates turned into the attitude's
+    rates), each with the IMU's rate noise ``rate_std`` and bias random walk
+    ``rate_bias_walk`` at ``imu_rate`` (the module table). For a frame whose
+    attitude is measured elsewhere (the spatial pose sensor) this is the
+    IMU without its attitude channel.
+    """
+
+    name = "gyro"
+
+    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+        self.rate = float(params.imu_rate)
+        self.index = frame.attitude
+        n = frame.attitude.stop - frame.attitude.start
+        self.noise = GaussianNoise([params.rate_std] * n)
+        self.bias = _Walk(np.full(n, params.rate_bias_walk))
+
+    def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
+        """Attitude rates plus bias plus noise."""
+        b = self.bias.advance(state.t, rng)
+        return state.qd[self.index] + b + self.noise.sample(rng)
 
 
 class DepthSensor:

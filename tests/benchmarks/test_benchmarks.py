@@ -53,7 +53,9 @@ def test_closed_loop_benchmark_runs(capsys):
 def test_spatial_disturbance_benchmark_runs(capsys):
     from benchmarks import spatial_disturbance
 
-    assert spatial_disturbance.main(["--duration", "0.2", "--plants", "lightweight"]) == 0
+    assert spatial_disturbance.main(["--duration", "0.2", "--plants", "lightweight",
+                                     "--configs", "0,5"]) == 0
     out = capsys.readouterr().out
-    assert "| lightweight, plain |" in out and "| lightweight, disturbance |" in out
-    assert "spatial_example: eig(M_RB^-1 M)" in out and "| disturbance |" in out
+    assert "| lightweight, pose, plain |" in out
+    assert "| lightweight, pose+dvl+gyro, disturbance M_RB |" in out
+    assert "spatial_example: eig(M_RB^-1 M)" in out and "| pose+dvl+gyro, disturbance M_RB |" in out

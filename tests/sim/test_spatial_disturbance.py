@@ -6,7 +6,11 @@ nominal model and are not told). With the disturbance state
 (``spatial_components(disturbance=True)``) the filter learns ``w`` (as
 ``M a_d``) and the controller feeds it forward, so the tip holds its
 reference; with the plain filter of the same loop the PD leaves a steady
-offset of about ``a / kp`` (``a`` the tip's share of ``M^-1 w``).
+offset of about ``a / kp`` (``a`` the tip's share of ``M^-1 w``). The same
+holds with the velocity sensors (the spatial default) and with the
+feed-forward through the rigid bodies' inertia M_RB
+(``ControllerParams.disturbance_inertia="rigid"``), which, unlike the
+model's M, also holds a plant that lacks the added mass.
 """
 
 from __future__ import annotations
@@ -16,9 +20,11 @@ import dataclasses
 import numpy as np
 import pytest
 
+from benchmarks.spatial_disturbance import rigid_bodies
 from hctctrl import models
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.config import SimConfig
+from hctctrl.sim.controller import ControllerParams
 from hctctrl.sim.environment import MovingContact
 from hctctrl.sim.estimator import EstimatorParams, StateEstimator
 from hctctrl.sim.frames import PlanarFrame
@@ -60,21 +66,82 @@ class PushedPlant:
         self.inner.step(applied + np.linalg.pinv(jat) @ self.w, dt)
 
 
-def _run(with_disturbance: bool, w: np.ndarray = W, duration: float = 12.0):
+def _run(with_disturbance: bool, w: np.ndarray = W, duration: float = 12.0,
+         velocity: bool = False, inertia: str = "model", true: HCTSystem | None = None):
     """``duration`` s holding the circle's start point (the task never starts), 150 N up.
 
     The estimate's rise time to a step is about 3 s (63 %), 8 s (95 %) with the
-    default ``sigma_dist`` (:class:`sim.estimator.EstimatorParams`).
+    default ``sigma_dist`` (:class:`sim.estimator.EstimatorParams`), with or
+    without the velocity sensors. ``velocity``: the DVL and the gyro;
+    ``inertia``: the observer inertia (``ControllerParams.disturbance_inertia``);
+    ``true``: the plant's system (default: the controller's).
     """
     system = models.spatial_example()
-    cfg = SimConfig(duration=duration, task=TaskParams(t_hold=2.0 * duration))
-    comp = spatial_components(disturbance=with_disturbance)
-    comp = dataclasses.replace(comp, plant=lambda s, c, ct, f: PushedPlant(s, c, ct, f, w))
+    plant_system = system if true is None else true
+    cfg = SimConfig(duration=duration, task=TaskParams(t_hold=2.0 * duration),
+                    controller=ControllerParams(disturbance_inertia=inertia))
+    comp = spatial_components(disturbance=with_disturbance, velocity=velocity)
+    comp = dataclasses.replace(
+        comp, plant=lambda s, c, ct, f: PushedPlant(plant_system, c, ct, f, w))
     loop = build(system, cfg, comp, "hct")
     res = loop.run()
     late = res.log["t"] >= duration - 1.0  # the last second
     path = np.linalg.norm(res.log["x_e"][late] - res.log["x_ref"][late], axis=1)
     return loop, res, late, path
+
+
+def _offset(res, late) -> float:
+    """Norm of the mean tip offset from the reference over ``late`` [m]."""
+    return float(np.linalg.norm((res.log["x_e"][late] - res.log["x_ref"][late]).mean(axis=0)))
+
+
+@pytest.mark.parametrize(("velocity", "inertia"), [(True, "model"), (False, "rigid"),
+                                                   (True, "rigid")])
+def test_load_is_learnt_with_each_sensor_set_and_observer_inertia(velocity, inertia):
+    """The same load, the filter with the DVL and gyro (the default) or the M_RB feed-forward.
+
+    The generalized force learnt, ``M_o a_d`` with the observer inertia M_o
+    (M or M_RB), is within 10 % of ``w``; the mean tip offset over the last
+    second is below the pose sensor's 5 mm noise (measured 0.5-4.4 mm at
+    12 s: the loop's own noise wander, not the load), against the plain
+    filter's 4 cm, with the same sensors (checked here too).
+    """
+    loop, res, late, path = _run(True, velocity=velocity, inertia=inertia)
+    assert res.summary["status"] == "completed"
+    ctrl = loop.controller
+    m_o = ctrl.m_obs if inertia == "rigid" else ctrl.mm
+    w_est = m_o @ loop.estimator.disturbance
+    assert np.linalg.norm(w_est - W) < 0.1 * np.linalg.norm(W)
+    assert _offset(res, late) < 5e-3
+    assert np.sqrt(np.mean((res.log["force"][late] - 150.0) ** 2)) < 2.0
+    if inertia == "model":  # the plain filter with the same sensors: the PD's offset
+        loop_0, res_0, late_0, _ = _run(False, velocity=velocity)
+        assert not loop_0.estimator.has_disturbance
+        assert _offset(res_0, late_0) > 3e-2
+
+
+def test_rigid_observer_inertia_holds_a_plant_without_added_mass():
+    """A plant whose inertia is the rigid bodies' (MuJoCo's kind): M_RB holds, M runs away.
+
+    The lightweight plant without added mass (drag, buoyancy and current
+    kept; :func:`benchmarks.spatial_disturbance.rigid_bodies`), pushed by
+    ``w``, the pose-only filter with the disturbance state. Fed forward
+    through the model's M, which is up to 4.2 times the plant's inertia,
+    the loop learns its own command as a disturbance and runs away (measured:
+    90 N of force RMS error and a 42 cm offset over the last second at 12 s,
+    speeds up to 4.5 m/s or rad/s); through M_RB, the lower bound of the
+    plant's inertia, it holds (0.2 N, 0.9 mm).
+    """
+    true = rigid_bodies(models.spatial_example())
+    for inertia, holds in (("rigid", True), ("model", False)):
+        loop, res, late, path = _run(True, inertia=inertia, true=true)
+        force_rms = float(np.sqrt(np.mean((res.log["force"][late] - 150.0) ** 2)))
+        fast = float(np.abs(res.log["qd"]).max())
+        if holds:
+            assert res.summary["status"] == "completed"
+            assert force_rms < 2.0 and _offset(res, late) < 5e-3 and fast < 0.5
+        else:
+            assert force_rms > 20.0 or fast > 1.0 or res.summary["status"] != "completed"
 
 
 def test_pushed_plant_adds_exactly_w():
