@@ -4,7 +4,8 @@ The equations of filterpy's ``KalmanFilter.predict`` and ``update`` (the
 Joseph form of the covariance update), in two numba kernels over the filter's
 own arrays, so a tick pays one call instead of a dozen numpy calls:
 
-* :func:`predict`: ``x = F x + B u``; ``P = F P F' + Q``;
+* :func:`predict`: ``x = F x + B u``; ``P = F P F' + Q`` (``u`` optionally
+  shifted by ``- g c``, the estimator's contact term, in the same call);
 * :func:`update`: ``y = z - H x``; ``S = H P H' + R``; ``K = P H' S^-1``;
   ``x = x + K y``; ``P = (I - K H) P (I - K H)' + K R K'``.
 
@@ -54,15 +55,28 @@ def _sparse_right_t(a, b, out):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def predict_kernel(x, p, f, b, u, q, x_out):  # pragma: no cover - compiled
-    """``x_out = F x + B u``; ``P <- F P F' + Q`` (in place)."""
+def predict_kernel(x, p, f, b, u, g, c, q, x_out):  # pragma: no cover - compiled
+    """``x_out = F x + B (u - g c)``; ``P <- F P F' + Q`` (in place).
+
+    ``g`` (dim_u,) and the scalar ``c`` shift the input (the contact term of
+    :meth:`sim.estimator.StateEstimator.predict`); an empty ``g`` leaves ``u``
+    as it is. ``u - g c`` is rounded as numpy rounds it (a product, then a
+    difference).
+    """
     n, m = f.shape[0], b.shape[1]
+    w = np.empty(m)
+    if g.shape[0]:
+        for k in range(m):
+            w[k] = u[k] - g[k] * c
+    else:
+        for k in range(m):
+            w[k] = u[k]
     for i in range(n):
         v = 0.0
         for k in range(n):
             v += f[i, k] * x[k]
         for k in range(m):
-            v += b[i, k] * u[k]
+            v += b[i, k] * w[k]
         x_out[i] = v
     fp = np.empty((n, n))
     _sparse_left(f, p, fp)  # F P
@@ -140,8 +154,12 @@ def fits(kf: Any) -> bool:
             and float(kf.alpha) == 1.0 and kf.P.flags.writeable)
 
 
-def predict(kf: Any, u: np.ndarray) -> None:
-    """Filterpy's ``kf.predict(u=u)`` in one compiled call (``fits(kf)`` must hold).
+#: The empty shift of :func:`predict` (no contact term).
+NO_SHIFT = np.zeros(0)
+
+
+def predict(kf: Any, u: np.ndarray, g: np.ndarray = NO_SHIFT, c: float = 0.0) -> None:
+    """Filterpy's ``kf.predict(u=u - g * c)`` in one compiled call (``fits(kf)`` must hold).
 
     Parameters
     ----------
@@ -149,9 +167,14 @@ def predict(kf: Any, u: np.ndarray) -> None:
         The filter; its ``x`` is replaced and its ``P`` updated in place.
     u : numpy.ndarray
         Control input (dim_u,), float64.
+    g : numpy.ndarray
+        Shift of the input per unit of ``c`` (dim_u,), float64; empty (the
+        default) for none.
+    c : float
+        Its scale.
     """
     x = np.empty(kf.x.shape[0])
-    predict_kernel(kf.x, kf.P, kf.F, kf.B, u, kf.Q, x)
+    predict_kernel(kf.x, kf.P, kf.F, kf.B, u, g, float(c), kf.Q, x)
     kf.x = x
 
 
@@ -179,10 +202,12 @@ def warm_up(kf: Any) -> None:
     n = kf.x.shape[0]
     x, p = np.zeros(n), np.eye(n)
     u = np.zeros(kf.B.shape[1])
-    predict_kernel(x, p, kf.F, kf.B, u, kf.Q, np.empty(n))
+    for g in (NO_SHIFT, np.zeros(kf.B.shape[1])):
+        predict_kernel(x, p, kf.F, kf.B, u, g, 0.0, kf.Q, np.empty(n))
     h = np.zeros((1, n))
     h[0, 0] = 1.0
     update_kernel(x, p, np.zeros(1), h, np.eye(1), np.empty(n), -1)
     ro = np.zeros(kf.B.shape[1])  # a read-only input (a view the controller shares)
     ro.setflags(write=False)
-    predict_kernel(x, p, kf.F, kf.B, ro, kf.Q, np.empty(n))
+    for g in (NO_SHIFT, np.zeros(kf.B.shape[1])):
+        predict_kernel(x, p, kf.F, kf.B, ro, g, 0.0, kf.Q, np.empty(n))

@@ -260,6 +260,12 @@ class StateEstimator:
     def predict(self, acc: np.ndarray) -> None:
         """Time update with the predicted acceleration ``acc`` (n_q,)."""
         g = self._g
+        if self.compiled:  # u = acc - g F_d inside the compiled step (the same rounding)
+            if g is None:
+                self._kalman.predict(self.kf, acc)
+            else:
+                self._kalman.predict(self.kf, acc, g, self.f_d)
+            return
         u = acc if g is None else acc - g * self.f_d  # qdd = u + a_d + g (F - F_d)
         self._time_update(u)  # x = F x + B u;  P = F P F' + Q
 

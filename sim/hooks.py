@@ -5,11 +5,18 @@ Faults, recorders and guards are hooks: each gets the :class:`sim.loop.Loop`
 change a component (``loop.allocator.set_available(...)``) in ``on_tick``, or
 stop the run by raising :class:`hctctrl.exceptions.SimulationError`, which the
 loop records as the run's status (the log is kept up to that tick).
+
+A hook whose ``on_tick`` has nothing to do for a while may say so with an
+integer attribute ``next_tick``: the loop then does not call its ``on_tick``
+at the ticks ``k < next_tick`` (:class:`HookSchedule`; the hook sets it in
+``on_start`` and in ``on_tick``, and the loop reads it again after every call
+it made). Hooks without it are called at every tick, in their order.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Protocol
 
 from hctctrl.exceptions import SimulationError
@@ -76,3 +83,36 @@ class DivergenceGuard:
 
     def on_end(self, loop: Loop) -> None:
         """Nothing to do."""
+
+
+class HookSchedule:
+    """The hooks :meth:`sim.loop.Loop.run` calls at a tick: all but those asleep.
+
+    Built after every hook's ``on_start``. At tick ``k`` the loop calls
+    :meth:`plan` when ``k >= wake`` and then every hook of :attr:`current`,
+    in order: the hooks without ``next_tick`` and those whose ``next_tick
+    <= k`` (module notes), the same calls in the same order as calling every
+    hook whose ``on_tick`` does something at ``k``.
+
+    Parameters
+    ----------
+    hooks : sequence of TickHook
+        In the order they are called.
+    """
+
+    def __init__(self, hooks: Sequence[TickHook]) -> None:
+        self.hooks = list(hooks)
+        self.sleepers = [h for h in self.hooks if hasattr(h, "next_tick")]
+        self.current = self.hooks
+        self.wake: float = 0  # the next tick at which current must be planned again
+
+    def plan(self, k: int) -> None:
+        """Set :attr:`current` and :attr:`wake` for tick ``k``."""
+        if not self.sleepers:
+            self.current, self.wake = self.hooks, math.inf
+            return
+        self.current = [h for h in self.hooks if getattr(h, "next_tick", k) <= k]
+        if any(h.next_tick <= k for h in self.sleepers):
+            self.wake = k + 1  # a sleeper runs now: its next_tick changes in its on_tick
+        else:
+            self.wake = min(h.next_tick for h in self.sleepers)

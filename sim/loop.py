@@ -36,7 +36,7 @@ from hctctrl.sim.disturbance_estimator import DisturbanceEstimator
 from hctctrl.sim.environment import MovingContact
 from hctctrl.sim.estimator import StateEstimator
 from hctctrl.sim.frames import PLANAR, PlanarFrame
-from hctctrl.sim.hooks import DivergenceGuard, TickHook
+from hctctrl.sim.hooks import DivergenceGuard, HookSchedule, TickHook
 from hctctrl.sim.log import TickLog
 from hctctrl.sim.metrics import summarize
 from hctctrl.sim.plants.base import Plant
@@ -45,11 +45,17 @@ from hctctrl.sim.posture_replan import PostureReplanner
 from hctctrl.sim.sensors.base import Sensor, ticks_between_samples
 from hctctrl.sim.sensors.navigation import navigation_sensors
 from hctctrl.sim.sensors.planar import planar_sensors
+from hctctrl.sim.sensors.schedule import SampleSchedule
 from hctctrl.sim.task import CircleTask, TaskParams, capable_posture
 from hctctrl.sim.truth import Truth, nominal_truth, perturbed_truth, truth_rng
 
 #: Allocation status -> the small integer stored in the log's ``status`` channel.
 STATUS_CODES = {s: i for i, s in enumerate(AllocationStatus)}
+
+#: What samples at one tick (:meth:`Loop.run`): the names the filter fuses, their
+#: (sensor, generator) pairs in the same order, and the logged (sensor, generator, lane).
+SamplePlan = tuple[tuple[str, ...], tuple[tuple[Sensor, np.random.Generator], ...],
+                   tuple[tuple[Sensor, np.random.Generator, np.ndarray], ...]]
 
 PlantFactory = Callable[[HCTSystem, SimConfig, MovingContact, PlanarFrame], Plant]
 ActuatorFactory = Callable[[HCTSystem, SimConfig], ActuatorBank]
@@ -241,20 +247,36 @@ class Loop:
         feasible = log.add_channel("feasible", (), bool)
         for h in hooks:
             h.on_start(self)
+        ticking = HookSchedule(hooks)  # after on_start: the hooks' next_tick are set
         plant, bank, est, ctrl, task = (self.plant, self.actuators, self.estimator,
                                         self.controller, self.task)
         frame = self.frame
-        sched = []  # (sensor, its generator, ticks between samples, name, log channel or None)
-        for sensor, rng in zip(self.sensors, self.sensor_rngs):
-            every = ticks_between_samples(sensor.rate, cfg.dt)
-            fused = est.knows(sensor.name)
-            lane = None
-            if not fused:  # a sensor the estimator does not use: its samples go to the log
+        # the sensors due at each tick, tabulated (sim.sensors.schedule): per due set, the
+        # names and (sensor, generator) pairs the filter fuses (in the sensors' order, so the
+        # samples are concatenated as before) and the (sensor, generator, lane) logged
+        fused_s: list[bool] = []
+        lanes: list[np.ndarray] = []
+        for sensor in self.sensors:
+            lane: np.ndarray | None = None
+            if not est.knows(sensor.name):  # the estimator does not use it: samples to the log
                 # its shape from one sample drawn with a throwaway generator
                 shape = np.shape(sensor.measure(plant.state(), np.random.default_rng(0)))
                 lane = log.add_channel(f"sensor_{sensor.name}", shape)
                 lane[:] = np.nan
-            sched.append((sensor, rng, every, sensor.name, lane))
+            fused_s.append(lane is None)
+            lanes.append(lane if lane is not None else np.zeros(0))
+        sensors, rngs = self.sensors, self.sensor_rngs
+
+        def sampling(due: tuple[int, ...]) -> SamplePlan | None:
+            if not due:
+                return None
+            fused = tuple(i for i in due if fused_s[i])
+            return (tuple(sensors[i].name for i in fused),
+                    tuple((sensors[i], rngs[i]) for i in fused),
+                    tuple((sensors[i], rngs[i], lanes[i]) for i in due if not fused_s[i]))
+
+        schedule = SampleSchedule([(ticks_between_samples(sensor.rate, cfg.dt), i)
+                                   for i, sensor in enumerate(self.sensors)], sampling)
         dt, substeps = cfg.dt, cfg.substeps
         # a filter with a lumped disturbance: fed forward by the controller
         dist = est if est.has_disturbance else None
@@ -264,6 +286,8 @@ class Loop:
         l_fqd, l_fqa, l_cmd, l_app = (ch["f_q_desired"], ch["f_q_achieved"], ch["f_a_command"],
                                       ch["f_a_applied"])
         l_time = ch["alloc_time"]
+        optimal = AllocationStatus.OPTIMAL
+        code_optimal = STATUS_CODES[optimal]
         n_done = 0
         error: SimulationError | None = None
         wall0 = time.perf_counter()
@@ -272,16 +296,14 @@ class Loop:
                 t = k * dt
                 st = plant.state()
                 est.predict(ctrl.last_acc)
-                names, zs = [], []
-                for sensor, rng, every, name, lane in sched:
-                    if k % every == 0:
-                        if lane is None:
-                            names.append(name)
-                            zs.append(sensor.measure(st, rng))
-                        else:
-                            lane[k] = sensor.measure(st, rng)
-                if names:
-                    est.update(tuple(names), np.concatenate(zs))
+                plan = schedule.due(k)
+                if plan is not None:
+                    names, fused, logged = plan
+                    if names:
+                        est.update(names, np.concatenate([sensor.measure(st, rng)
+                                                          for sensor, rng in fused]))
+                    for sensor, rng, lane in logged:
+                        lane[k] = sensor.measure(st, rng)
                 ref = task.reference(t)
                 q_est, qd_est, f_est = est.q, est.qd, est.force  # the controller's view
                 f_q, res = ctrl.step(q_est, qd_est, f_est, ref, dt,
@@ -302,17 +324,23 @@ class Loop:
                 l_fqa[k] = res.achieved
                 l_cmd[k] = res.f_a
                 l_app[k] = bank.applied
-                status[k] = STATUS_CODES[res.status]
+                code = res.status
+                status[k] = code_optimal if code is optimal else STATUS_CODES[code]
                 feasible[k] = res.feasible
                 l_time[k] = res.solve_time
                 n_done = k + 1
-                for i in range(substeps):
-                    if i:
-                        st = plant.state()
+                if substeps == 1:
                     plant.step(bank.step(res.f_a, sub_dt, st), sub_dt)
+                else:
+                    for i in range(substeps):
+                        if i:
+                            st = plant.state()
+                        plant.step(bank.step(res.f_a, sub_dt, st), sub_dt)
                 if progress is not None and k % 1000 == 999:
                     progress(1000)
-                for h in hooks:
+                if k >= ticking.wake:
+                    ticking.plan(k)
+                for h in ticking.current:
                     h.on_tick(self, k, t)
         except SimulationError as exc:
             error = exc

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -125,6 +126,14 @@ class PostureReplanner:
         self._grid = np.zeros((0, 0))
         self._offsets = np.zeros((0, 2))
         self._free = np.zeros(0, dtype=bool)
+        #: no re-plan before this tick (:class:`sim.hooks.HookSchedule` skips the calls)
+        self.next_tick = 0
+
+    def _set_next_tick(self, dt: float) -> None:
+        """The first tick that can re-plan, two ticks early: :meth:`on_tick` decides exactly."""
+        nxt = self._next - 1e-12  # on_tick re-plans at k once (k + 1) dt >= nxt
+        self.next_tick = (max(0, math.floor(nxt / dt) - 2) if math.isfinite(nxt)
+                          else sys.maxsize)
 
     def on_start(self, loop: Loop) -> None:
         """The grid, the tip offset of each grid posture, the collision mask (once); compile."""
@@ -133,6 +142,7 @@ class PostureReplanner:
         active = (self.p.enabled and sys_.planar and isinstance(loop.estimator,
                                                                 DisturbanceEstimator))
         self._next = self.p.first if active else math.inf
+        self._set_next_tick(loop.config.dt)
         if not active:
             return
         pitches = np.linspace(-tp.pitch_limit, tp.pitch_limit, self.p.steps)
@@ -156,6 +166,7 @@ class PostureReplanner:
         if t_next < self._next - 1e-12:
             return
         self._next = t_next + self.p.every
+        self._set_next_tick(loop.config.dt)
         self.replan(loop, t_next)
 
     def on_end(self, loop: Loop) -> None:

@@ -85,9 +85,11 @@ class CircleTask:
         a, w, al = self.angle(t)
         r = self.p.radius
         c, s = math.cos(a), math.sin(a)
-        ref = np.array([[self.centre[0] + r * c, self.centre[1] + r * s],
-                        [-r * w * s, r * w * c],
-                        [-r * al * s - r * w * w * c, r * al * c - r * w * w * s]])
+        # Python floats (the centre's float64 values, the same arithmetic), one flat array
+        cx, cz = float(self.centre[0]), float(self.centre[1])
+        ref = np.array((cx + r * c, cz + r * s,
+                        -r * w * s, r * w * c,
+                        -r * al * s - r * w * w * c, r * al * c - r * w * w * s)).reshape(3, 2)
         return ref
 
     def z_ref(self, t: float) -> tuple[float, float]:
