@@ -17,8 +17,10 @@
    2b. the same on a denser map of the same study (``--dense K``: x and depth
    steps divided by K, built as a ``--grid`` spec; K = 3 gives 1,031,632
    configurations, a few seconds of chunk CPU, where Dask's fixed cost per map
-   is a smaller share), with the engine's largest chunk and with 8192
-   (``--dense-chunk-sizes``; Dask's CPU per chunk against the workers' balance);
+   is a smaller share), with the engine's chunk plan and with a largest chunk of
+   8192 (``--dense-plans``; Dask's CPU per chunk against the workers' balance);
+   the default map compares chunk plans too (``--plans``: 4 and 8 chunks per
+   worker at least by default);
    then the issue's target (2 / 1 workers on the default map >= 1.7x) line by line;
 3. how the batch's cost per configuration grows with the number of actuators
    (paper_planar with extra thrusters and cables: F_q has C(m, 2) facet pairs
@@ -110,8 +112,12 @@ def _label(engine: Engine) -> str:
 
 
 def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[Engine],
-            sizes: list[int], repeat: int) -> dict[tuple[int, str, str], tuple[float, str]]:
-    """Time the map of grid ``spec`` on every engine and chunk size, interleaved, and print it.
+            plans: list[tuple[int, int]], repeat: int,
+            ) -> dict[tuple[tuple[int, int], str, str], tuple[float, str]]:
+    """Time the map of grid ``spec`` on every engine and chunk plan, interleaved, and print it.
+
+    A plan is (largest chunk, chunks per worker at least), see
+    :func:`hctctrl.studies.workspace.chunks_of`.
 
     An engine is (scheduler, workers, balance): ``balance`` None cuts the chunks
     for the engine's own workers (what ``hctctrl workspace`` does), a number
@@ -122,26 +128,25 @@ def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[Engine],
     went (this process: client, scheduler, thread workers, a local cluster's
     nannies; worker processes beyond their chunks); then the 2 / 1 worker
     ratios, of medians and per round. Returns the ratios of medians by
-    (chunk target, kind, "own" or "same") with a description of the chunks.
+    (plan, kind, "own" or "same") with a description of the chunks.
     """
     grid = parse_grid(spec)  # the path of hctctrl workspace --grid
     n = grid.size(system)
-    keys = [(c, e) for c in sizes for e in engines  # synchronous once: it has no Dask cost
-            if c == sizes[0] or e[0] != "synchronous"]
-    print(f"grid {spec}: {n:,} configurations x 2 systems; largest chunk "
-          f"{', '.join(str(c) for c in sizes)}, at least {CHUNKS_PER_WORKER} chunks per worker; "
-          f"load before: {_load()}")
-    runs: dict[tuple[int, Engine], list[dict]] = {k: [] for k in keys}
+    keys = [(c, e) for c in plans for e in engines  # synchronous once: it has no Dask cost
+            if c == plans[0] or e[0] != "synchronous"]
+    print(f"grid {spec}: {n:,} configurations x 2 systems; chunk plans (largest chunk, at least "
+          f"per worker) {', '.join(f'{a}/{b}' for a, b in plans)}; load before: {_load()}")
+    runs: dict[tuple[tuple[int, int], Engine], list[dict]] = {k: [] for k in keys}
     results: set[tuple] = set()
     for _ in range(repeat):  # interleaved: every engine and chunk size once per round
-        for size, (scheduler, workers, balance) in keys:
+        for (size, per_worker), (scheduler, workers, balance) in keys:
             t0 = time.perf_counter()
             res = run_workspace(system, grid, s, 150.0, scheduler, workers, chunk_size=size,
-                                balance=balance)
+                                balance=balance, per_worker=per_worker)
             total = time.perf_counter() - t0
             eng = res.summary["engine"]
             results.add(_summary_key(res.summary))
-            runs[(size, (scheduler, workers, balance))].append(
+            runs[((size, per_worker), (scheduler, workers, balance))].append(
                 {"map": eng["map_s"], "start": eng["startup_s"],
                  "rest": total - eng["startup_s"] - eng["map_s"],
                  "cpu": np.asarray(eng["chunk_cpu_s"]), "wall": np.asarray(eng["chunk_wall_s"]),
@@ -154,7 +159,7 @@ def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[Engine],
           f"{repeat} interleaved rounds; chunk CPU: thread time in the worker; outside CPU per "
           "map: this process (client, scheduler, a local cluster's nannies; thread workers with "
           "their chunks' CPU subtracted), worker processes beyond their chunks")
-    for (size, engine), rs in runs.items():
+    for (plan, engine), rs in runs.items():
         scheduler, workers = engine[0], engine[1]
         maps = np.array([r["map"] for r in rs])
         cpu = np.concatenate([r["cpu"] for r in rs])
@@ -166,7 +171,8 @@ def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[Engine],
         extra = np.median([r["workers"].sum() - r["cpu"].sum() if r["workers"].size else 0.0
                            for r in rs])
         sz = rs[0]["sizes"]
-        print(f"largest {size:6d}: {len(sz):4d} chunks of {min(sz)}-{max(sz)}  {_label(engine)}: "
+        print(f"plan {plan[0]}/{plan[1]}: {len(sz):4d} chunks of {min(sz)}-{max(sz)}  "
+              f"{_label(engine)}: "
               f"map {np.median(maps):6.3f} s [{maps.min():6.3f}, {maps.max():6.3f}] "
               f"({n / np.median(maps):10,.0f} configurations/s x 2 systems); start-up "
               f"{np.median([r['start'] for r in rs]):5.2f} s, close "
@@ -175,22 +181,22 @@ def scaling(system: HCTSystem, spec: str, s: np.ndarray, engines: list[Engine],
               f"{np.median([r['cpu'].sum() for r in rs]):5.2f} s; workers busy {busy:4.0%}; "
               f"map minus chunk CPU per worker {outside:5.3f} s; CPU outside the chunks per map: "
               f"this process {here:5.3f} s, worker processes {extra:5.3f} s")
-    ratios: dict[tuple[int, str, str], tuple[float, str]] = {}
+    ratios: dict[tuple[tuple[int, int], str, str], tuple[float, str]] = {}
     kinds = [k for k in ("local", "processes") if (k, 2, None) in engines]
-    for size in sizes:
+    for plan in plans:
         for kind in kinds:
-            two = np.array([r["map"] for r in runs[(size, (kind, 2, None))]])
+            two = np.array([r["map"] for r in runs[(plan, (kind, 2, None))]])
             for tag, one_key in (("own", (kind, 1, None)), ("same", (kind, 1, 2))):
-                if (size, one_key) not in runs:
+                if (plan, one_key) not in runs:
                     continue
-                one = np.array([r["map"] for r in runs[(size, one_key)]])
+                one = np.array([r["map"] for r in runs[(plan, one_key)]])
                 paired = one / two
-                n1 = len(runs[(size, one_key)][0]["cpu"])
-                n2 = len(runs[(size, (kind, 2, None))][0]["cpu"])
+                n1 = len(runs[(plan, one_key)][0]["cpu"])
+                n2 = len(runs[(plan, (kind, 2, None))][0]["cpu"])
                 what = (f"{n1} / {n2} chunks (each cut for its workers)" if tag == "own"
                         else f"{n2} chunks both (cut for 2 workers)")
-                ratios[(size, kind, tag)] = (float(np.median(one) / np.median(two)), what)
-                print(f"speed-up {kind} 2 workers / 1 worker, largest chunk {size}, {what}, "
+                ratios[(plan, kind, tag)] = (float(np.median(one) / np.median(two)), what)
+                print(f"speed-up {kind} 2 workers / 1 worker, plan {plan[0]}/{plan[1]}, {what}, "
                       f"{n:,} configurations: {np.median(one) / np.median(two):.2f}x (ratio of "
                       f"medians); per round {np.median(paired):.2f}x [{paired.min():.2f}, "
                       f"{paired.max():.2f}] (os.cpu_count() = {os.cpu_count()})")
@@ -207,13 +213,18 @@ def main(argv: list[str] | None = None) -> int:
                         help="also time the Dask scaling on the study's grid with x and depth "
                              "steps divided by this factor (3: 1,031,632 configurations; "
                              "1: the default map only)")
-    parser.add_argument("--chunk-sizes", default=str(CHUNK_TARGET),
-                        help="comma-separated largest chunks to compare, interleaved "
-                             f"(default {CHUNK_TARGET}, the engine's)")
-    parser.add_argument("--dense-chunk-sizes", default=f"{CHUNK_TARGET},8192",
-                        help="largest chunks to compare on the dense map, interleaved (default "
-                             f"{CHUNK_TARGET},8192: the engine's and the earlier 8192, four "
-                             "times the chunks and their Dask cost)")
+    parser.add_argument("--map-repeat", type=int, default=5,
+                        help="rounds on the default map (at least --repeat; default 5: it is "
+                             "the map of the issue's 1.7x target and takes about 1 s)")
+    parser.add_argument("--plans", default=f"{CHUNK_TARGET}/{CHUNKS_PER_WORKER},{CHUNK_TARGET}/8",
+                        help="chunk plans to compare on the default map, interleaved, as "
+                             "LARGEST/PER_WORKER (largest chunk [configurations], chunks per "
+                             f"worker at least; default {CHUNK_TARGET}/{CHUNKS_PER_WORKER}, the "
+                             f"engine's, and {CHUNK_TARGET}/8: twice the chunks)")
+    parser.add_argument("--dense-plans", default=f"{CHUNK_TARGET}/{CHUNKS_PER_WORKER},8192/"
+                                                 f"{CHUNKS_PER_WORKER}",
+                        help="chunk plans to compare on the dense map (default the engine's "
+                             "and a largest chunk of 8192: four times the chunks)")
     parser.add_argument("--parts", default="1,2,3",
                         help="comma-separated parts to run (default all: 1,2,3)")
     parser.add_argument("--quick", action="store_true",
@@ -231,8 +242,9 @@ def main(argv: list[str] | None = None) -> int:
     if "1" in parts:
         loop_vs_batch(paper, s, args.loop, args.batch, args.repeat, rng)
     if "2" in parts:
-        scaling_parts(paper, s, args.quick, args.dense, args.chunk_sizes,
-                      args.dense_chunk_sizes, args.repeat)
+        scaling_parts(paper, s, args.quick, args.dense, _plans(args.plans),
+                      _plans(args.dense_plans), args.repeat,
+                      args.repeat if args.quick else max(args.repeat, args.map_repeat))
     if "3" in parts:
         actuators(paper, s, max(200, args.batch // 10), args.repeat, rng)
     return 0
@@ -263,8 +275,18 @@ def loop_vs_batch(paper: HCTSystem, s: np.ndarray, loop: int, batch: int, repeat
           f"{rate_compiled / rate_loop:.1f}x")
 
 
-def scaling_parts(paper: HCTSystem, s: np.ndarray, quick: bool, factor: int, chunk_sizes: str,
-                  dense_chunk_sizes: str, repeat: int) -> None:
+def _plans(text: str) -> list[tuple[int, int]]:
+    """``LARGEST/PER_WORKER,...`` as (largest chunk, chunks per worker at least) pairs."""
+    out = []
+    for item in text.split(","):
+        a, _, b = item.partition("/")
+        out.append((int(a), int(b) if b else CHUNKS_PER_WORKER))
+    return out
+
+
+def scaling_parts(paper: HCTSystem, s: np.ndarray, quick: bool, factor: int,
+                  plans: list[tuple[int, int]], dense_plans: list[tuple[int, int]], repeat: int,
+                  map_repeat: int) -> None:
     """Part 2: the Dask scaling on the default map and (``factor`` > 1) on the dense map."""
     print("## 2. the default map (HCT + cable-free) through the engine")
     spec = "x=1:49:11,depth=2:22:5,pitch=-0.3:0.3:7,arm=-1.2:1.2:4" if quick else DEFAULT_GRID
@@ -272,20 +294,18 @@ def scaling_parts(paper: HCTSystem, s: np.ndarray, quick: bool, factor: int, chu
                              ("local", 2, None)]
     if not quick:  # worker processes take seconds to start: not in the smoke test
         engines += [("processes", 1, None), ("processes", 1, 2), ("processes", 2, None)]
-    sizes = [int(v) for v in chunk_sizes.split(",")]
-    ratios = scaling(paper, spec, s, engines, sizes, repeat)
+    ratios = scaling(paper, spec, s, engines, plans, map_repeat)
     if factor > 1:
         dense = refine_grid_spec(spec, factor)
         print(f"## 2b. the dense map: the same study, x and depth steps / {factor} "
               f"(--dense {factor}; hctctrl workspace --grid {dense})")
-        scaling(paper, dense, s, engines, [int(v) for v in dense_chunk_sizes.split(",")],
-                repeat)
+        scaling(paper, dense, s, engines, dense_plans, repeat)
     print(f"## the issue's target: 2 / 1 workers of the local Dask cluster on the default map "
           f"({parse_grid(spec).size(paper):,} configurations) >= 1.7x; {_load()}")
     for (size, kind, _tag), (ratio, what) in ratios.items():
         name = ("threads: --scheduler local, the default of hctctrl workspace" if kind == "local"
                 else "processes: --scheduler processes")
-        print(f"TARGET {kind:9s} ({name}), largest chunk {size}, {what}: {ratio:.2f}x "
+        print(f"TARGET {kind:9s} ({name}), plan {size[0]}/{size[1]}, {what}: {ratio:.2f}x "
               f"{'(met)' if ratio >= 1.7 else '(missed)'}")
 
 

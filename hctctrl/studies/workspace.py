@@ -41,9 +41,12 @@ AXES = ("x", "depth", "pitch", "arm")
 CHUNK_TARGET = 32768
 
 #: Chunks per worker at least, so the map does not end on a long chunk running alone while
-#: the other workers idle (the default map of 119,952 configurations: 16 chunks with 2
-#: workers, not the 4 that CHUNK_TARGET alone gives).
-CHUNKS_PER_WORKER = 8
+#: the other workers idle (the default map of 119,952 configurations: 8 chunks of about 72 ms
+#: with 2 workers, not the 4 that CHUNK_TARGET alone gives). Equal chunks in a multiple of the
+#: workers leave no tail unless the workers' speeds differ; each task costs Dask about 3-5 ms
+#: of CPU and of latency between a worker's chunks (threads, load 5), while a chunk's own CPU
+#: hardly depends on its size (the default map in 4 to 32 chunks: 0.573-0.596 s).
+CHUNKS_PER_WORKER = 4
 
 
 class GridError(HCTError, ValueError):

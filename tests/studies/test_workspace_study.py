@@ -70,11 +70,12 @@ def test_chunks_are_equal_whole_cells_in_a_multiple_of_the_workers(paper, n_x, n
 
 
 def test_the_default_map_is_cut_for_the_workers(paper):
-    """119,952 configurations: 16 chunks of 67 or 66 cells for 2 workers, 8 for 1; errors."""
+    """119,952 configurations: 8 chunks of 133 or 134 cells for 2 workers, 4 for 1; errors."""
     g = parse_grid(DEFAULT_GRID)
     two = chunks_of(g, paper, workers=2)
-    assert len(two) == 16 and {c.stop - c.start for c in two} == {66, 67}
-    assert len(chunks_of(g, paper, workers=1)) == 8
+    assert len(two) == 8 and {c.stop - c.start for c in two} == {133, 134}
+    assert len(chunks_of(g, paper, workers=1)) == 4
+    assert len(chunks_of(g, paper, workers=2, per_worker=8)) == 16
     for kw, msg in (({"workers": 0}, "workers = 0 must be an integer >= 1"),
                     ({"target": 0.5}, "target = 0.5 must be an integer >= 1"),
                     ({"per_worker": True}, "per_worker = True must be")):
