@@ -71,6 +71,9 @@ TOL = 1e-6  # relative wrench error accepted as "reproduced exactly"
 LOOPS: dict[str, dict[str, str]] = {
     "honest": {"truth": "perturbed", "actuator_model": "real", "sensor_model": "navigation"},
     "ideal": {"truth": "nominal", "actuator_model": "lag", "sensor_model": "ideal"},
+    # the honest loop with first-order actuator lags instead of the real actuator models
+    # (thruster slew and dead band, winch loop): the diagnosis of the 600 N row (README)
+    "honest-lag": {"truth": "perturbed", "actuator_model": "lag", "sensor_model": "navigation"},
 }
 
 
@@ -278,7 +281,36 @@ def open_loop(sets: list[RequestSet]) -> list[dict[str, Any]]:
 CLOSED_KEYS = ["system", "force_N", "method", "status", "force_rms_error_N", "position_rms_error_m",
                "max_force_error_N", "infeasible_ticks", "saturated_ticks", "ticks",
                "real_time_factor", "allocation_median_us", "alpha_max_start_N",
-               "alpha_max_min_along_path_N"]
+               "alpha_max_min_along_path_N", "command_step_max", "command_step_p99",
+               "delivery_gap_p99_N", "delivery_gap_max_N"]
+
+
+def command_delivery(system: HCTSystem, log: dict[str, np.ndarray], settle: float
+                     ) -> dict[str, float]:
+    """How far the command moves per tick, and how far the actuators miss it (after ``settle``).
+
+    ``command_step_max`` / ``_p99``: the largest change of one actuator's command
+    between consecutive ticks [N or N m]; ``delivery_gap_p99_N`` / ``_max_N``: the
+    norm of ``J_a^T(q_est) (f_a_applied - f_a_command)`` [N, N m mixed], the
+    generalized force the actuator models (thruster slew and lag, winches, joint
+    motors) did not deliver of what the allocator commanded.
+    """
+    keep = log["t"] >= settle
+    cmd, app, q = log["f_a_command"][keep], log["f_a_applied"][keep], log["q_est"][keep]
+    empty = {"command_step_max": math.nan, "command_step_p99": math.nan,
+             "delivery_gap_p99_N": math.nan, "delivery_gap_max_N": math.nan}
+    if cmd.shape[0] < 2:
+        return empty
+    step = np.abs(np.diff(cmd, axis=0)).max(axis=1)
+    jat = system.actuation_matrix(q[0])  # filled once; the fill rewrites the q-dependent entries
+    gap = np.empty(cmd.shape[0])
+    for k in range(cmd.shape[0]):
+        system.actuation_matrix_into(q[k], jat)
+        gap[k] = np.linalg.norm(jat @ (app[k] - cmd[k]))
+    return {"command_step_max": float(step.max()),
+            "command_step_p99": float(np.percentile(step, 99)),
+            "delivery_gap_p99_N": float(np.percentile(gap, 99)),
+            "delivery_gap_max_N": float(gap.max())}
 
 
 def closed_loop(forces: Sequence[float], duration: float | None,
@@ -294,7 +326,10 @@ def closed_loop(forces: Sequence[float], duration: float | None,
             for m in METHODS:
                 cfg = SimConfig(duration=duration, contact=ContactParams(force=force),
                                 allocator=m, **LOOPS[loop])  # type: ignore[arg-type]
-                summary = run(models.paper_planar(cables=cables), cfg, m).summary
+                system = models.paper_planar(cables=cables)
+                result = run(system, cfg, m)
+                summary = {**result.summary,
+                           **command_delivery(system, result.log, cfg.settle_time())}
                 rows.append({"system": label, "force_N": force, "method": m,
                              **{k: summary[k] for k in CLOSED_KEYS[3:]}})
     return rows
@@ -304,15 +339,19 @@ def render_closed(rows: list[dict[str, Any]]) -> str:
     """Markdown table of the closed-loop results."""
     lines = ["| system | task force [N] | method | force RMS error [N] | path RMS error [m] | "
              "max force error [N] | infeasible ticks | ticks with a command at a limit | "
-             "allocation median [us] | alpha_M at the start / min along the path [N] | run |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "allocation median [us] | alpha_M at the start / min along the path [N] | "
+             "largest one-tick command change, p99 / max [N] | undelivered wrench "
+             "|J_a^T (applied - command)|, p99 / max [N] | run |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(
             f"| {r['system']} | {r['force_N']:g} | {r['method']} | {r['force_rms_error_N']:.2f} | "
             f"{r['position_rms_error_m']:.4f} | {r['max_force_error_N']:.1f} | "
             f"{r['infeasible_ticks']} of {r['ticks']} | {r['saturated_ticks']} | "
             f"{r['allocation_median_us']:.1f} | {r['alpha_max_start_N']:.0f} / "
-            f"{r['alpha_max_min_along_path_N']:.0f} | {r['status']} |")
+            f"{r['alpha_max_min_along_path_N']:.0f} | {r['command_step_p99']:.1f} / "
+            f"{r['command_step_max']:.1f} | {r['delivery_gap_p99_N']:.1f} / "
+            f"{r['delivery_gap_max_N']:.1f} | {r['status']} |")
     return "\n".join(lines) + "\n"
 
 
@@ -331,7 +370,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="closed-loop task forces [N] (default 150 600 800; none: skip)")
     parser.add_argument("--loop", choices=sorted(LOOPS), default="honest",
                         help="closed loop: honest (hctctrl simulate's default: perturbed "
-                        "truth, real actuators, navigation sensors) or ideal")
+                        "truth, real actuators, navigation sensors), honest-lag (the same with "
+                        "first-order actuator lags) or ideal")
     parser.add_argument("--cable-free-forces", type=float, nargs="*", default=[150.0],
                         help="the same for the cable-free system (default 150; none: skip)")
     args = parser.parse_args(argv)

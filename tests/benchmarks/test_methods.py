@@ -41,3 +41,42 @@ def test_methods_benchmark_rejects_bad_sizes(tmp_path, capsys):
             methods.main([*bad, "--out", str(tmp_path)])
         assert exc.value.code == 2
         assert word in capsys.readouterr().err
+
+
+def test_command_delivery_by_hand():
+    """The one-tick command change and the undelivered wrench, against a hand computation."""
+    import numpy as np
+
+    from benchmarks.methods import command_delivery
+    from hctctrl import models
+
+    system = models.paper_planar()
+    q = system.default_configuration()
+    cmd = np.zeros((4, system.n_a))
+    cmd[2, 0], cmd[3, 4] = 10.0, -25.0  # steps: 0, 10, 25 (the first row is before settle)
+    app = cmd.copy()
+    app[3, 4] += 2.0  # cable_1 delivers 2 N more than commanded at the last tick
+    log = {"t": np.array([0.0, 1.0, 2.0, 3.0]), "f_a_command": cmd, "f_a_applied": app,
+           "q_est": np.tile(q, (4, 1))}
+    out = command_delivery(system, log, settle=1.0)
+    assert out["command_step_max"] == 25.0
+    assert out["command_step_p99"] == np.percentile([10.0, 25.0], 99)
+    gap = 2.0 * np.linalg.norm(system.actuation_matrix(q)[:, 4])
+    assert out["delivery_gap_max_N"] == pytest.approx(gap, rel=1e-12)
+    assert out["delivery_gap_p99_N"] == pytest.approx(np.percentile([0, 0, gap], 99))
+
+
+def test_methods_diagnosis_runs_and_finds_episodes(capsys):
+    """A short run prints the diagnosis; the episode finder, against hand-made ticks."""
+    import numpy as np
+
+    from benchmarks import methods_diagnosis
+
+    t = np.arange(0.0, 12.0, 0.1)
+    inf = np.zeros(t.size, dtype=bool)
+    inf[[20, 72, 80, 105]] = True  # before settle, then 7.2 and 8.0 (one episode), then 10.5
+    assert methods_diagnosis.episode(t, inf, settle=7.0) == pytest.approx((7.1, 9.0))
+    assert methods_diagnosis.episode(t, np.zeros(t.size, dtype=bool), 7.0) is None
+    assert methods_diagnosis.main(["--duration", "0.3", "--force", "150"]) == 0
+    out = capsys.readouterr().out
+    assert "qp: the run ends before the settling time" in out
