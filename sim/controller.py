@@ -145,8 +145,10 @@ class MotionForceController:
             self._rigid = rigid_part(system)
         self.m_obs: np.ndarray = np.eye(n)
         self.m_obs_inv: np.ndarray = np.eye(n)
-        # a posture move in progress (move_posture): start, goal, start tick, duration [ticks]
-        self._move: tuple[np.ndarray, np.ndarray, int, int] | None = None
+        # a posture move in progress (move_posture): start, goal, start tick, duration
+        # [ticks], goal - start
+        self._move: tuple[np.ndarray, np.ndarray, int, int, np.ndarray] | None = None
+        self._step_buf = np.empty(n)  # the move's step, the disturbance's feed-forward
         self.windup_ticks = 0  # ticks the force integral was held (allocation infeasible)
         if self.n_e == 3:
             from hctctrl.sim import _spatial_compiled  # lazy: numba only when a loop runs
@@ -171,7 +173,8 @@ class MotionForceController:
         held (:attr:`posture_mask`), whatever ``goal`` says.
         """
         ticks = max(1, int(round(duration / dt)))
-        self._move = (self.posture.copy(), np.array(goal, dtype=float), self.ticks, ticks)
+        start, end = self.posture.copy(), np.array(goal, dtype=float)
+        self._move = (start, end, self.ticks, ticks, end - start)
 
     def set_posture(self, target: np.ndarray) -> bool:
         """Hold the null-space posture target at ``target`` (n_q,) [m, rad] from now on.
@@ -197,9 +200,11 @@ class MotionForceController:
         return (self._move[1] if self._move is not None else self.posture).copy()
 
     def _advance_move(self) -> None:
-        start, goal, k0, ticks = self._move  # type: ignore[misc]
+        start, _, k0, ticks, delta = self._move  # type: ignore[misc]
         x = min(1.0, (self.ticks - k0) / ticks)
-        self.posture[:] = start + (goal - start) * (x * x * (3.0 - 2.0 * x))
+        # posture = start + (goal - start) s, in place (the same two operations per entry)
+        np.multiply(delta, x * x * (3.0 - 2.0 * x), out=self._step_buf)
+        np.add(start, self._step_buf, out=self.posture)
         if x >= 1.0:
             self._move = None
 
@@ -252,7 +257,7 @@ class MotionForceController:
         m_inv = self.m_inv  # the inverse inertia of the filter's process model
         if disturbance is not None:
             if self._rigid is None:
-                f_q -= self.mm @ disturbance
+                f_q -= np.matmul(self.mm, disturbance, out=self._step_buf)  # f_q -= M a_d
                 qdd -= disturbance
             else:  # M_o = M_RB: f_q - M_RB a_d, handed M_RB^-1 (M qdd - M_RB a_d)
                 f_q -= self.m_obs @ disturbance

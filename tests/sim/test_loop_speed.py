@@ -220,3 +220,36 @@ def test_flat_reference_equals_nested_formula(t, radius, x0, z0):
     ref = task.reference(t)
     assert ref.shape == (3, 2) and ref.flags.c_contiguous
     assert np.array_equal(ref, _nested_reference(task, t))
+
+
+# ------------------------------------------------------------------ controller
+
+
+def test_posture_move_in_place_equals_the_formula():
+    """The in-place move step gives start + (goal - start) * smoothstep, bit for bit."""
+    loop = build(models.paper_planar(), SimConfig(duration=1.0))
+    ctrl = loop.controller
+    start = ctrl.posture.copy()
+    goal = start + np.array([0.0, 0.0, 0.3, -0.7, 0.45])
+    ctrl.move_posture(goal, 0.05, 1e-3)
+    k0 = ctrl.ticks
+    for j in range(60):
+        ctrl.ticks = k0 + j
+        if ctrl._move is None:
+            break
+        ctrl._advance_move()
+        x = min(1.0, j / 50)
+        assert np.array_equal(ctrl.posture, start + (goal - start) * (x * x * (3.0 - 2.0 * x)))
+    assert ctrl._move is None and np.array_equal(ctrl.posture, goal)
+
+
+def test_disturbance_feed_forward_equals_numpy_product():
+    """One controller step with a disturbance: f_q is the law's minus M a_d (numpy's product)."""
+    loop = build(models.paper_planar(), SimConfig(duration=1.0))
+    a, b = loop.controller, build(models.paper_planar(), SimConfig(duration=1.0)).controller
+    q, qd = loop.q0.copy(), np.zeros(5)
+    ref = loop.task.reference(0.0)
+    d = np.array([0.01, -0.02, 0.003, 0.1, -0.05])
+    f_a, _ = a.step(q, qd, 150.0, ref, 1e-3, d)
+    f_b, _ = b.step(q, qd, 150.0, ref, 1e-3, None)
+    assert np.array_equal(f_a, f_b - b.mm @ d)
