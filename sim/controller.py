@@ -55,6 +55,7 @@ from hctctrl.allocation import AllocationResult
 from hctctrl.allocation.baselines import AnyAllocator
 from hctctrl.exceptions import ConfigurationError
 from hctctrl.model.system import HCTSystem
+from hctctrl.sim._inverse import inverse
 from hctctrl.sim.frames import PLANAR, PlanarFrame
 
 #: ``ControllerParams.disturbance_inertia``: the observer inertia of the disturbance
@@ -239,12 +240,12 @@ class MotionForceController:
         self.refreshed = self.ticks % p.model_every == 0
         if self.refreshed:
             self.mm, self.nonlin, x_e, j_e, jdqd = self.ev.evaluate(q, qd)
-            self.m_inv = np.linalg.inv(self.mm)
+            self.m_inv = inverse(self.mm)  # np.linalg.inv's numbers (sim._inverse)
             if self._rigid is None:
                 self.m_obs, self.m_obs_inv = self.mm, self.m_inv
             else:
                 self.m_obs = self._rigid.mass_matrix(q)
-                self.m_obs_inv = np.linalg.inv(self.m_obs)
+                self.m_obs_inv = inverse(self.m_obs)
             # acceleration per newton of contact force along s: -M_o^-1 J_e^T s
             self.contact_gain = -self.m_obs_inv @ (j_e.T @ self.s)
         else:

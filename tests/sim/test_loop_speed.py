@@ -253,3 +253,23 @@ def test_disturbance_feed_forward_equals_numpy_product():
     f_a, _ = a.step(q, qd, 150.0, ref, 1e-3, d)
     f_b, _ = b.step(q, qd, 150.0, ref, 1e-3, None)
     assert np.array_equal(f_a, f_b - b.mm @ d)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(1, 8), st.integers(0, 2**31))
+def test_inverse_is_numpys_inverse_bit_for_bit(n, seed):
+    from hctctrl.sim._inverse import inverse
+
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((n, n))
+    m = a @ a.T + n * np.eye(n)  # an inertia-like SPD matrix
+    assert np.array_equal(inverse(m), np.linalg.inv(m))
+    b = rng.standard_normal((n, n))  # and a general one
+    assert np.array_equal(inverse(b), np.linalg.inv(b))
+
+
+def test_inverse_of_a_singular_matrix_raises_as_numpy():
+    from hctctrl.sim._inverse import inverse
+
+    with pytest.warns(RuntimeWarning), pytest.raises(np.linalg.LinAlgError, match="Singular"):
+        inverse(np.ones((3, 3)))
