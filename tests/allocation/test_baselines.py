@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from hctctrl import AllocationError, AllocationStatus, Allocator
@@ -309,6 +309,9 @@ def test_make_allocator_and_errors(paper):
 # ------------------------------------------------------------ invariants on random systems
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10_000), scale=st.sampled_from([0.5, 1.0, 3.0]))
+# a draw on which WLS stopped at a multiplier of -3.25e-4 (cost 7e-8 above the optimum)
+# while its old stopping rule, 1e-12 max|A^T b|, allowed -8.9e-4: 1000x its rounding bound
+@example(seed=1677, scale=1.0)
 def test_baselines_against_the_qp_on_random_systems(seed, scale):
     """On random planar systems, against our QP's answer to the same request.
 

@@ -43,8 +43,13 @@ from hctctrl.allocation.result import AllocationStatus
 from hctctrl.exceptions import AllocationError
 from hctctrl.model.system import HCTSystem
 
-#: Multipliers above ``-LAMBDA_TOL * max|A^T b|`` count as non-negative (rounding).
-LAMBDA_TOL = 1e-12
+#: Multipliers above ``-LAMBDA_TOL`` times their rounding bound count as non-negative.
+#: The bound is the forward error of ``A^T (b - A u)`` in floating point, ``m eps
+#: |A|^T (|b| + |A| |u|)`` (Higham, *Accuracy and Stability of Numerical Algorithms*,
+#: sec. 3.5), so a multiplier counts as zero only where rounding alone could have made
+#: it negative. A fixed fraction of ``max|A^T b|`` (1e-12, used before) is a thousand
+#: times that bound with ``gamma = 1e6`` and accepted genuinely negative multipliers.
+LAMBDA_TOL = 1.0
 
 
 def wls_active_set(a: FloatArray, b: FloatArray, lower: FloatArray, upper: FloatArray,
@@ -86,7 +91,9 @@ def wls_active_set(a: FloatArray, b: FloatArray, lower: FloatArray, upper: Float
     u[ws > 0] = upper[ws > 0]
     free = ws == 0
     d = b - a @ u
-    tol = LAMBDA_TOL * float(np.max(np.abs(a.T @ b)))
+    abs_a = np.abs(a)
+    abs_b = np.abs(b)
+    rounding = LAMBDA_TOL * a.shape[0] * np.finfo(float).eps
     it = 0
     for it in range(1, max_iterations + 1):
         p = np.zeros(k)
@@ -98,8 +105,9 @@ def wls_active_set(a: FloatArray, b: FloatArray, lower: FloatArray, upper: Float
             d = b - a @ u
             lam = ws * (a.T @ d)  # multipliers of the bounds in the working set
             lam[held] = np.inf  # a held actuator is never released
-            i = int(np.argmin(lam))
-            if lam[i] >= -tol:
+            tol = rounding * (abs_a.T @ (abs_b + abs_a @ np.abs(u)))
+            i = int(np.argmin(lam + tol))
+            if lam[i] >= -tol[i]:
                 return u, ws, it, True
             ws[i] = 0  # release the most negative multiplier
             free[i] = True
