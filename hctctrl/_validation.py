@@ -24,6 +24,14 @@ from hctctrl.exceptions import HCTError, ModelError
 
 FloatArray = NDArray[np.float64]
 
+#: Largest task / contact force [N]. The paper's vehicle pushes 150 N and its cables
+#: hold about 1 kN; 1e5 N (ten tonnes-force) is beyond any UVMS, so more is a slip.
+#: Shared by the command line and the design study file.
+MAX_TASK_FORCE = 1e5
+#: Largest radius of a task circle [m]: the paper's is 1 m; 100 m is beyond any arm
+#: or cable span. Shared by the command line and the design study file.
+MAX_TASK_RADIUS = 100.0
+
 #: numpy dtype kinds accepted as numbers: float, signed and unsigned integer.
 _NUMERIC_KINDS = "fiu"
 

@@ -25,6 +25,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
+from hctctrl._validation import MAX_TASK_FORCE, MAX_TASK_RADIUS
 from hctctrl.exceptions import ConfigurationError, HCTError, ModelError
 from hctctrl.model.system import HCTSystem, load_system
 
@@ -427,9 +428,8 @@ non_negative_int = int_in(0)
 # usually does; the bounds are wide on purpose: they refuse nonsense, not
 # experiments. The reason of each is beside it.
 
-#: Largest task / contact force [N]. The paper's vehicle pushes 150 N and its cables
-#: hold about 1 kN; 1e5 N (ten tonnes-force) is beyond any UVMS, so more is a slip.
-MAX_FORCE = 1e5
+#: Largest task / contact force [N] (the reason: hctctrl._validation.MAX_TASK_FORCE).
+MAX_FORCE = MAX_TASK_FORCE
 #: Task / contact force [N], 0 to :data:`MAX_FORCE`.
 FORCE = float_in(0.0, MAX_FORCE, unit="N")
 #: Simulated time of a run [s]. Above 1e4 s (almost 3 h) a run is no demo; a run is
@@ -450,8 +450,8 @@ SEED = int_in(0, 2**32 - 1)
 DEPTH = float_in(0.0, 11_000.0, low_open=True, unit="m")
 #: Joint angle [rad]: one turn either way; a larger one is usually degrees typed as radians.
 ANGLE = float_in(-2.0 * math.pi, 2.0 * math.pi, unit="rad")
-#: Radius of the task circle [m]: the paper's is 1 m; 100 m is beyond any arm or cable span.
-RADIUS = float_in(0.0, 100.0, low_open=True, unit="m")
+#: Radius of the task circle [m], up to hctctrl._validation.MAX_TASK_RADIUS (its reason).
+RADIUS = float_in(0.0, MAX_TASK_RADIUS, low_open=True, unit="m")
 #: A component of a direction (it is normalised, only ratios matter); above 1e6 is a slip.
 DIRECTION = float_in(-1e6, 1e6)
 #: Worker processes of a batch: more than 64 on one machine is beyond its cores.

@@ -50,7 +50,7 @@ from typing import Any
 
 import numpy as np
 
-from hctctrl._validation import FloatArray
+from hctctrl._validation import MAX_TASK_FORCE, MAX_TASK_RADIUS, FloatArray
 from hctctrl.exceptions import HCTError, ModelError
 from hctctrl.model.description import SystemDescription
 
@@ -213,7 +213,7 @@ def _table(data: dict, key: str, where: str) -> dict:
 
 
 def _number(table: dict, key: str, where: str, default: Any = None, low: float | None = None,
-            integer: bool = False) -> Any:
+            integer: bool = False, high: float | None = None, unit: str = "") -> Any:
     value = table.get(key, default)
     if value is None:
         raise StudyError(f"{where}: {key} is missing; give a number")
@@ -221,8 +221,10 @@ def _number(table: dict, key: str, where: str, default: Any = None, low: float |
             integer and not isinstance(value, int)) or not math.isfinite(value):
         kind = "an integer" if integer else "a finite number"
         raise StudyError(f"{where}: {key} = {value!r} must be {kind}")
-    if low is not None and value < low:
-        raise StudyError(f"{where}: {key} = {value!r} must be >= {low:g}")
+    if (low is not None and value < low) or (high is not None and value > high):
+        span = (f"between {low:g} and {high:g}" if low is not None and high is not None
+                else f">= {low:g}" if low is not None else f"<= {high:g}")
+        raise StudyError(f"{where}: {key} = {value!r} must be {span}{unit}")
     return value
 
 
@@ -321,7 +323,7 @@ def study_from_dict(data: dict, source: str = "<study>", root: Path | None = Non
                          "with cables")
     task = _table(data, "task", w + " [task]")
     wt = w + " [task]"
-    radius = float(_number(task, "radius", wt, 1.0, low=1e-6))
+    radius = float(_number(task, "radius", wt, 1.0, low=1e-6, high=MAX_TASK_RADIUS, unit=" m"))
     points = int(_number(task, "points", wt, 24, low=2, integer=True))
     n_e = 2 if base.dimension == "planar" else 3
     direction = task.get("direction", [0.0] * (n_e - 1) + [-1.0])
@@ -331,7 +333,8 @@ def study_from_dict(data: dict, source: str = "<study>", root: Path | None = Non
         raise StudyError(f"{wt}: direction = {direction!r} must be {n_e} finite numbers, not "
                          "all 0 (e.g. " + ", ".join(["0"] * (n_e - 1) + ["-1"]) + ": up)")
     s = np.array(direction, dtype=float)
-    force = float(_number(task, "force", wt, 150.0))
+    # along s: a push against s is the same task with s reversed, so the force is >= 0
+    force = float(_number(task, "force", wt, 150.0, low=0.0, high=MAX_TASK_FORCE, unit=" N"))
     start = task.get("start")
     if start is not None and (not isinstance(start, list) or len(start) != 2 or not all(
             isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
