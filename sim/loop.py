@@ -363,7 +363,10 @@ class Loop:
         summary["faults"] = faults
         summary["posture_replans"] = [r.summary() for h in hooks
                                       for r in getattr(h, "plans", [])]
+        # "sensors" is the configured model; "sensor_set" the sensors this run really had
+        # (the spatial components add a DVL and a gyro to the "ideal" pose sensors)
         summary["models"] = {"actuators": cfg.actuator_model, "sensors": cfg.sensor_model,
+                             "sensor_set": [s.name for s in self.sensors],
                              "integrator": cfg.integrator}
         record = next((h.record for h in hooks if isinstance(h, ProblemRecorder)), None)
         return RunResult(self.label, data, summary, record, sys_, error, dict(log.constants))

@@ -24,7 +24,9 @@ def test_honest_run_holds_the_task(honest_run):
     assert s["status"] == "completed"
     assert s["force_rms_error_N"] < 5.0 and s["position_rms_error_m"] < 0.03
     assert s["truth"]["kind"] == "perturbed" and s["truth"]["parameters"]
+    sensor_set = s["models"].pop("sensor_set")
     assert s["models"] == {"actuators": "real", "sensors": "navigation", "integrator": "rk4"}
+    assert {"usbl", "dvl", "imu", "depth", "encoders", "force"} <= set(sensor_set)
 
 
 def test_the_plant_is_not_the_controllers_model(honest_run):

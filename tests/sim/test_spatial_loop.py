@@ -118,6 +118,8 @@ def test_short_spatial_run_hct_against_thrusters_only():
     hct = run(sysm, cfg, "hct", components=spatial_components())
     s = hct.summary
     assert s["status"] == "completed"
+    # the summary names the sensors the run had, the DVL and gyro of the spatial default too
+    assert s["models"]["sensor_set"] == ["pose", "encoders", "force", "dvl", "gyro"]
     assert np.all(hct.log["t"][~hct.log["feasible"]] < 0.3)
     assert s["force_rms_error_N"] < 5.0 and s["position_rms_error_m"] < 0.03
     assert hct.log["x_e"].shape == (5000, 3)
