@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 
 import pytest
+from cli_checks import one_line
 
 from hctctrl import ModelError, load_system, models
 from hctctrl.cli import Parser, main
@@ -56,13 +57,6 @@ def test_every_subcommand_has_help(cmd, capsys):
 
 
 # ------------------------------------------------------------ error handling
-def _one_line(err: str) -> str:
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1, err
-    assert "Traceback" not in err
-    return lines[0]
-
-
 def _patched_model_cmd(monkeypatch, exc: BaseException):
     import hctctrl.cli.model_cmd as model_cmd
 
@@ -84,7 +78,7 @@ def _patched_model_cmd(monkeypatch, exc: BaseException):
 def test_errors_end_in_one_line_and_a_status(monkeypatch, capsys, exc, status, text):
     _patched_model_cmd(monkeypatch, exc)
     assert main(["model"]) == status
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line.startswith("hctctrl model: error: ") and text in line
 
 
@@ -115,7 +109,7 @@ def _parse(kind, text, capsys):
         return p.parse_args([f"--x={text}"]).x
     except SystemExit as exc:
         assert exc.code == 2
-        return _one_line(capsys.readouterr().err)
+        return one_line(capsys.readouterr().err)
 
 
 @pytest.mark.parametrize(("kind", "text", "message"), [
@@ -214,7 +208,7 @@ def test_model_bad_file_is_one_line_exit_2_and_the_api_message(tmp_path, capsys,
     # argument; what is wrong inside it starts with the file, as from the API
     expected = str(api.value).replace(f"path = '{path}'", f"--file '{path}'")
     assert ("--file" in expected) == (case in FILE_LEVEL)
-    assert _one_line(captured.err) == f"hctctrl model: error: {' '.join(expected.split())}"
+    assert one_line(captured.err) == f"hctctrl model: error: {' '.join(expected.split())}"
 
 
 #: The cases of :func:`_bad_model_files` that are about the file, not its content.
@@ -229,7 +223,7 @@ def test_unknown_model_name_is_a_model_error(capsys):
     with pytest.raises(ModelError, match=r"--model 'nope' is unknown"):
         system_from_args(ap.Namespace(model="nope", file=None))
     assert main(["model", "--model", "nope"]) == 2
-    _one_line(capsys.readouterr().err)
+    one_line(capsys.readouterr().err)
 
 
 @pytest.mark.parametrize(("argv", "message"), [
@@ -238,7 +232,7 @@ def test_unknown_model_name_is_a_model_error(capsys):
 ])
 def test_empty_model_or_file_is_refused(capsys, argv, message):
     assert main(["model", *argv]) == 2
-    assert message in _one_line(capsys.readouterr().err)
+    assert message in one_line(capsys.readouterr().err)
 
 
 def test_capability_spatial_horizontal_plane_and_sections(tmp_path, capsys):
@@ -258,11 +252,11 @@ def test_unknown_option_after_a_subcommand_is_that_subcommands_error(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["model", "--bogus", "1"])
     assert exc.value.code == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         "hctctrl model: error: unrecognized arguments: --bogus 1 (see 'hctctrl model --help')")
     with pytest.raises(SystemExit):
         main(["--bogus", "model"])  # before the subcommand: the top parser's, as before
-    assert _one_line(capsys.readouterr().err).startswith("hctctrl: error: unrecognized")
+    assert one_line(capsys.readouterr().err).startswith("hctctrl: error: unrecognized")
 
 
 @pytest.mark.parametrize("command, extra", [
@@ -272,7 +266,7 @@ def test_unknown_option_after_a_subcommand_is_that_subcommands_error(capsys):
 def test_a_spatial_model_for_a_planar_command_names_the_option_and_the_fix(tmp_path, capsys,
                                                                            command, extra):
     assert main([command, "--model", "spatial_example", "--out", str(tmp_path), *extra]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"hctctrl {command}: error: --model 'spatial_example' is a spatial system; {command} "
         "runs the perturbed truth and the real actuator and sensor models, which are planar "
         "only: give a planar model with cables, e.g. --model paper_planar")
@@ -291,7 +285,7 @@ def test_a_model_without_cables_names_the_file_and_the_fix(tmp_path, capsys, com
                              tmp_path / "free.toml")
     out = tmp_path / "out"
     assert main([command, "--file", str(free), "--out", str(out), *extra]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"hctctrl {command}: error: --file '{free}' ('{load_system(free).name}') has no cables; "
         f"{command} compares a system with cables with its cable-free version: give a model "
         "with cables, e.g. --model paper_planar")

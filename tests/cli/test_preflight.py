@@ -10,6 +10,7 @@ value and the fix.
 from __future__ import annotations
 
 import pytest
+from cli_checks import exit_status, one_line
 
 import hctctrl.allocation.baselines
 import hctctrl.capability.paths
@@ -18,21 +19,6 @@ import hctctrl.cli.simulate_cmd
 import hctctrl.cli.sweep_force_cmd
 import hctctrl.cli.workspace_cmd
 import hctctrl.studies.engine
-from hctctrl.cli import main
-
-
-def _one_line(err: str) -> str:
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1, err
-    assert "Traceback" not in err
-    return lines[0]
-
-
-def _status(argv: list[str]) -> int:
-    try:
-        return main(argv)
-    except SystemExit as exc:
-        return int(exc.code or 0)
 
 
 def _refuse(what: str):
@@ -79,16 +65,16 @@ SIMULATE_WITHOUT_SYSTEM = [
 def test_simulate_refuses_before_the_system_and_the_allocator(tmp_path, capsys, no_system,
                                                               extra, message):
     out = tmp_path / "out"
-    assert _status(["simulate", "--out", str(out), "--no-progress", *extra]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status(["simulate", "--out", str(out), "--no-progress", *extra]) == 2
+    line = one_line(capsys.readouterr().err)
     assert line.startswith(f"hctctrl simulate: error: {message}"), line
     assert not out.exists()
 
 
 def test_a_bad_fault_names_the_option_the_value_and_the_fix(tmp_path, capsys, no_system):
     """The audit's case: ``--fault bogus`` was refused only after the allocator was built."""
-    assert _status(["simulate", "--out", str(tmp_path), "--fault", "bogus"]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status(["simulate", "--out", str(tmp_path), "--fault", "bogus"]) == 2
+    line = one_line(capsys.readouterr().err)
     assert "--fault" in line and "'bogus'" in line and "write NAME@T or NAME@T:DELAY" in line
 
 
@@ -102,8 +88,8 @@ def test_a_bad_fault_names_the_option_the_value_and_the_fix(tmp_path, capsys, no
 def test_simulate_checks_needing_the_system_come_before_the_allocator(tmp_path, capsys,
                                                                        no_allocator, extra,
                                                                        message):
-    assert _status(["simulate", "--out", str(tmp_path), "--no-progress", *extra]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status(["simulate", "--out", str(tmp_path), "--no-progress", *extra]) == 2
+    line = one_line(capsys.readouterr().err)
     assert line.startswith(f"hctctrl simulate: error: {message}"), line
 
 
@@ -111,8 +97,8 @@ def test_simulate_checks_needing_the_system_come_before_the_allocator(tmp_path, 
 def test_batch_run_length_names_the_option_before_the_system(tmp_path, capsys, no_system,
                                                              command):
     # SimConfig's message said "lower the control rate", which these commands cannot set
-    assert _status([command, "--out", str(tmp_path), "--duration", "5000"]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status([command, "--out", str(tmp_path), "--duration", "5000"]) == 2
+    line = one_line(capsys.readouterr().err)
     assert line == (f"hctctrl {command}: error: --duration 5000 s at the 1000 Hz control rate is "
                     "5e+06 control ticks, more than a run's 1e+06; give --duration 1000 or less")
 
@@ -133,16 +119,16 @@ def no_engine(monkeypatch):
 def test_workspace_refuses_before_the_system_and_dask(tmp_path, capsys, no_system, no_engine,
                                                       extra, message):
     out = tmp_path / "out"
-    assert _status(["workspace", "--out", str(out), "--no-progress", *extra]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status(["workspace", "--out", str(out), "--no-progress", *extra]) == 2
+    line = one_line(capsys.readouterr().err)
     assert line.startswith(f"hctctrl workspace: error: {message}"), line
     assert not out.exists()
 
 
 def test_workspace_direction_is_checked_before_dask(tmp_path, capsys, no_engine):
     out = tmp_path / "out"
-    assert _status(["workspace", "--out", str(out), "--direction", "1", "2", "3"]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status(["workspace", "--out", str(out), "--direction", "1", "2", "3"]) == 2
+    line = one_line(capsys.readouterr().err)
     assert line.startswith("hctctrl workspace: error: --direction 1 2 3 must be 2 numbers")
     assert not out.exists()
 
@@ -150,15 +136,15 @@ def test_workspace_direction_is_checked_before_dask(tmp_path, capsys, no_engine)
 def test_design_reads_the_study_file_before_dask(tmp_path, capsys, no_engine):
     study = tmp_path / "s.toml"
     study.write_text("[study]\nname = 'x'\nmodel = 'nosuch'\n")
-    assert _status(["design", str(study), "--out", str(tmp_path / "out")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status(["design", str(study), "--out", str(tmp_path / "out")]) == 2
+    line = one_line(capsys.readouterr().err)
     assert line.startswith(f"hctctrl design: error: {study}: [study] model = 'nosuch' is not a "
                            "built-in model"), line
 
 
 def test_design_scheduler_names_the_option(tmp_path, capsys, no_engine):
-    assert _status(["design", "paper_anchors", "--out", str(tmp_path), "--scheduler", "x"]) == 2
-    assert _one_line(capsys.readouterr().err).startswith(
+    assert exit_status(["design", "paper_anchors", "--out", str(tmp_path), "--scheduler", "x"]) == 2
+    assert one_line(capsys.readouterr().err).startswith(
         "hctctrl design: error: --scheduler 'x' is not one of")
 
 
@@ -167,7 +153,7 @@ def test_capability_plane_is_checked_before_the_path_and_the_output(tmp_path, ca
     # --plane xy on a planar model was refused after the posture was built and --out created
     monkeypatch.setattr(hctctrl.capability.paths, "posture", _refuse("the posture"))
     out = tmp_path / "out"
-    assert _status(["capability", "--out", str(out), "--plane", "xy"]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status(["capability", "--out", str(out), "--plane", "xy"]) == 2
+    line = one_line(capsys.readouterr().err)
     assert line.startswith("hctctrl capability: error: --plane xy (the horizontal circle")
     assert not out.exists()

@@ -7,26 +7,12 @@ import os
 
 import numpy as np
 import pytest
+from cli_checks import exit_status, one_line
 
 import hctctrl.sim.figures
 import hctctrl.sim.loop
 import hctctrl.sim.runner
 from hctctrl.cli import main
-
-
-def _one_line(err: str) -> str:
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1, err
-    assert "Traceback" not in err
-    return lines[0]
-
-
-def _status(argv: list[str]) -> int:
-    """Exit status of ``hctctrl ARGV`` (argparse exits, the subcommand returns)."""
-    try:
-        return main(argv)
-    except SystemExit as exc:
-        return int(exc.code or 0)
 
 
 @pytest.fixture
@@ -90,8 +76,8 @@ BAD = [
 def test_bad_value_is_one_line_before_any_simulation(tmp_path, capsys, no_simulation, extra,
                                                      message):
     out = tmp_path / "out"
-    assert _status(["simulate", "--out", str(out), "--no-progress", *extra]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status(["simulate", "--out", str(out), "--no-progress", *extra]) == 2
+    line = one_line(capsys.readouterr().err)
     assert line.startswith("hctctrl simulate: error: ") and message in line
     assert not out.exists()
 
@@ -112,8 +98,8 @@ def test_bad_paths_are_one_line_before_any_simulation(tmp_path, capsys, no_simul
     if not os.path.isdir("/proc"):  # pragma: no cover - not Linux
         cases = [c for c in cases if "/proc" not in " ".join(c[0])]
     for argv, message in cases:
-        assert _status(["simulate", "--no-progress", *argv]) == 2
-        line = _one_line(capsys.readouterr().err)
+        assert exit_status(["simulate", "--no-progress", *argv]) == 2
+        line = one_line(capsys.readouterr().err)
         assert message in line, (argv, line)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
 
@@ -220,8 +206,8 @@ def test_bad_fault_or_frames_is_one_line_even_over_an_earlier_run(tmp_path, caps
     # an earlier summary.json in --out made the "replaces the outputs" note come first, so a
     # bad --fault was a second line; --frames without --video ran a whole demo for nothing
     (tmp_path / "summary.json").write_text("{}")
-    assert _status(["simulate", "--out", str(tmp_path), "--no-progress", *extra]) == 2
-    line = _one_line(capsys.readouterr().err)
+    assert exit_status(["simulate", "--out", str(tmp_path), "--no-progress", *extra]) == 2
+    line = one_line(capsys.readouterr().err)
     assert line.startswith("hctctrl simulate: error: ") and message in line
 
 
@@ -248,8 +234,8 @@ def test_the_api_and_the_cli_give_the_same_error_class(tmp_path, capsys, no_simu
         with pytest.raises(cls) as info:
             call()
         assert str(info.value).startswith(api_says), info.value
-        assert _status(["simulate", "--out", str(tmp_path), "--no-progress", *argv]) == 2
-        line = _one_line(capsys.readouterr().err)
+        assert exit_status(["simulate", "--out", str(tmp_path), "--no-progress", *argv]) == 2
+        line = one_line(capsys.readouterr().err)
         assert line.startswith(f"hctctrl simulate: error: {cli_says}"), line
 
 
