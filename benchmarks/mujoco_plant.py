@@ -34,7 +34,6 @@ import dataclasses
 import os
 import time
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 
@@ -42,6 +41,7 @@ from benchmarks._timing import machine
 from benchmarks.closed_loop import CpuClock
 from hctctrl import HCTSystem, models
 from hctctrl.allocation.baselines import make_allocator
+from hctctrl.model.rigid import without_added_mass
 from hctctrl.sim.config import HONEST_MODELS, SimConfig
 from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
 from hctctrl.sim.frames import PlanarFrame
@@ -217,12 +217,7 @@ def drift() -> None:
 
 def rigid_mass_matrix(system: HCTSystem) -> np.ndarray:
     """M(q) at :data:`Q` without added mass."""
-    def rigid(body: Any) -> Any:
-        return dataclasses.replace(body, added_mass=(0.0,) * 3)
-
-    d = system.description
-    arm = dataclasses.replace(d.arm, links=tuple(rigid(b) for b in d.arm.links))
-    return HCTSystem(dataclasses.replace(d, vehicle=rigid(d.vehicle), arm=arm)).mass_matrix(Q)
+    return without_added_mass(system).mass_matrix(Q)
 
 
 def why() -> None:

@@ -36,6 +36,7 @@ import numpy as np
 
 from benchmarks._timing import machine
 from hctctrl import HCTSystem, models
+from hctctrl.model.rigid import without_added_mass
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.controller import ControllerParams
 from hctctrl.sim.environment import MovingContact
@@ -62,17 +63,6 @@ def _setup(name: str, duration: float | None, **config: Any) -> tuple[SimConfig,
     cfg = SimConfig(duration=duration, controller=ControllerParams(disturbance_inertia=inertia),
                     **config)
     return cfg, spatial_components(disturbance=disturbance, velocity=velocity)
-
-
-def rigid_bodies(system: HCTSystem) -> HCTSystem:
-    """``system`` with no added mass (drag, buoyancy and current kept)."""
-
-    def rigid(body: Any) -> Any:
-        return dataclasses.replace(body, added_mass=(0.0,) * len(body.damping))
-
-    d = system.description
-    arm = dataclasses.replace(d.arm, links=tuple(rigid(b) for b in d.arm.links))
-    return HCTSystem(dataclasses.replace(d, vehicle=rigid(d.vehicle), arm=arm))
 
 
 def _row(label: str, res: Any) -> str:
@@ -108,7 +98,7 @@ def inertia_ratio() -> None:
                                 spatial_components()),
                                ("paper_planar", models.paper_planar(), None)):
         q = build(system, SimConfig(duration=0.01), comp).q0
-        ev = np.linalg.eigvals(np.linalg.solve(rigid_bodies(system).mass_matrix(q),
+        ev = np.linalg.eigvals(np.linalg.solve(without_added_mass(system).mass_matrix(q),
                                                system.mass_matrix(q))).real
         print(f"{name}: eig(M_RB^-1 M) at the start posture = "
               f"{', '.join(f'{v:.2f}' for v in np.sort(ev))} (largest {ev.max():.2f})")
@@ -117,7 +107,7 @@ def inertia_ratio() -> None:
 def diagnosis(configs: list[str], duration: float | None) -> None:
     """The lightweight plant without added mass, each configuration."""
     system = models.spatial_example()
-    true = rigid_bodies(system)
+    true = without_added_mass(system)
 
     def plant(s: HCTSystem, c: SimConfig, ct: MovingContact, f: PlanarFrame) -> Plant:
         return LightweightPlant(true, ct, c.current, c.integrator, f)

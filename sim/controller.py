@@ -141,9 +141,9 @@ class MotionForceController:
         # the observer inertia M_o of the disturbance feed-forward (module notes): None is M
         self._rigid: HCTSystem | None = None
         if params.disturbance_inertia == "rigid":
-            from hctctrl.model.pinocchio_model import rigid_part  # its M is M_RB
+            from hctctrl.model.rigid import without_added_mass  # its M is M_RB
 
-            self._rigid = rigid_part(system)
+            self._rigid = without_added_mass(system)
         self.m_obs: np.ndarray = np.eye(n)
         self.m_obs_inv: np.ndarray = np.eye(n)
         # a posture move in progress (move_posture): start, goal, start tick, duration

@@ -12,7 +12,6 @@ maps our ``q`` to its ``q`` (``q_pin = q[perm]``); gravity is ``+z`` (down).
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,6 +19,7 @@ import numpy as np
 
 from hctctrl.exceptions import ModelError, SolverNotAvailable
 from hctctrl.model.kinematics import SpatialChain
+from hctctrl.model.rigid import rigid_part  # noqa: F401 - re-exported, its rigid part
 from hctctrl.model.rotations import axis_angle
 from hctctrl.model.spatial_dynamics import rotational_inertia
 from hctctrl.model.system import HCTSystem
@@ -89,21 +89,3 @@ def pinocchio_model(system: HCTSystem) -> PinocchioModel:
         place = pin.SE3.Identity()
     perm = np.r_[0, 1, 2, 5, 4, 3, 6 : system.n_q]
     return PinocchioModel(pin, model, perm)
-
-
-def rigid_part(system: HCTSystem) -> HCTSystem:
-    """The same system without added mass, volume (buoyancy), drag or current.
-
-    Its dynamics are those of the rigid multibody in gravity, which is what
-    :func:`pinocchio_model` models: the two compare exactly.
-    """
-
-    def rigid(body: Any) -> Any:
-        n_w = len(body.damping)
-        return dataclasses.replace(body, added_mass=(0.0,) * n_w, volume=0.0,
-                                   damping=(0.0,) * n_w)
-
-    d = system.description
-    arm = dataclasses.replace(d.arm, links=tuple(rigid(b) for b in d.arm.links))
-    env = dataclasses.replace(d.environment, current=(0.0,) * len(d.environment.current))
-    return HCTSystem(dataclasses.replace(d, vehicle=rigid(d.vehicle), arm=arm, environment=env))

@@ -20,8 +20,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from benchmarks.spatial_disturbance import rigid_bodies
 from hctctrl import models
+from hctctrl.model.rigid import without_added_mass
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.controller import ControllerParams
@@ -124,7 +124,7 @@ def test_rigid_observer_inertia_holds_a_plant_without_added_mass():
     """A plant whose inertia is the rigid bodies' (MuJoCo's kind): M_RB holds, M runs away.
 
     The lightweight plant without added mass (drag, buoyancy and current
-    kept; :func:`benchmarks.spatial_disturbance.rigid_bodies`), pushed by
+    kept; :func:`hctctrl.model.rigid.without_added_mass`), pushed by
     ``w``, the pose-only filter with the disturbance state. Fed forward
     through the model's M, which is up to 4.2 times the plant's inertia,
     the loop learns its own command as a disturbance and runs away (measured:
@@ -132,7 +132,7 @@ def test_rigid_observer_inertia_holds_a_plant_without_added_mass():
     speeds up to 4.5 m/s or rad/s); through M_RB, the lower bound of the
     plant's inertia, it holds (0.2 N, 0.9 mm).
     """
-    true = rigid_bodies(models.spatial_example())
+    true = without_added_mass(models.spatial_example())
     for inertia, holds in (("rigid", True), ("model", False)):
         loop, res, late, path = _run(True, inertia=inertia, true=true)
         force_rms = float(np.sqrt(np.mean((res.log["force"][late] - 150.0) ** 2)))

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from benchmarks.spatial_disturbance import rigid_bodies
-from hctctrl import models
+from hctctrl import HCTSystem, models
 from hctctrl.exceptions import ConfigurationError
 from hctctrl.sim.controller import ControllerParams, MotionForceController
 from hctctrl.sim.estimator import EstimatorParams, StateEstimator
@@ -91,14 +92,23 @@ class _FullAllocator:
         return _Res()
 
 
+def _rigid_bodies(system):
+    """``system`` with every body's added mass zeroed, built here for an independent M_RB."""
+    d = system.description
+    links = tuple(dataclasses.replace(b, added_mass=(0.0,) * 6) for b in d.arm.links)
+    return HCTSystem(dataclasses.replace(d, vehicle=dataclasses.replace(
+        d.vehicle, added_mass=(0.0,) * 6), arm=dataclasses.replace(d.arm, links=links)))
+
+
 @settings(max_examples=8, deadline=None)
 @given(st.lists(st.floats(-0.5, 0.5), min_size=N_Q, max_size=N_Q))
 def test_rigid_observer_inertia_feeds_m_rb_forward(a_d):
     """``"rigid"``: f_q = f_law - M_RB a_d, the filter told M_RB^-1 (f_q - h - J_e^T f_e^d).
 
     ``"model"``: f_q = f_law - M a_d and M^-1 (...). M_RB from the system with its
-    added mass zeroed (the benchmark's ``rigid_bodies``, not the controller's
-    ``rigid_part``), f_law from the controller without a_d.
+    added mass zeroed here (:func:`_rigid_bodies`, not the controller's
+    :func:`hctctrl.model.rigid.without_added_mass`), f_law from the controller
+    without a_d.
     """
     a_d = np.array(a_d)
     system = models.spatial_example()
@@ -109,7 +119,7 @@ def test_rigid_observer_inertia_feeds_m_rb_forward(a_d):
     fe = SPATIAL.force_vector(150.0)
     h = system.bias(q) + system.end_effector_jacobian(q).T @ fe
     for kind, mm in (("model", system.mass_matrix(q)),
-                     ("rigid", rigid_bodies(system).mass_matrix(q))):
+                     ("rigid", _rigid_bodies(system).mass_matrix(q))):
         params = ControllerParams(disturbance_inertia=kind)
         law = MotionForceController(system, _FullAllocator(), q, 150.0, params, SPATIAL)  # type: ignore[arg-type]
         f_law, _ = law.step(q, qd, 140.0, ref, 1e-3)  # and a force error
