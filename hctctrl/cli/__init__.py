@@ -42,7 +42,7 @@ SUBCOMMANDS = ("model_cmd", "capability_cmd", "simulate_cmd", "export_mjcf_cmd",
                "export_tam_cmd", "export_c_cmd", "campaign_cmd", "workspace_cmd", "design_cmd",
                "sweep_force_cmd", "serve_cmd")
 
-#: Exit statuses (see the module docstring; EXIT_DIVERGED = 3 is in ``_common``).
+#: Exit statuses (see the module docstring; EXIT_DIVERGED = 3 is in ``_outputs``).
 EXIT_INPUT, EXIT_OS, EXIT_BUG, EXIT_INTERRUPTED = 2, 1, 70, 130
 
 
@@ -50,7 +50,7 @@ class HelpFormatter(argparse.HelpFormatter):
     """Appends ``(range: ...)`` and ``(default: ...)`` to an option's help.
 
     The range is the ``range_text`` of the option's type (the argparse types
-    of :mod:`hctctrl.cli._common`). The default is left out when the help
+    of :mod:`hctctrl.cli._arg_types`). The default is left out when the help
     already names it, and for flags (``store_true``) and options whose
     default is ``None`` or empty (a repeatable option's ``[]``).
     """

@@ -15,20 +15,16 @@ import sys
 from pathlib import Path
 
 from hctctrl.cli import EXIT_INTERRUPTED
-from hctctrl.cli._common import (
+from hctctrl.cli._arg_types import FORCE, int_in
+from hctctrl.cli._batch_args import add_batch_args, batch_defaults
+from hctctrl.cli._journal import estimate_line, interrupted_message, open_journal
+from hctctrl.cli._outputs import (
     EXIT_DIVERGED,
-    FORCE,
-    add_batch_args,
-    add_model_args,
-    batch_defaults,
-    int_in,
     note_if_shorter_than_settling,
     progress_bar,
-    run_length,
-    system_with_cables,
     write_result_set,
 )
-from hctctrl.cli._journal import estimate_line, interrupted_message, open_journal
+from hctctrl.cli._systems import add_model_args, run_length, system_with_cables
 
 #: The task force of a campaign [N]: the paper's task, which both systems hold, so that the
 #: campaign compares how well they hold it (simulate's demo presses 300 N, more than the

@@ -10,22 +10,18 @@ from pathlib import Path
 
 import numpy as np
 
-from hctctrl.cli._common import (
+from hctctrl.cli._arg_types import (
     ANGLE,
     DEPTH,
     DIRECTION,
     FORCE,
     RADIUS,
-    add_model_args,
-    commit,
     float_in,
     int_in,
     output_dir,
-    progress_bar,
-    staging,
-    system_with_cables,
-    task_direction,
 )
+from hctctrl.cli._outputs import commit, progress_bar, staging
+from hctctrl.cli._systems import add_model_args, system_with_cables, task_direction
 from hctctrl.exceptions import HCTError
 
 #: Why each value of the ``--paper`` preset (kept next to the help text).

@@ -7,14 +7,8 @@ import sys
 import time
 from pathlib import Path
 
-from hctctrl.cli._common import (
-    add_study_args,
-    commit_with_json,
-    progress_bar,
-    require_study_engine,
-    staging,
-    study_scheduler,
-)
+from hctctrl.cli._batch_args import add_study_args, require_study_engine, study_scheduler
+from hctctrl.cli._outputs import commit_with_json, progress_bar, staging
 
 
 def _study_path(text: str) -> Path:

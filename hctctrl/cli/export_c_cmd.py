@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from hctctrl.cli._common import add_model_args, commit, output_dir, staging, system_from_args
+from hctctrl.cli._arg_types import output_dir
+from hctctrl.cli._outputs import commit, staging
+from hctctrl.cli._systems import add_model_args, system_from_args
 
 #: The infeasible modes the C code implements (hctctrl.deploy.codegen.spec.MODES, written out
 #: here so that building the parser imports nothing heavy; a test checks the two agree).

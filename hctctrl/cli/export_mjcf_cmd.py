@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from hctctrl.cli._common import add_model_args, output_file, system_from_args
+from hctctrl.cli._arg_types import output_file
+from hctctrl.cli._systems import add_model_args, system_from_args
 
 
 def cmd_export_mjcf(args: argparse.Namespace) -> int:

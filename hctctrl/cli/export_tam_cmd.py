@@ -7,7 +7,8 @@ import sys
 
 import numpy as np
 
-from hctctrl.cli._common import add_model_args, finite_float, output_file, system_from_args
+from hctctrl.cli._arg_types import finite_float, output_file
+from hctctrl.cli._systems import add_model_args, system_from_args
 from hctctrl.exceptions import ConfigurationError
 
 #: Formats and the file suffixes they are written to.

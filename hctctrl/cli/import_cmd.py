@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from hctctrl.cli._common import input_file, output_file
+from hctctrl.cli._arg_types import input_file, output_file
 
 
 def cmd_import(args: argparse.Namespace) -> int:

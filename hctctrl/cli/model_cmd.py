@@ -6,7 +6,8 @@ import argparse
 
 import numpy as np
 
-from hctctrl.cli._common import add_model_args, fmt_row, system_from_args
+from hctctrl.cli._outputs import fmt_row
+from hctctrl.cli._systems import add_model_args, system_from_args
 
 
 def cmd_model(args: argparse.Namespace) -> int:

@@ -8,7 +8,8 @@ import signal
 import sys
 from types import FrameType
 
-from hctctrl.cli._common import add_model_args, float_in, int_in, system_from_args
+from hctctrl.cli._arg_types import float_in, int_in
+from hctctrl.cli._systems import add_model_args, system_from_args
 
 #: Request rate the controller keeps [Hz]: the node reports STALE after 10 silent periods.
 RATE = float_in(0.0, 1e5, low_open=True, unit="Hz")

@@ -1,7 +1,7 @@
 """``hctctrl simulate``: the closed-loop circular force-contact task (the main demo).
 
 Every option is checked before anything runs (argparse types of
-:mod:`hctctrl.cli._common`, then :class:`hctctrl.sim.config.SimConfig`, the output
+:mod:`hctctrl.cli._systems`, then :class:`hctctrl.sim.config.SimConfig`, the output
 paths and the solver name): a bad value ends in one line and exit status 2.
 The outputs are written as a set, atomically (:mod:`hctctrl.sim.outputs`): Ctrl-C
 during the run or the writing leaves the previous outputs as they were and
@@ -17,23 +17,19 @@ from pathlib import Path
 from typing import Any
 
 from hctctrl.allocation.baselines import METHODS
-from hctctrl.cli._common import (
+from hctctrl.cli._arg_types import (
     CONTROL_RATE,
     CURRENT,
     DURATION,
-    EXIT_DIVERGED,
     FORCE,
     SEED,
     SETTLE,
-    add_model_args,
-    add_perturb_arg,
     int_in,
     output_dir,
     output_file,
-    progress_bar,
-    run_length,
-    system_from_args,
 )
+from hctctrl.cli._outputs import EXIT_DIVERGED, progress_bar
+from hctctrl.cli._systems import add_model_args, add_perturb_arg, run_length, system_from_args
 from hctctrl.exceptions import ConfigurationError, SolverNotAvailable
 
 #: Exit status of an interrupted run (as :mod:`hctctrl.cli` uses for Ctrl-C).

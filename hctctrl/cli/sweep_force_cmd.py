@@ -16,19 +16,11 @@ from pathlib import Path
 import numpy as np
 
 from hctctrl.cli import EXIT_INTERRUPTED
-from hctctrl.cli._common import (
-    EXIT_DIVERGED,
-    MAX_FORCE,
-    add_batch_args,
-    add_model_args,
-    batch_defaults,
-    int_in,
-    progress_bar,
-    run_length,
-    system_with_cables,
-    write_result_set,
-)
+from hctctrl.cli._arg_types import MAX_FORCE, int_in
+from hctctrl.cli._batch_args import add_batch_args, batch_defaults
 from hctctrl.cli._journal import estimate_line, interrupted_message, open_journal
+from hctctrl.cli._outputs import EXIT_DIVERGED, progress_bar, write_result_set
+from hctctrl.cli._systems import add_model_args, run_length, system_with_cables
 
 #: The options that define a sweep's rows (kept in its journal, taken by --resume).
 SETTINGS = ("model", "file", "forces", "refine", "seed", "duration", "perturb")

@@ -9,20 +9,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-from hctctrl.cli._common import (
-    DIRECTION,
-    FORCE,
-    add_model_args,
-    add_study_args,
-    commit_with_json,
-    int_in,
-    progress_bar,
-    require_study_engine,
-    staging,
-    study_scheduler,
-    system_from_args,
-    task_direction,
-)
+from hctctrl.cli._arg_types import DIRECTION, FORCE, int_in
+from hctctrl.cli._batch_args import add_study_args, require_study_engine, study_scheduler
+from hctctrl.cli._outputs import commit_with_json, progress_bar, staging
+from hctctrl.cli._systems import add_model_args, system_from_args, task_direction
 from hctctrl.exceptions import HCTError
 
 #: Largest grid [configurations per system]: about 80 times the default map (119,952 on

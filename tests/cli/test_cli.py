@@ -9,7 +9,7 @@ from cli_checks import one_line
 
 from hctctrl import ModelError, load_system, models
 from hctctrl.cli import Parser, main
-from hctctrl.cli._common import (
+from hctctrl.cli._arg_types import (
     finite_float,
     float_in,
     input_file,
@@ -219,7 +219,7 @@ FILE_LEVEL = ("missing", "directory", "bad TOML", "non-UTF-8", "deep nesting")
 def test_unknown_model_name_is_a_model_error(capsys):
     import argparse as ap
 
-    from hctctrl.cli._common import system_from_args
+    from hctctrl.cli._systems import system_from_args
 
     with pytest.raises(ModelError, match=r"--model 'nope' is unknown"):
         system_from_args(ap.Namespace(model="nope", file=None))

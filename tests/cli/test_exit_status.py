@@ -9,7 +9,7 @@ import pytest
 import hctctrl.sim.campaign
 import hctctrl.sim.sweep
 from hctctrl.cli import main
-from hctctrl.cli._common import EXIT_DIVERGED
+from hctctrl.cli._outputs import EXIT_DIVERGED
 from hctctrl.cli.sweep_force_cmd import unexpected_divergences
 
 

@@ -68,7 +68,7 @@ def test_the_estimate_starts_after_the_first_step(monkeypatch):
     """The first tick compiles: its time is not in the rate (the first ETA read 41 min)."""
     import tqdm
 
-    from hctctrl.cli._common import progress_bar
+    from hctctrl.cli._outputs import progress_bar
 
     bars = []
     real = tqdm.tqdm

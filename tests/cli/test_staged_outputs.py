@@ -7,7 +7,7 @@ import pytest
 import hctctrl.sim.campaign
 import hctctrl.sim.sweep
 from hctctrl.cli import main
-from hctctrl.cli._common import commit, staging
+from hctctrl.cli._outputs import commit, staging
 
 
 def _files(out):

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from hctctrl.cli._common import PERTURB_NAMES
+from hctctrl.cli._systems import PERTURB_NAMES
 from hctctrl.exceptions import ConfigurationError
 from hctctrl.model.dynamics import default_added_mass
 from hctctrl.models import paper_planar
