@@ -1,14 +1,19 @@
-"""Real-time factor of the closed loop, as ``hctctrl simulate`` runs it, in one sitting.
+"""Real-time factor of the closed loop, and where a tick's time goes, in one sitting.
 
 Run: ``python -m benchmarks.closed_loop [--duration S] [--repeat N]``. Each run
 is ``hctctrl.sim.loop.build`` (posture search, kernels loaded) then ``Loop.run`` on
-the HCT system at 1 kHz for ``--duration`` simulated seconds, with the models
-``hctctrl simulate`` gives it by default: for the paper's planar system the
-honest loop (perturbed truth, real actuators, navigation sensors with the
-disturbance filter, :data:`hctctrl.sim.config.HONEST_MODELS`), for the spatial
-example the idealised one (nominal truth, lags, ideal sensors); the planar
-system with the idealised models is a third row. The systems are interleaved
-so that they see the same machine load.
+the HCT system at 1 kHz for ``--duration`` simulated seconds. Three cases:
+
+- ``paper_planar``, the honest loop ``hctctrl simulate`` runs by default
+  (perturbed truth, real actuators, navigation sensors with the disturbance
+  filter, :data:`hctctrl.sim.config.HONEST_MODELS`), on the lightweight plant;
+- ``spatial_example`` with the spatial components (nominal truth, lags, ideal
+  sensors: the spatial example's loop);
+- ``paper_planar`` on the MuJoCo plant with the honest models (the
+  ``[mujoco]`` extra; the row says so when it is missing).
+
+The cases are interleaved (case 1, 2, 3, then again) so that they see the same
+machine load.
 
 What is timed is ``Loop.run``'s tick loop, the number ``hctctrl simulate``
 prints: every tick's plant step, actuator models, sensors, Kalman filter,
@@ -16,8 +21,21 @@ controller, allocator, log writes and hooks (the divergence guard). Two
 figures per row: the real-time factor on the wall clock (simulated time /
 wall time, the summary's ``real_time_factor``) and on the process's CPU time
 (simulated time / CPU time of the same ticks, read by a tick hook,
-:class:`CpuClock`), which a loaded machine disturbs less; the load average is
-printed with the machine.
+:class:`CpuClock`), which a loaded machine disturbs less.
+
+**Where the time goes.** One more run per case with every component's
+per-tick methods wrapped by a timer (:class:`StageTimer`): the plant's
+``state`` and ``step`` (for MuJoCo ``mj_step`` alone too), the actuator
+bank's ``step``, each sensor's ``measure``, the filter's ``predict``,
+``update`` and contact-gain refresh, the task's reference, the controller's
+``step`` and ``observe``, the allocator's ``allocate`` and every hook's
+``on_tick``. A call made inside another timed call counts for the outer one.
+What is left of the tick loop's wall time is the loop body itself (the sample
+schedule, the log writes, reading the filter's estimate). The stages are timed
+on the wall clock (``time.perf_counter``; the CPU clock costs a system call),
+so the shares are of the instrumented run's wall time, which a loaded machine
+stretches about evenly. The wrappers cost some 0.3 us a call (about a dozen
+calls a tick), inside the stages.
 """
 
 from __future__ import annotations
@@ -25,6 +43,8 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -32,9 +52,14 @@ import numpy as np
 from benchmarks._results import add_results_options, headline, quick_sizes, results_page
 from benchmarks._timing import machine
 from hctctrl import models
+from hctctrl.model.system import HCTSystem
 from hctctrl.sim.config import HONEST_MODELS, SimConfig
-from hctctrl.sim.loop import build
+from hctctrl.sim.loop import Components, Loop, build
 from hctctrl.sim.spatial_task import spatial_components
+
+#: The stages of a tick, in the order of the table.
+STAGES = ("plant", "mj_step", "actuators", "sensors", "filter", "task", "controller",
+          "allocator", "hooks", "loop body")
 
 
 class CpuClock:
@@ -49,56 +74,240 @@ class CpuClock:
         self.start = self.end = 0.0
 
     def on_start(self, loop: Any) -> None:
-        """Read the CPU clock."""
+        """Read the CPU clock.
+
+        Parameters
+        ----------
+        loop : Loop
+            The running loop.
+        """
         self.start = time.process_time()
 
     def on_tick(self, loop: Any, k: int, t: float) -> None:
-        """Nothing per tick."""
+        """Nothing per tick.
+
+        Parameters
+        ----------
+        loop : Loop
+            The running loop.
+        k : int
+            Tick index.
+        t : float
+            Simulated time [s].
+        """
 
     def on_end(self, loop: Any) -> None:
-        """Read the CPU clock."""
+        """Read the CPU clock.
+
+        Parameters
+        ----------
+        loop : Loop
+            The running loop.
+        """
         self.end = time.process_time()
 
 
-@results_page("closed_loop", "Closed-loop real-time factor")
+class StageTimer:
+    """Seconds spent in each stage of a tick, from wrapped component methods.
+
+    :meth:`instrument` replaces the loop's components' per-tick methods by
+    timed ones (instance attributes); a call made while another timed call
+    runs is not timed again (it counts for the outer stage).
+    """
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = dict.fromkeys(STAGES, 0.0)
+        self._busy = False
+
+    def wrap(self, obj: Any, name: str, stage: str) -> None:
+        """Replace ``obj.name`` by a timed call counted in ``stage``.
+
+        Parameters
+        ----------
+        obj : object
+            A component.
+        name : str
+            Its method (or callable attribute).
+        stage : str
+            One of :data:`STAGES`.
+        """
+        fn: Callable[..., Any] = getattr(obj, name)
+        clock, seconds = time.perf_counter, self.seconds
+
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            if self._busy:
+                return fn(*args, **kwargs)
+            self._busy = True
+            t0 = clock()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                seconds[stage] += clock() - t0
+                self._busy = False
+
+        setattr(obj, name, timed)
+
+    def wrap_inner(self, obj: Any, name: str, stage: str) -> None:
+        """Time ``obj.name`` in ``stage`` even inside another timed call (``mj_step``).
+
+        Its time is also in the outer stage's; the table shows it as a part of it.
+
+        Parameters
+        ----------
+        obj : object
+            A component.
+        name : str
+            Its callable attribute.
+        stage : str
+            One of :data:`STAGES`.
+        """
+        fn: Callable[..., Any] = getattr(obj, name)
+        clock, seconds = time.perf_counter, self.seconds
+
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            t0 = clock()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                seconds[stage] += clock() - t0
+
+        setattr(obj, name, timed)
+
+    def instrument(self, loop: Loop) -> None:
+        """Wrap every per-tick method of ``loop``'s components.
+
+        Parameters
+        ----------
+        loop : Loop
+            A built loop, not yet run.
+        """
+        self.wrap(loop.plant, "state", "plant")
+        self.wrap(loop.plant, "step", "plant")
+        if hasattr(loop.plant, "_mj_step"):
+            self.wrap_inner(loop.plant, "_mj_step", "mj_step")
+        self.wrap(loop.actuators, "step", "actuators")
+        for sensor in loop.sensors:
+            self.wrap(sensor, "measure", "sensors")
+        for name in ("predict", "update", "set_contact_gain"):
+            if hasattr(loop.estimator, name):
+                self.wrap(loop.estimator, name, "filter")
+        self.wrap(loop.task, "reference", "task")
+        self.wrap(loop.controller, "step", "controller")
+        self.wrap(loop.controller, "observe", "controller")
+        self.wrap(loop.allocator, "allocate", "allocator")
+        for hook in [*loop.controller_hooks, loop.guard]:
+            self.wrap(hook, "on_tick", "hooks")
+
+
+@dataclass
+class Case:
+    """One row: a system, its components and the configuration's models."""
+
+    name: str
+    label: str
+    system: Callable[[], HCTSystem]
+    components: Callable[[], Components | None]
+    extra: dict[str, Any]
+    wall: list[float] = field(default_factory=list)
+    cpu: list[float] = field(default_factory=list)
+    status: str = ""
+    stages: dict[str, float] = field(default_factory=dict)
+    tick_us: float = float("nan")
+    tick_cpu_us: float = float("nan")
+    missing: str = ""
+
+
+def _mujoco_missing() -> str:
+    """Why the MuJoCo case cannot run ('' when it can)."""
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return "MuJoCo is not installed (pip install 'hctctrl[mujoco]')"
+    return ""
+
+
+def _run(case: Case, duration: float, timer: StageTimer | None = None
+         ) -> tuple[float, float, str, int]:
+    """One run of ``case``: (wall RTF, CPU seconds of the ticks, status, ticks)."""
+    cfg = SimConfig(duration=duration, **case.extra)
+    loop = build(case.system(), cfg, case.components(), label="hct")
+    if timer is not None:
+        timer.instrument(loop)
+    clock = CpuClock()
+    res = loop.run([clock])
+    return (float(res.summary["real_time_factor"]), clock.end - clock.start,
+            str(res.summary["status"]), len(res.log["t"]))
+
+
+@results_page("closed_loop", "Closed-loop real-time factor and the stages of a tick")
 def main(argv: list[str] | None = None) -> int:
-    """Run and print the Markdown table."""
+    """Run and print the Markdown tables.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default: ``sys.argv[1:]``).
+    """
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds per run")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per system")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per case")
     add_results_options(parser)
     args = parser.parse_args(argv)
     quick_sizes(args, parser, duration=0.5, repeat=1)
-    cases: list[tuple[str, str, Any, Any, dict[str, Any]]] = [
-        ("paper_planar", "simulate's: perturbed, real, navigation", models.paper_planar(), None,
-         HONEST_MODELS),
-        ("spatial_example", "simulate's: nominal, lag, ideal", models.spatial_example(),
-         spatial_components(), {}),
-        ("paper_planar", "idealised: nominal, lag, ideal", models.paper_planar(), None, {}),
+    mujoco = {**HONEST_MODELS, "plant": "mujoco"}
+    cases = [
+        Case("paper_planar", "honest: perturbed, real, navigation; lightweight",
+             models.paper_planar, lambda: None, dict(HONEST_MODELS)),
+        Case("spatial_example", "spatial example: nominal, lag, ideal; lightweight",
+             models.spatial_example, spatial_components, {}),
+        Case("paper_planar", "honest: perturbed, real, navigation; MuJoCo",
+             models.paper_planar, lambda: None, mujoco, missing=_mujoco_missing()),
     ]
-    wall: dict[int, list[float]] = {i: [] for i in range(len(cases))}
-    cpu: dict[int, list[float]] = {i: [] for i in range(len(cases))}
-    status: dict[int, str] = {}
     load0 = os.getloadavg()[0]
     for _ in range(args.repeat):
-        for i, (_, _, system, comp, extra) in enumerate(cases):
-            loop = build(system, SimConfig(duration=args.duration, **extra), comp, label="hct")
-            clock = CpuClock()
-            res = loop.run([clock])
-            cpu[i].append(args.duration / (clock.end - clock.start))
-            wall[i].append(float(res.summary["real_time_factor"]))
-            status[i] = res.summary["status"]
+        for case in cases:
+            if case.missing:
+                continue
+            rtf, cpu, case.status, _ = _run(case, args.duration)
+            case.wall.append(rtf)
+            case.cpu.append(args.duration / cpu)
+    for case in cases:
+        if case.missing:
+            continue
+        timer = StageTimer()
+        rtf, cpu, _, n = _run(case, args.duration, timer)
+        wall = n * SimConfig().dt / rtf  # the tick loop's wall time
+        inside = sum(v for k, v in timer.seconds.items() if k != "mj_step")
+        timer.seconds["loop body"] = max(wall - inside, 0.0)
+        case.stages = {k: v / wall for k, v in timer.seconds.items()}
+        case.tick_us = wall / n * 1e6
+        case.tick_cpu_us = cpu / n * 1e6
     load1 = os.getloadavg()[0]
     print(f"machine: {machine()}; load average (1 min) {load0:.1f} before, {load1:.1f} after; "
-          f"HCT, 1 kHz, {args.duration:g} s simulated per run, median of {args.repeat}\n")
+          f"HCT, 1 kHz, {args.duration:g} s simulated per run, median of {args.repeat}, "
+          "cases interleaved\n")
     print("| system | models | real-time factor, wall (median) | min - max | "
           "real-time factor, CPU (median) | status |")
     print("|---|---|---|---|---|---|")
-    for i, (name, label, _, _, _) in enumerate(cases):
-        w, c = np.array(wall[i]), np.array(cpu[i])
-        print(f"| {name} | {label} | {np.median(w):.1f} | {w.min():.1f} - {w.max():.1f} | "
-              f"{np.median(c):.1f} | {status[i]} |")
-    w0 = np.array(wall[0])
+    for case in cases:
+        if case.missing:
+            print(f"| {case.name} | {case.label} | - | - | - | {case.missing} |")
+            continue
+        w, c = np.array(case.wall), np.array(case.cpu)
+        print(f"| {case.name} | {case.label} | {np.median(w):.1f} | {w.min():.1f} - "
+              f"{w.max():.1f} | {np.median(c):.1f} | {case.status} |")
+    print("\nShare of a tick's wall time in each stage (one instrumented run per case; "
+          "mj_step is a part of plant):\n")
+    print("| system | models | per tick, wall [us] | per tick, CPU [us] | "
+          + " | ".join(STAGES) + " |")
+    print("|---|---|---|---|" + "---|" * len(STAGES))
+    for case in cases:
+        if case.missing:
+            continue
+        shares = " | ".join(f"{100 * case.stages[s]:.0f} %" for s in STAGES)
+        print(f"| {case.name} | {case.label} | {case.tick_us:.0f} | {case.tick_cpu_us:.0f} | "
+              f"{shares} |")
+    w0 = np.array(cases[0].wall)
     headline("closed loop at 1 kHz, paper system, simulate's models: real-time factor",
              f"{np.median(w0):.1f} (wall clock, median)")
     return 0

@@ -48,6 +48,7 @@ def test_closed_loop_benchmark_runs(capsys):
     assert closed_loop.main(["--duration", "0.2", "--repeat", "1"]) == 0
     out = capsys.readouterr().out
     assert "| spatial_example |" in out and "| paper_planar |" in out
+    assert "| allocator | hooks | loop body |" in out  # the stages of a tick
 
 
 def test_spatial_disturbance_benchmark_runs(capsys):
