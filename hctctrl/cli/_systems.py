@@ -167,13 +167,19 @@ def run_length(args: argparse.Namespace) -> float:
     return total
 
 
-def add_model_args(p: argparse.ArgumentParser, default: str = "paper_planar") -> None:
-    """``--model NAME | --file FILE``, the same in every subcommand."""
+def add_model_args(p: argparse.ArgumentParser, default: str | None = "paper_planar",
+                   default_text: str | None = None) -> None:
+    """``--model NAME | --file FILE``, the same in every subcommand.
+
+    ``default=None`` with ``default_text`` (e.g. ``"the study file's model"``):
+    neither option given leaves both None, and the help says ``default_text``.
+    """
     from hctctrl import models
 
     g = p.add_mutually_exclusive_group()
     g.add_argument("--model", default=default, metavar="NAME",
-                   help=f"built-in model: {', '.join(sorted(models.BUILTIN))} (default {default})")
+                   help=f"built-in model: {', '.join(sorted(models.BUILTIN))} "
+                        f"(default {default_text or default})")
     g.add_argument("--file", metavar="FILE",
                    help="a system description .toml file (instead of --model)")
 

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from hctctrl.cli._batch_args import add_study_args, require_study_engine, study_scheduler
 from hctctrl.cli._outputs import commit_with_json, progress_bar, staging
+from hctctrl.cli._systems import add_model_args, system_from_args
 
 
 def _study_path(text: str) -> Path:
@@ -39,7 +40,10 @@ def cmd_design(args: argparse.Namespace) -> int:
     from hctctrl.studies.design_study import read_study
 
     scheduler = study_scheduler(args)
-    study = read_study(args.study)  # the file's problems before Dask is imported
+    base = None
+    if args.model is not None or args.file is not None:  # in place of the study's model
+        base = system_from_args(args).description
+    study = read_study(args.study, base)  # the file's problems before Dask is imported
     require_study_engine(scheduler)
     out: Path = args.out
     grid = 1
@@ -116,5 +120,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("study", type=_study_path,
                    help="study TOML file, or the name of a shipped study (paper_anchors, "
                         "bluerov2_tethers)")
+    add_model_args(p, default=None, default_text="the model the study file names")
     add_study_args(p)
     p.set_defaults(func=cmd_design)

@@ -313,8 +313,29 @@ def _targets(desc: SystemDescription, var: dict, where: str) -> tuple[Target, ..
     return tuple(out)
 
 
-def study_from_dict(data: dict, source: str = "<study>", root: Path | None = None
-                    ) -> DesignStudy:
+def _study_model(st: dict, w: str, root: Path | None) -> SystemDescription:
+    """The model of ``[study] model = NAME`` or ``file = PATH``."""
+    from hctctrl import models
+    from hctctrl.model.toml_io import read_description
+
+    if ("model" in st) == ("file" in st):
+        raise StudyError(f"{w}: [study] needs exactly one of model = NAME (built-in: "
+                         f"{', '.join(sorted(models.BUILTIN))}) or file = PATH "
+                         "(or give hctctrl design --model NAME / --file FILE)")
+    if "model" in st:
+        if st["model"] not in models.BUILTIN:
+            raise StudyError(f"{w}: [study] model = {st['model']!r} is not a built-in model; "
+                             f"use one of {', '.join(sorted(models.BUILTIN))} or file = PATH")
+        return models.BUILTIN[st["model"]]().description
+    f = Path(str(st["file"]))
+    try:
+        return read_description(f if f.is_absolute() or root is None else root / f)
+    except ModelError as exc:
+        raise StudyError(f"{w}: [study] file: {exc}") from None
+
+
+def study_from_dict(data: dict, source: str = "<study>", root: Path | None = None,
+                    base: SystemDescription | None = None) -> DesignStudy:
     """A :class:`DesignStudy` from parsed TOML (``root``: where ``file`` is relative to).
 
     Parameters
@@ -325,15 +346,16 @@ def study_from_dict(data: dict, source: str = "<study>", root: Path | None = Non
         Where the data came from (its path), for messages.
     root : Path | None, optional
         Folder a relative ``file`` is read from; None: the current one.
+    base : SystemDescription, optional
+        The model the variables modify, in place of the study's ``[study]
+        model``/``file`` (which may then be left out): ``hctctrl design
+        --model/--file``.
 
     Raises
     ------
     StudyError
         For every problem, naming ``source`` and the entry.
     """
-    from hctctrl import models
-    from hctctrl.model.toml_io import read_description
-
     w = str(source)
     unknown = sorted(set(data) - set(_SECTIONS))
     if unknown:
@@ -344,20 +366,8 @@ def study_from_dict(data: dict, source: str = "<study>", root: Path | None = Non
     name = st.get("name", "study")
     if not isinstance(name, str) or not name:
         raise StudyError(f"{w}: [study] name = {name!r} must be a non-empty string")
-    if ("model" in st) == ("file" in st):
-        raise StudyError(f"{w}: [study] needs exactly one of model = NAME (built-in: "
-                         f"{', '.join(sorted(models.BUILTIN))}) or file = PATH")
-    if "model" in st:
-        if st["model"] not in models.BUILTIN:
-            raise StudyError(f"{w}: [study] model = {st['model']!r} is not a built-in model; "
-                             f"use one of {', '.join(sorted(models.BUILTIN))} or file = PATH")
-        base = models.BUILTIN[st["model"]]().description
-    else:
-        f = Path(str(st["file"]))
-        try:
-            base = read_description(f if f.is_absolute() or root is None else root / f)
-        except ModelError as exc:
-            raise StudyError(f"{w}: [study] file: {exc}") from None
+    if base is None:  # else given by the caller (--model/--file): the study's is not read
+        base = _study_model(st, w, root)
     if not base.cables:
         raise StudyError(f"{w}: model {base.name!r} has no cables; a design study needs one "
                          "with cables")
@@ -445,13 +455,16 @@ def study_from_dict(data: dict, source: str = "<study>", root: Path | None = Non
     return study
 
 
-def read_study(path: str | Path) -> DesignStudy:
+def read_study(path: str | Path, base: SystemDescription | None = None) -> DesignStudy:
     """Read and validate a study TOML file (:class:`StudyError` on any problem).
 
     Parameters
     ----------
     path : str | Path
         The study file (``.toml``).
+    base : SystemDescription, optional
+        The model the variables modify, in place of the file's ``[study]
+        model``/``file`` (:func:`study_from_dict`).
     """
     from hctctrl.model.toml_io import tomllib
 
@@ -465,7 +478,7 @@ def read_study(path: str | Path) -> DesignStudy:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"study file '{p}' is not valid TOML: {exc}") from None
-    return study_from_dict(data, str(p), p.parent)
+    return study_from_dict(data, str(p), p.parent, base)
 
 
 def builtin_study(name: str) -> Path:

@@ -105,3 +105,37 @@ def test_interrupted_design_leaves_the_previous_set(tmp_path, capsys, monkeypatc
     assert main(argv) == 130
     assert capsys.readouterr().err.strip().splitlines()[-1] == "hctctrl design: error: interrupted"
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # no staging dir left
+
+
+def test_model_and_file_replace_the_study_model(tmp_path, capsys):
+    # design took neither --model nor --file (every other command does)
+    from hctctrl.model.toml_io import write_description
+    from hctctrl.models import paper_planar_description
+
+    desc = paper_planar_description()
+    desc = type(desc)(**{**desc.__dict__, "name": "my_planar"})
+    write_description(desc, tmp_path / "mine.toml")
+    study = tmp_path / "tiny.toml"
+    study.write_text(TINY.replace('model = "paper_planar"\n', ""))  # no model in the file
+    for option, value, name in (("--file", str(tmp_path / "mine.toml"), "my_planar"),
+                                ("--model", "paper_planar", "paper_planar")):
+        out = tmp_path / option.strip("-")
+        assert main(["design", str(study), option, value, "--out", str(out),
+                     "--scheduler", "synchronous", "--no-progress"]) == 0
+        assert json.loads((out / "design.json").read_text())["model"] == name
+        assert load_system(out / "best.toml").name == f"{name}_tiny"
+    assert main(["design", str(study), "--out", str(tmp_path / "x"),
+                 "--scheduler", "synchronous"]) == 2  # neither in the file nor given
+    assert "--model NAME / --file FILE" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--model", "nope"], "--model 'nope' is unknown"),
+    (["--file", "/nonexistent/m.toml"], "--file '/nonexistent/m.toml'"),
+    (["--file", ""], "--file '' is empty"),
+])
+def test_bad_model_or_file_is_one_line(tmp_path, capsys, extra, match):
+    assert main(["design", "paper_anchors", *extra, "--out", str(tmp_path / "d"),
+                 "--scheduler", "synchronous"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert match in err and len(err.splitlines()) == 1, err
