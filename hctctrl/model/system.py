@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -24,6 +24,31 @@ POSTURE_LIMIT_MARGIN = 0.05
 def _readonly(a: FloatArray) -> FloatArray:
     a.setflags(write=False)
     return a
+
+
+class Bounds(NamedTuple):
+    """A ``(lower, upper)`` pair of read-only arrays: one kind of limit of a system.
+
+    :attr:`HCTSystem.actuator_bounds` and :attr:`HCTSystem.joint_limits` are
+    attributes, like :attr:`HCTSystem.actuator_names`: ``lower, upper =
+    system.actuator_bounds`` or ``system.actuator_bounds.upper``. Calling one,
+    ``system.actuator_bounds()`` (the earlier method form, kept as an alias),
+    returns the same pair.
+
+    Attributes
+    ----------
+    lower : numpy.ndarray
+        Lower limits, one per actuator or joint [N, N m, rad].
+    upper : numpy.ndarray
+        Upper limits [N, N m, rad].
+    """
+
+    lower: FloatArray
+    upper: FloatArray
+
+    def __call__(self) -> Bounds:
+        """The same pair: ``system.actuator_bounds()`` is ``system.actuator_bounds``."""
+        return self
 
 
 class HCTSystem:
@@ -94,6 +119,12 @@ class HCTSystem:
         lo_q, hi_q = d.joint_limits()
         self._joint_lower = _readonly(np.array(lo_q, dtype=float))
         self._joint_upper = _readonly(np.array(hi_q, dtype=float))
+        #: ``(lower, upper)`` (n_a,) each: thrust [N], tension [N], torque [N m];
+        #: read-only (:class:`Bounds`; ``actuator_bounds()`` returns the same pair).
+        self.actuator_bounds: Bounds = Bounds(self._lower, self._upper)
+        #: ``(lower, upper)`` (n_m,) each: joint position limits [rad], ``-inf``/``inf``
+        #: if none; read-only (:class:`Bounds`; ``joint_limits()`` returns the same pair).
+        self.joint_limits: Bounds = Bounds(self._joint_lower, self._joint_upper)
         self._joint_speed = _readonly(np.array([j.max_velocity for j in d.joints], dtype=float))
         q0 = d.default_configuration
         self._q0 = _readonly(np.array(q0 if q0 is not None else np.zeros(self.n_q), dtype=float))
@@ -129,10 +160,6 @@ class HCTSystem:
         """The documented default configuration (n_q,) [m, rad]; read-only."""
         return self._q0
 
-    def actuator_bounds(self) -> tuple[FloatArray, FloatArray]:
-        """``(lower, upper)`` (n_a,) each: thrust [N], tension [N], torque [N m]; read-only."""
-        return self._lower, self._upper
-
     @property
     def has_arm(self) -> bool:
         """True when the system carries an arm; without one the end-effector is the vehicle origin.
@@ -142,10 +169,6 @@ class HCTSystem:
         (:class:`~hctctrl.model.description.SystemDescription`).
         """
         return self.description.arm is not None
-
-    def joint_limits(self) -> tuple[FloatArray, FloatArray]:
-        """``(lower, upper)`` (n_m,) each: joint position limits [rad], ``-inf``/``inf`` if none."""
-        return self._joint_lower, self._joint_upper
 
     def joint_speed_limits(self) -> FloatArray:
         """Largest joint speeds (n_m,) [rad/s], ``inf`` where a joint has none; read-only."""
