@@ -67,3 +67,54 @@ def test_missing_model_file_is_one_line(tmp_path, capsys):
     assert code != 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "does not exist" in err[0]
+
+
+def _planar_with_link_1_length(tmp_path, length):
+    from hctctrl.model.toml_io import write_description
+    from hctctrl.models import paper_planar_description
+
+    desc = paper_planar_description()
+    links = list(desc.arm.links)
+    links[1] = type(links[1])(**{**links[1].__dict__, "length": length})
+    arm = type(desc.arm)(**{**desc.arm.__dict__, "links": tuple(links)})
+    path = tmp_path / "tiny_link.toml"
+    write_description(type(desc)(**{**desc.__dict__, "arm": arm}), path)
+    return path
+
+
+def test_an_mjcf_mujoco_refuses_is_refused_and_nothing_written(tmp_path, capsys):
+    # a 1e-12 m link: the description is valid, MuJoCo refuses the geometry
+    out = tmp_path / "robot.xml"
+    out.write_text("<previous/>")
+    code = main(["export-mjcf", "--file", str(_planar_with_link_1_length(tmp_path, 1e-12)),
+                 "--out", str(out)])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "MuJoCo refuses the MJCF" in err[0] and "nothing written" in err[0]
+    assert "link_1" in err[0], err[0]
+    assert out.read_text() == "<previous/>"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["robot.xml", "tiny_link.toml"]
+
+
+def test_a_full_disk_leaves_the_previous_file(tmp_path):
+    # the file size limit makes the write fail part-way, as a full disk does
+    import os
+    import resource
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "robot.xml"
+    out.write_text("<previous/>")
+
+    def limit() -> None:
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (2000, 2000))
+
+    env = {**os.environ, "PYTHONDONTWRITEBYTECODE": "1"}
+    run = subprocess.run([sys.executable, "-m", "hctctrl", "export-mjcf", "--out", str(out)],
+                         preexec_fn=limit, capture_output=True, text=True, env=env, timeout=300)
+    assert run.returncode == 1, run.stderr
+    assert "File too large" in run.stderr and len(run.stderr.strip().splitlines()) == 1
+    assert out.read_text() == "<previous/>"  # not a truncated robot.xml
+    assert [p.name for p in tmp_path.iterdir()] == ["robot.xml"]  # no temporary file left
