@@ -17,7 +17,7 @@ import shutil
 import signal
 import tempfile
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -40,6 +40,59 @@ def _json_safe(obj: Any) -> Any:
     if isinstance(obj, np.integer):
         return int(obj)
     return obj
+
+
+def replace_set(moves: list[tuple[Path, Path]], trash: Path,
+                earlier: Iterable[Path] = ()) -> None:
+    """Move each ``(src, dst)`` into place, then move the earlier set's leftovers to ``trash``.
+
+    ``earlier``: the files the earlier set of this kind wrote (old figures,
+    ``log_cable_free.npz`` beside a new HCT-only summary); those the new set
+    has not are moved into ``trash`` (a staging folder the caller removes), so
+    the folder holds one set. An existing directory at a destination is moved
+    aside first. Ctrl-C is held back meanwhile (:func:`sigint_held`).
+
+    Parameters
+    ----------
+    moves : list of (pathlib.Path, pathlib.Path)
+        Staged file -> its final place; the file that describes the set last.
+    trash : pathlib.Path
+        A folder on the same file system, removed by the caller.
+    earlier : iterable of pathlib.Path, optional
+        The files of the earlier set (those that do not exist are skipped).
+    """
+    new = {dst.resolve() for _, dst in moves}
+    stale = [p for p in earlier if p.resolve() not in new and (p.is_file() or p.is_symlink())]
+    with sigint_held():
+        for src, dst in moves:
+            if dst.is_dir():
+                os.replace(dst, trash / f"{dst.name}.old")
+            os.replace(src, dst)
+        for k, p in enumerate(stale):
+            os.replace(p, trash / f"{k}.{p.name}.stale")
+
+
+def simulate_set(out: Path) -> list[Path]:
+    """The files the ``summary.json`` in ``out`` says its set wrote (empty if none or unreadable).
+
+    A log and an actuator figure per run (the runs are the summary's labels),
+    the shared figures.
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        An output folder of ``hctctrl simulate``.
+    """
+    try:
+        doc = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    if not isinstance(doc, dict):
+        return []
+    labels = [k for k, v in doc.items() if k not in ("definitions", "config")
+              and isinstance(v, dict) and Path(k).name == k]
+    names = [f"log_{k}.npz" for k in labels] + [f"actuators_{k}.png" for k in labels]
+    return [out / n for n in [*names, "path.png", "force.png", "capability.png"]]
 
 
 def summary_document(results: list[RunResult], config: SimConfig) -> dict[str, Any]:
@@ -138,9 +191,7 @@ def write_outputs(out: Path, results: list[RunResult], config: SimConfig, figure
             np.savez_compressed(q, **data)  # type: ignore[arg-type]
             moves.append((q, dest))
         moves.append((p, out / "summary.json"))  # last: it describes the set
-        with sigint_held():
-            for src, dst in moves:
-                os.replace(src, dst)
+        replace_set(moves, stage, simulate_set(out))
     finally:
         shutil.rmtree(stage, ignore_errors=True)
         if rec_stage is not None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import sys
 import tempfile
@@ -84,24 +83,23 @@ def staging(out: Path) -> Iterator[Path]:
         shutil.rmtree(stage, ignore_errors=True)
 
 
-def commit(stage: Path, out: Path, names: Sequence[str]) -> list[Path]:
+def commit(stage: Path, out: Path, names: Sequence[str], earlier: Sequence[str] = ()
+           ) -> list[Path]:
     """Move ``stage/NAME`` to ``out/NAME`` for each name, in order, with Ctrl-C held back.
 
     An existing directory of that name is first moved aside into the stage
-    (removed with it). Put the file that describes the set last.
+    (removed with it). Put the file that describes the set last. ``earlier``:
+    the files of the set this one replaces; those it has not are removed.
 
     Returns
     -------
     list of pathlib.Path
         The files at their final places.
     """
-    from hctctrl.sim.outputs import sigint_held
+    from hctctrl.sim.outputs import replace_set
 
-    with sigint_held():
-        for name in names:
-            if (out / name).is_dir():
-                os.replace(out / name, stage / f"{name}.old")
-            os.replace(stage / name, out / name)
+    replace_set([(stage / name, out / name) for name in names], stage,
+                [out / name for name in earlier])
     return [out / name for name in names]
 
 
@@ -127,11 +125,13 @@ def write_result_set(out: Path, stem: str, write_csv: Callable[[Path], Path],
         names = [write_csv(stage / f"{stem}.csv").name]
         if figure is not None:
             names.append(figure(stage / f"{stem}.png").name)
-        return commit_with_json(stage, out, names, f"{stem}.json", doc)
+        # an earlier set's figure does not stay beside a new set without one
+        earlier = [f"{stem}.png"] if (out / f"{stem}.json").exists() else []
+        return commit_with_json(stage, out, names, f"{stem}.json", doc, earlier)
 
 
 def commit_with_json(stage: Path, out: Path, names: Sequence[str], json_name: str,
-                     doc: dict) -> list[Path]:
+                     doc: dict, earlier: Sequence[str] = ()) -> list[Path]:
     """Write ``doc`` to ``stage/json_name``, then :func:`commit` ``names`` and it, the JSON last.
 
     Parameters
@@ -146,6 +146,8 @@ def commit_with_json(stage: Path, out: Path, names: Sequence[str], json_name: st
         Name of the JSON document that describes the set, e.g. ``"design.json"``.
     doc : dict
         Its content.
+    earlier : sequence of str, optional
+        Files of the set this one replaces, removed unless the new set has them.
 
     Returns
     -------
@@ -153,7 +155,7 @@ def commit_with_json(stage: Path, out: Path, names: Sequence[str], json_name: st
         The files at their final places, the JSON document last.
     """
     (stage / json_name).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
-    return commit(stage, out, [*names, json_name])
+    return commit(stage, out, [*names, json_name], earlier)
 
 
 def note_if_shorter_than_settling(total: float, settle: float) -> None:
