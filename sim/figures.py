@@ -60,6 +60,8 @@ def make_figures(out: Path, results: list, config: Any) -> list[Path]:
                 label=LABELS.get(r.label))
     ax.axhline(force, color="k", ls="--", lw=1, label=f"task {force:g} N")
     ax.axvspan(0, settle, color="0.9", label="settling")
+    for r in results:
+        _fault_marks(ax, r)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("contact force along s [N]")
     ax.grid(alpha=0.3)
@@ -87,6 +89,21 @@ def make_figures(out: Path, results: list, config: Any) -> list[Path]:
     if spatial:  # the 3-D F_e at each run's start posture, drawn as two sections
         written.append(_force_sets(out, results, force))
     return written
+
+
+def _fault_marks(ax: Any, r: Any) -> None:
+    """A run's faults on the force axes: a line where each broke, its lowered set-point."""
+    c = COLORS.get(r.label)
+    t_end = float(r.log["t"][-1]) if len(r.log["t"]) else 0.0
+    for rep in r.summary.get("faults", []):
+        ax.axvline(rep["broken_at_s"], color=c, ls="-.", lw=1,
+                   label=f"{rep['actuator']} broken, {LABELS.get(r.label, r.label)}")
+        told = rep.get("told_at_s")
+        before, after = rep.get("force_setpoint_before_N"), rep.get("force_setpoint_after_N")
+        if told is not None and before is not None and after is not None and after != before:
+            ax.plot([told, told, max(told, t_end)], [before, after, after], color=c, ls="--",
+                    lw=1.2, label=f"set-point {before:g} -> {after:.0f} N after the fault, "
+                    f"{LABELS.get(r.label, r.label)}")
 
 
 def _force_sets(out: Path, results: list, force: float) -> Path:
@@ -119,7 +136,9 @@ def _actuators(plt: Any, out: Path, r: Any) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=4)
     axes[-1, 0].set_xlabel("time [s]")
-    axes[0, 0].set_title(f"actuators, {LABELS.get(r.label, r.label)} (dashed: limits)")
+    # applied: the true actuators' output (dynamics, true gains), which may pass the limits
+    axes[0, 0].set_title(f"applied actuator forces, {LABELS.get(r.label, r.label)} (after the "
+                         "actuator dynamics and true gains; dashed: command limits)", fontsize=9)
     return _save(fig, out / f"actuators_{r.label}.png", plt)
 
 

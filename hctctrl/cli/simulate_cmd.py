@@ -205,6 +205,31 @@ def check_solver_option(name: str) -> str:
     return name
 
 
+def fault_lines(results: list[Any]) -> list[str]:
+    """One line per fault of each run: when it broke, when the loop was told, the set-point.
+
+    Parameters
+    ----------
+    results : list of RunResult
+        The runs (their summaries' ``faults``).
+    """
+    lines = []
+    for r in results:
+        for rep in r.summary.get("faults", []):
+            told = rep.get("told_at_s")
+            how = (f"told at {told:.3f} s ({rep.get('told_by') or 'report'})" if told is not None
+                   else "never told (the run ended first)")
+            before = rep.get("force_setpoint_before_N")
+            after = rep.get("force_setpoint_after_N")
+            if before is None or after is None or after == before:
+                point = f"force set-point kept at {before:g} N" if before is not None else ""
+            else:
+                point = f"force set-point {before:g} -> {after:.1f} N from {told:.3f} s"
+            lines.append(f"{r.label}: fault {rep['actuator']}: broken at "
+                         f"{rep['broken_at_s']:.3f} s, {how}" + (f"; {point}" if point else ""))
+    return lines
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run the closed-loop circular force-contact task (see :mod:`sim`).
 
@@ -335,6 +360,8 @@ def _simulate(args: argparse.Namespace, written: list[Path], video_written: list
         print(f"{key:{width}s} " + " ".join(vals))
     for r in results:
         print(f"{r.label}: {r.summary['verdict']}: {r.summary['verdict_reason']}")
+    for line in fault_lines(results):
+        print(line)
     for r in results:  # a joint that reached a position limit stopped there
         for stop in r.summary.get("joint_limits", {}).get("stops", []):
             print(f"{r.label}: joint {stop['joint']} stopped at its {stop['side']} limit "
