@@ -61,11 +61,12 @@ CHUNK = 50
 
 
 @nb.njit(cache=True)
-def _numba_loop(ws, qs, fqs, f_prev, f_a, achieved, start, stop):  # pragma: no cover
+def _numba_loop(model, data, qs, fqs, f_prev, f_a, achieved, start, stop
+                ):  # pragma: no cover
     """A user's compiled control loop: the tick on rows ``start:stop``; returns the codes' sum."""
     bad = 0
     for i in range(start, stop):
-        code, _ = TICK(ws, qs[i], fqs[i], f_prev, f_a, achieved)
+        code, _ = TICK(model, data, qs[i], fqs[i], f_prev, f_a, achieved)
         bad += code
         f_prev[:] = f_a
     return bad
@@ -79,14 +80,15 @@ def time_compiled_tick(alloc: Allocator, qs: np.ndarray, fqs: np.ndarray) -> np.
     """
     ct = alloc.compiled_tick()
     f_prev, f_a, achieved = ct.buffers()
-    _numba_loop(ct.workspace, qs, fqs, f_prev, f_a, achieved, 0, 1)  # compile or load
+    _numba_loop(ct.model, ct.data, qs, fqs, f_prev, f_a, achieved, 0, 1)  # compile or load
     ct = alloc.compiled_tick()
     f_prev, f_a, achieved = ct.buffers()
     clock = time.perf_counter
     out = []
     for start in range(0, len(qs) - CHUNK + 1, CHUNK):
         t0 = clock()
-        bad = _numba_loop(ct.workspace, qs, fqs, f_prev, f_a, achieved, start, start + CHUNK)
+        bad = _numba_loop(ct.model, ct.data, qs, fqs, f_prev, f_a, achieved, start,
+                          start + CHUNK)
         out.append((clock() - t0) / CHUNK)
         if bad:
             raise SystemExit(f"compiled tick: a tick in {start}..{start + CHUNK} not optimal")
@@ -97,22 +99,29 @@ def time_tick_from_python(alloc: Allocator, qs: np.ndarray, fqs: np.ndarray
                           ) -> tuple[np.ndarray, np.ndarray]:
     """Per-call time [s] of the compiled tick called from Python, interleaved two ways.
 
-    Tick ``i`` is made through numba's dispatcher (which types the six
-    arrays) on one copy of the allocator's workspace and through the
-    overload's entry point (:func:`hctctrl.allocation.tick.direct_entry`, as
-    ``allocate()`` calls it) on another; both copies see the same sequence.
-    ``allocate()`` minus the second is the Python around the kernel.
+    Tick ``i`` is made through numba's dispatcher on ``(model, data)`` (which
+    types and unboxes every argument) with one data of the allocator's model,
+    and through the entry point ``allocate()`` uses (the overload's own,
+    :func:`hctctrl.allocation.tick.direct_entry`, of
+    :func:`hctctrl.allocation._tick.tick_at` on the pair's addresses) with
+    another; both data see the same sequence. ``allocate()`` minus the second
+    is the Python around the kernel.
     """
+    from hctctrl.allocation import _tick
+    from hctctrl.allocation._tick_model import addresses
     from hctctrl.allocation.tick import direct_entry
 
     pair = [alloc.compiled_tick(), alloc.compiled_tick()]
     bufs = [ct.buffers() for ct in pair]
     func = pair[0].function
-    spare = alloc.compiled_tick()  # compile or load these types' overload, on a third copy
-    func(spare.workspace, qs[0], fqs[0], *spare.buffers())
-    entry = direct_entry(func, pair[1].workspace, qs[0], fqs[0], *bufs[1])
-    if entry is func:
+    spare = alloc.compiled_tick()  # compile or load these types' overloads, on a third data
+    func(spare.model, spare.data, qs[0], fqs[0], *spare.buffers())
+    where = addresses(pair[1].model, pair[1].data)
+    _tick.tick_at(addresses(spare.model, spare.data), qs[0], fqs[0], *spare.buffers())
+    entry = direct_entry(_tick.tick_at, where, qs[0], fqs[0], *bufs[1])
+    if entry is _tick.tick_at:
         raise SystemExit("compiled tick from Python: numba gave no entry point to time")
+    args = [(pair[0].model, pair[0].data), (where,)]
     calls = [func, entry]
     clock = time.perf_counter
     out = np.empty((2, len(qs)))
@@ -120,9 +129,9 @@ def time_tick_from_python(alloc: Allocator, qs: np.ndarray, fqs: np.ndarray
         q, fq = qs[i], fqs[i]
         for k in (0, 1):
             f_prev, f_a, achieved = bufs[k]
-            call, ws = calls[k], pair[k].workspace
+            call, state = calls[k], args[k]
             t0 = clock()
-            code, _ = call(ws, q, fq, f_prev, f_a, achieved)
+            code, _ = call(*state, q, fq, f_prev, f_a, achieved)
             out[k, i] = clock() - t0
             if code != tick_codes.OPTIMAL:
                 raise SystemExit(f"compiled tick from Python: tick {i} not optimal ({code})")

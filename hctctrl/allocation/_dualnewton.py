@@ -53,8 +53,8 @@ No validation here: the backend interprets the returned status code.
 Speed: the helpers of :func:`solve` on its hot path are inlined into it at
 numba's IR level (``inline="always"``): a call between compiled functions
 passes every array as a struct and reference-counts it, which cost more than
-the arithmetic at this size (paper system, compiled tick from a numba loop:
-1.83 -> 1.48 us per tick, same bits).
+the arithmetic at this size (the same bits either way; benchmarks/allocation.py
+times the tick).
 """
 
 from __future__ import annotations
@@ -85,10 +85,18 @@ FORWARD_REL = 1e-11
 FREE_BOUND = 1e19
 #: Primal-dual active-set corrections of the least-squares polish.
 POLISH_ITER = 8
-#: Number of entries of the diagnostics array filled by :func:`solve`.
-N_INFO = 7
-#: Multipliers whose terms exceed ``A x`` by this factor (``info[6]``) are not kept as a
-#: warm start (degenerate requests can leave them huge; least-squares mode always does).
+#: Entries of the diagnostics array filled by :func:`solve`, in order: relative equality
+#: residual, bound violation, relative stationarity residual, worst multiplier-sign
+#: violation, last step length, pivots raised on the last Newton matrix (or, for an
+#: infeasible problem, the relative Farkas margin), ``scale / scale_x`` of the last dual
+#: iterate (how much larger the terms ``x(y)`` is computed from are than ``A x``).
+INFO_FIELDS = ("equality", "bound", "stationarity", "sign", "step", "raised", "terms")
+(INFO_EQUALITY, INFO_BOUND, INFO_STATIONARITY, INFO_SIGN, INFO_STEP, INFO_RAISED,
+ INFO_TERMS) = range(len(INFO_FIELDS))
+#: Number of entries of the diagnostics array.
+N_INFO = len(INFO_FIELDS)
+#: Multipliers whose terms exceed ``A x`` by this factor (``info[INFO_TERMS]``) are not kept
+#: as a warm start (degenerate requests can leave them huge; least-squares mode always does).
 WARM_LIMIT = 1e6
 
 
@@ -388,10 +396,10 @@ def _kkt(d, g, a, lower, upper, x, y, rn, scale, extra, info):  # pragma: no cov
             wrong = -z if x[j] == lower[j] else z  # z >= 0 at lower, z <= 0 at upper
             if wrong > sign * zs:
                 sign = wrong / zs
-    info[0] = rn / scale
-    info[1] = bound
-    info[2] = stat
-    info[3] = sign
+    info[INFO_EQUALITY] = rn / scale
+    info[INFO_BOUND] = bound
+    info[INFO_STATIONARITY] = stat
+    info[INFO_SIGN] = sign
     return rn <= CERT_REL * scale and bound == 0.0 and stat <= CERT_REL and sign <= CERT_REL
 
 
@@ -548,7 +556,7 @@ def solve(d, g, a, b, lower, upper, y, x, work, info, max_iter):  # pragma: no c
     floor = PIVOT_REL * fl if fl > 0.0 else 1e-300
     rn, scale_x, scale = _primal(dinv, g, a, b, lower, upper, y, atv, x, r, mag)
     if rn != rn or not scale < math.inf:
-        info[0] = math.nan
+        info[INFO_EQUALITY] = math.nan
         return BAD_DATA, 0
     best = rn
     stall = 0
@@ -562,8 +570,8 @@ def solve(d, g, a, b, lower, upper, y, x, work, info, max_iter):  # pragma: no c
         if t == math.inf:
             margin, mscale = _farkas_margin(a, b, lower, upper, dy)
             if margin > 1e-12 * mscale:
-                info[4] = t
-                info[5] = margin / mscale
+                info[INFO_STEP] = t
+                info[INFO_RAISED] = margin / mscale
                 return INFEASIBLE, iters
             # flat beyond the last breakpoint up to rounding: no ascent past it
             t = t_last
@@ -573,7 +581,7 @@ def solve(d, g, a, b, lower, upper, y, x, work, info, max_iter):  # pragma: no c
             y[i] += t * dy[i]
         rn, scale_x, scale = _primal(dinv, g, a, b, lower, upper, y, atv, x, r, mag)
         if rn != rn:
-            info[0] = math.nan
+            info[INFO_EQUALITY] = math.nan
             return BAD_DATA, iters
         if iters >= LATE_ITER and rn <= CERT_REL * scale_x:
             break  # slow (degenerate) progress already within the certificate's tolerance
@@ -584,7 +592,7 @@ def solve(d, g, a, b, lower, upper, y, x, work, info, max_iter):  # pragma: no c
             stall += 1  # near-full Newton steps at the rounding level of x(y) do not help
             if stall >= 3:
                 break
-    info[6] = scale / scale_x
+    info[INFO_TERMS] = scale / scale_x
     if _is_slack_form(a, g, lower, upper):
         # forward-error estimates: the dual's x(y) loses eps max_j mag_j to
         # cancellation; the polish loses eps cond(reduced system) |f|
@@ -633,8 +641,8 @@ def solve(d, g, a, b, lower, upper, y, x, work, info, max_iter):  # pragma: no c
                     y[i] = ev_c[i]
         if not ok:
             ok = _kkt(d, g, a, lower, upper, x, y, rn, scale_x, mag, info)
-    info[4] = t
-    info[5] = raised
+    info[INFO_STEP] = t
+    info[INFO_RAISED] = raised
     if ok:
         return SOLVED, iters
     if iters >= max_iter:

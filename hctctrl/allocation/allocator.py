@@ -7,15 +7,17 @@ Typical use, once per control tick::
     res.thrust, res.tension, res.torque            # commands [N, N, N m]
 
 With the default backend (``dualnewton``) and no per-call overrides, a call
-first tries the *compiled tick* (:func:`hctctrl.allocation._tick.tick`):
+first tries the *compiled tick* (:func:`hctctrl.allocation._tick.tick` on the
+allocator's :class:`~hctctrl.allocation._tick_model.TickModel` and ``TickData``):
 the finiteness check, J_a^T(q), the linear term, the warm-started dual
 Newton solve, its KKT certificate, clipping and the residual test in one
 compiled call; a certified answer is returned at once (pre-check verdict
 ``"certified"``: a KKT-certified optimum proves the request feasible, so the
 F_q test is not needed). The call enters the compiled code through the
 overload's own entry point (:func:`hctctrl.allocation.tick.direct_entry`:
-numba's dispatcher would type the six arrays again on every call), which is
-why ``q`` must be C-contiguous float64 to pass as it is. Anything else (an
+numba's dispatcher would type the arrays again on every call), with the
+model and data given by their addresses (:func:`hctctrl.allocation._tick.tick_at`),
+which is why ``q`` must be C-contiguous float64 to pass as it is. Anything else (an
 infeasible request, a solve that cannot be certified) takes the general path,
 which is exactly what the allocator did before the compiled tick existed:
 
@@ -26,7 +28,8 @@ fallbacks (:mod:`.chain`); (5) for a request the QP cannot produce, the
 infeasible mode (:mod:`.infeasible`: :mod:`.least_squares` by default, or
 :mod:`.scaling`), and a clipped hold if every solver fails; (6) clips to the
 bounds and reports. Steps (1)-(3) are one compiled call
-(:func:`hctctrl.allocation._compiled.front`) once F_q is known. The defaults
+(:func:`hctctrl.allocation._tick.front`, on the same model and data) once
+F_q is known. The defaults
 of every option are in :mod:`.options`.
 """
 
@@ -127,12 +130,12 @@ class Allocator(AllocatorState):
             fq = opt.vector("f_q", f_q, self.n_q)
         fast = self._fast_tick
         if fast is not None and not overrides:  # (1)-(6) in one compiled call (_tick.tick)
-            call, ws, n_a, n_q, solver, verdict, layout = fast
+            call, pair, n_a, n_q, solver, verdict, layout = fast
             x = _empty(n_a)
             achieved = _empty(n_q)
-            code, iters = call(ws, q, fq, self._f_prev, x, achieved)
+            code, iters = call(pair, q, fq, self._f_prev, x, achieved)
             if code == 0:
-                x.setflags(False)  # type: ignore[call-arg]  # write=False, 80 ns less positional
+                x.setflags(False)  # type: ignore[call-arg]  # write=False (positional: faster)
                 self._f_prev = x  # read-only, as the f_prev setter makes it
                 self.ticks += 1
                 return _build(x, _OPT, True, fq, achieved, 1.0, solver, iters, _clock() - t0,
@@ -158,7 +161,8 @@ class Allocator(AllocatorState):
         if pre is not None and pre.ready and not overrides:
             if pre.version != self._pre_version:
                 self._bind_precheck()
-            code, fq2, delta, low = self._kernels.front(self._ws, q, fq, self._f_prev, g)
+            code, fq2, delta, low = self._tick_kernels.front_at(self._pair, q, fq,
+                                                                self._f_prev, g)
             if code:
                 self._bad_input(q, fq)
             verdict, bad, amount = pre.classify(jat, fq, delta, low)
@@ -217,12 +221,13 @@ class Allocator(AllocatorState):
         Returns
         -------
         CompiledTick
-            ``function(workspace, q, f_q, f_prev, f_a, achieved) -> (code,
+            ``function(model, data, q, f_q, f_prev, f_a, achieved) -> (code,
             iterations)``: the same compiled call :meth:`allocate` makes first,
-            on a *copy* of this allocator's workspace (its own multipliers and
-            buffers; the box, faults and options as they are now: call again
-            after :meth:`set_available`). See :class:`~hctctrl.allocation.tick.CompiledTick`
-            for the codes and an example.
+            with this allocator's model (the box, faults and options as they
+            are now: :meth:`set_available` builds the allocator a new one, so
+            call again after it) and a new data (its own J_a^T, multipliers and
+            buffers). See :class:`~hctctrl.allocation.tick.CompiledTick` for the
+            codes and an example.
 
         Raises
         ------
@@ -235,10 +240,8 @@ class Allocator(AllocatorState):
                 f"compiled_tick() needs the dualnewton backend with W + R > 0; this "
                 f"allocator uses solver = {self.solver!r}: build Allocator(system) or "
                 "Allocator(system, 'dualnewton')")
-        ws = self._tick_ws.copy()
-        self._tick_kernels.multipliers(ws)[:] = 0.0
-        return CompiledTick(self._tick_kernels.tick, ws, self.n_a, self.n_q,
-                            np.array(self.f_prev, dtype=float))
+        return CompiledTick(self._tick_kernels.tick, self._model, self._model.create_data(),
+                            self.n_a, self.n_q, np.array(self.f_prev, dtype=float))
 
     def allocate_many(self, qs: Any, f_qs: Any) -> BatchAllocationResult:
         """:meth:`allocate` on each row in order, compiled over the batch.
@@ -275,7 +278,7 @@ class Allocator(AllocatorState):
         i = 0
         while i < n:
             if self._fast:
-                j, code = self._tick_kernels.tick_many(self._tick_ws, qs, fqs,
+                j, code = self._tick_kernels.tick_many(self._model, self._data, qs, fqs,
                                                        self._f_prev.copy(), f_a, achieved, iters, i)
                 compiled[i:j] = True
                 if j > i:
@@ -295,13 +298,13 @@ class Allocator(AllocatorState):
                                      compiled, tuple(notes), time.perf_counter() - t0)
 
     def _bind_precheck(self) -> None:
-        """Point the compiled workspace at the pre-check's current F_q."""
+        """Point the tick's data at the pre-check's current F_q."""
         pre = self._pre
         if pre is None or pre.j_ref is None:  # never: called once the pre-check is ready
             raise AllocationError("internal: the F_q pre-check was bound before it was built; "
                                   "please report this as a bug")
-        self._kernels.bind_precheck(self._ws, pre.j_ref, pre.bmax, pre.normals, pre.offsets,
-                                    pre.slack)
+        self._tick_kernels.bind_precheck(self._data, pre.j_ref, pre.bmax, pre.normals,
+                                       pre.offsets, pre.slack)
         self._pre_version = pre.version
 
     def _bad_input(self, q: FloatArray, f_q: FloatArray) -> None:

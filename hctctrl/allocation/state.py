@@ -95,36 +95,31 @@ class AllocatorState:
         if precheck:
             self._pre = FqPrecheck(self._lower, self._upper, refresh_tol)
             self._precheck_note = "on"
-        from hctctrl.allocation import _compiled  # lazy: numba only once an allocator exists
+        # the compiled kernels (numba: imported once an allocator exists) and their state,
+        # split as pinocchio's model and data (hctctrl.allocation._tick_model)
+        from hctctrl.allocation import _compiled, _tick
+        from hctctrl.allocation._tick_model import TickModel, addresses
 
-        self._kernels: Any = _compiled  # the compiled tick (numba dispatchers)
-        self._jat = np.zeros((nq, n))
-        self._act.fill_constant(self._jat)
-        self._neg_wf = -(o.weights * o.f_ref)
-        act = self._act
-        self._ws = self._kernels.new_workspace(
-            *(np.array(a, dtype=float) for a in (act.thruster_wrench, act.anchors,
-                                                  act.attachments)),
-            act.spatial, self._neg_wf, np.array(o.continuity), self._jat)
-        self._pre_version = -1
-        # the compiled tick (hctctrl.allocation._tick) when the chosen backend is dualnewton
-        from hctctrl.allocation import _tick  # lazy, as above
-
-        self._tick_kernels: Any = _tick
+        self._kernels: Any = _compiled  # helpers of the general path (numba dispatchers)
+        self._tick_kernels: Any = _tick  # the kernels on (model, data)
+        self._addresses = addresses
         d = o.weights + o.continuity
         self._fast = (isinstance(self._chain.primary, DualNewtonBackend)
                       and bool(np.all(d > 0.0)) and bool(np.all(np.isfinite(d))))
-        self._tick_ws = _tick.new_workspace(
-            np.array(act.thruster_wrench, dtype=float), np.array(act.anchors, dtype=float),
-            np.array(act.attachments, dtype=float), act.spatial, nq, self._neg_wf,
-            np.array(o.continuity), np.where(d > 0.0, d, 1.0), o.rate_limit, self._tol2,
-            self._chain.primary.limits.max_iter or DUALNEWTON_MAX_ITER)
-        self._act.fill_constant(_tick.jat_view(self._tick_ws))
-        _tick.set_box(self._tick_ws, self._lower, self._upper)
+        self._max_iter = self._chain.primary.limits.max_iter or DUALNEWTON_MAX_ITER
+        #: The tick's constants (rebuilt by set_available) and what it writes.
+        self._model = TickModel.build(self._act, o, self._lower, self._upper, self._max_iter)
+        self._data = self._model.create_data()
+        self._neg_wf = self._model.neg_wf  # -W f_ref: the model's array (the general path's g)
+        self._jat = self._data.jat  # J_a^T(q): the data's array, written by every tick
+        self._y = self._data.y  # the tick's warm start: the data's array
+        #: The addresses of (model, data) that allocate() passes (kept current by set_available).
+        self._pair = addresses(self._model, self._data)
+        self._pre_version = -1
         self.f_prev = np.clip(o.f_ref, self._lower, self._upper)
         self.ticks = 0
-        #: The compiled tick's ``(entry, workspace, n_a, n_q, solver, verdict, layout)``, or None.
-        self._fast_tick: tuple[Any, FloatArray, int, int, str, PrecheckVerdict,
+        #: The compiled tick's ``(entry, pair, n_a, n_q, solver, verdict, layout)``, or None.
+        self._fast_tick: tuple[Any, np.ndarray, int, int, str, PrecheckVerdict,
                                ResultLayout] | None = None
         self.warm_up()
 
@@ -187,7 +182,7 @@ class AllocatorState:
             self._bind_fast_tick(q, f_q, PrecheckVerdict.CERTIFIED)
             for _ in range(2):
                 self.allocate(q, f_q)
-        self._tick_kernels.multipliers(self._tick_ws)[:] = 0.0
+        self._y[:] = 0.0
         if self._pre is not None:  # the scale mode (any call may ask for it) runs on F_q's faces
             face.warm_up()
         if self._pre is not None and self._pre.off_reason.startswith("F_q too large"):
@@ -205,18 +200,19 @@ class AllocatorState:
         self.ticks = 0
 
     def _bind_fast_tick(self, q: FloatArray, f_q: FloatArray, verdict: PrecheckVerdict) -> None:
-        """Set ``_fast_tick``: the compiled tick's direct entry, workspace, sizes, result fields.
+        """Set ``_fast_tick``: the compiled tick's direct entry, the pair, sizes, result fields.
 
         The entry point skips numba's dispatch, so ``allocate`` passes it only
         C-contiguous float64 arrays of the right shapes (as here, where the
         overload is compiled or loaded first).
         """
-        tick, ws = self._tick_kernels.tick, self._tick_ws
-        args = (ws, q, f_q.copy(), self._f_prev, np.empty(self.n_a), np.empty(self.n_q))
+        tick, pair = self._tick_kernels.tick_at, self._pair
+        args = (pair, q, f_q.copy(), self._f_prev, np.empty(self.n_a), np.empty(self.n_q))
         tick(*args)  # compile or load this overload
-        self._tick_kernels.multipliers(ws)[:] = 0.0
+        self._y[:] = 0.0
         self._fast_tick = (
-            direct_entry(tick, *args), ws, self.n_a, self.n_q, self.solver, verdict, self._layout)
+            direct_entry(tick, *args), pair, self.n_a, self.n_q, self.solver, verdict,
+            self._layout)
 
     def diagnostics(self) -> AllocatorDiagnostics:
         """Ticks, pre-check state and refreshes, backend chain."""
@@ -264,7 +260,10 @@ class AllocatorState:
         self._upper = np.where(m, self._upper0, 0.0)
         if self._pre is not None:
             self._pre.set_bounds(self._lower, self._upper)
-        self._tick_kernels.set_box(self._tick_ws, self._lower, self._upper)
+        # the one place the compiled tick learns of it: a new model for the new box
+        self._model = self._model.build(self._act, self.options, self._lower, self._upper,
+                                        self._max_iter)
+        self._pair[:] = self._addresses(self._model, self._data)
         self.f_prev = np.clip(self.f_prev, self._lower, self._upper)
 
     def reset(self) -> None:
@@ -272,7 +271,7 @@ class AllocatorState:
         self.f_prev = np.clip(self.f_ref, self._lower, self._upper)
 
     def actuation_matrix(self, q: Any) -> np.ndarray:
-        """J_a^T(q) in the allocator's buffer (overwritten by the next call).
+        """J_a^T(q) in the tick data's buffer (overwritten by the next call or allocate()).
 
         Parameters
         ----------

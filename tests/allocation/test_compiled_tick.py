@@ -152,29 +152,73 @@ TICK = codes.kernel()
 
 
 @nb.njit(cache=True)
-def _user_loop(ws, qs, fqs, f_prev, f_a, achieved, out, code_out):  # pragma: no cover
+def _user_loop(model, data, qs, fqs, f_prev, f_a, achieved, out, code_out):  # pragma: no cover
     """A user's compiled control loop around the tick (a global: compiled in, cached)."""
     for i in range(qs.shape[0]):
-        code, _ = TICK(ws, qs[i], fqs[i], f_prev, f_a, achieved)
+        code, _ = TICK(model, data, qs[i], fqs[i], f_prev, f_a, achieved)
         code_out[i] = code
         out[i] = f_a
         f_prev[:] = f_a
 
 
-def test_compiled_tick_from_a_numba_loop_equals_allocate():
-    """The user's tick in a numba loop: bit for bit the commands of ``allocate``."""
-    qs, fqs = _drift(PAPER, 400, 176)
-    alloc = Allocator(PAPER)
+@pytest.mark.parametrize("system", BUILTIN, ids=IDS)
+def test_compiled_tick_from_a_numba_loop_equals_allocate(system):
+    """10,000 random feasible requests: the user's tick in a numba loop gives ``allocate``'s bits.
+
+    ``allocate`` is DAQP's optimum on the same requests
+    (:func:`test_feasible_requests_through_allocate_equal_daqp`).
+    """
+    rng = np.random.default_rng(176)
+    lo, hi = system.actuator_bounds()
+    rows = [_request(system, rng, lo, hi) for _ in range(N_FEASIBLE)]
+    qs, fqs = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+    alloc = Allocator(system)
     ct = alloc.compiled_tick()
     ref = np.array([alloc.allocate(q, fq).f_a for q, fq in zip(qs, fqs)])
 
     f_prev, f_a, achieved = ct.buffers()
-    out, code_out = np.empty((len(qs), PAPER.n_a)), np.empty(len(qs), dtype=np.int64)
+    out, code_out = np.empty((len(qs), system.n_a)), np.empty(len(qs), dtype=np.int64)
     assert ct.function is TICK
-    _user_loop(ct.workspace, qs, fqs, f_prev, f_a, achieved, out, code_out)
+    _user_loop(ct.model, ct.data, qs, fqs, f_prev, f_a, achieved, out, code_out)
     assert np.all(code_out == codes.OPTIMAL)
     assert np.array_equal(out, ref)
-    assert np.allclose(achieved, PAPER.actuation_matrix(qs[-1]) @ f_a, rtol=0, atol=1e-9)
+    assert np.allclose(achieved, system.actuation_matrix(qs[-1]) @ f_a, rtol=0, atol=1e-9)
+
+
+def test_tick_model_and_data_name_their_fields_and_a_fault_builds_a_new_model():
+    """The pair's fields by name; data are independent; set_available leaves old models alone."""
+    from hctctrl.allocation import _dualnewton
+    from hctctrl.allocation._tick_model import TickModel
+
+    alloc = Allocator(PAPER, rate_limit=np.full(PAPER.n_a, 50.0))
+    ct = alloc.compiled_tick()
+    model, data = ct.model, ct.data
+    lo, hi = alloc.bounds
+    assert (model.n_a, model.n_q, model.spatial, model.has_rate) == (8, 5, False, True)
+    assert np.array_equal(model.lower, lo) and np.array_equal(model.upper, hi)
+    assert np.array_equal(model.rate, np.full(8, 50.0)) and model.tol2 == 1e-12
+    assert np.array_equal(model.neg_wf, -alloc.weights * alloc.f_ref)
+    assert data.jat.shape == (5, 8) and np.array_equal(data.jat, model.jat_constant)
+    q = PAPER.default_configuration()
+    f_prev, f_a, achieved = ct.buffers()
+    assert ct(q, PAPER.actuation_matrix(q) @ f_prev, f_prev, f_a, achieved)[0] == codes.OPTIMAL
+    assert np.array_equal(data.jat, PAPER.actuation_matrix(q))
+    assert set(data.kkt()) == set(_dualnewton.INFO_FIELDS)
+    assert data.kkt()["equality"] <= 1e-12
+    other = ct.new_data()  # a cold start of its own
+    assert not np.any(other.y) and np.array_equal(other.jat, model.jat_constant)
+    # a model built by hand from the system and the options is the allocator's, bit for bit
+    mine = TickModel.build(PAPER.actuation, alloc.options, lo.copy(), hi.copy(), 60)
+    f_prev2, f_a2, achieved2 = ct.buffers()
+    TICK(mine, mine.create_data(), q, PAPER.actuation_matrix(q) @ f_prev2, f_prev2, f_a2,
+         achieved2)
+    assert np.array_equal(f_a2, f_a)
+    # a fault: the allocator's tick gets a new model; the old one is unchanged
+    alloc.set_available({"thruster_1": False})
+    assert model.upper[0] == hi[0] > 0.0
+    assert alloc.compiled_tick().model.upper[0] == 0.0
+    res = alloc.allocate(q, PAPER.actuation_matrix(q) @ np.clip(alloc.f_prev, *alloc.bounds))
+    assert res.precheck == "certified" and res.f_a[0] == 0.0
 
 
 def test_compiled_tick_codes_for_bad_and_infeasible_requests():

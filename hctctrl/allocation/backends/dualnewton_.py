@@ -32,8 +32,8 @@ from hctctrl.allocation.backends.base import (
 )
 
 #: Newton iteration cap when :class:`SolveLimits` leaves it to the backend (the
-#: largest count on the test sets is far below; see docs/design). Each iteration
-#: costs well under a microsecond: the solve is iteration-bounded, so
+#: largest count on the test sets is far below; see docs/design). The solve is
+#: iteration-bounded (benchmarks/allocation.py times it), so
 #: ``SolveLimits.time_limit`` is not needed and not read.
 MAX_ITER = 60
 
@@ -61,6 +61,7 @@ class DualNewtonBackend(Backend):
 
         self._solve = k.solve
         self._warm_limit = k.WARM_LIMIT  # multipliers this large are no warm start
+        self._terms = k.INFO_TERMS  # where kkt holds their size
         self._max_iter = limits.max_iter or MAX_ITER
         self._status = {k.SOLVED: BackendStatus.SOLVED, k.INFEASIBLE: BackendStatus.INFEASIBLE}
         self._detail = {k.SOLVED: "", k.INFEASIBLE: "infeasible (Farkas certificate)",
@@ -73,9 +74,8 @@ class DualNewtonBackend(Backend):
         self.y = np.zeros(m)  # the multipliers: warm start of the next call
         self._warm = False
         self._work = np.empty(k.work_size(n, m))
-        #: KKT residuals of the last call: relative equality residual, bound
-        #: violation, relative stationarity residual, worst multiplier-sign
-        #: violation, last step length, raised pivots (or Farkas margin).
+        #: KKT diagnostics of the last call, named by ``_dualnewton.INFO_FIELDS``
+        #: (relative equality residual, bound violation, ..., the terms' size).
         self.kkt = np.zeros(k.N_INFO)
         #: After an "infeasible" answer: the dual ray ``dy`` with ``dy^T b >
         #: max_{lower <= x <= upper} dy^T A x`` (a Farkas certificate).
@@ -137,7 +137,7 @@ class DualNewtonBackend(Backend):
             code, more = self._solve(self._d, g, a, b, lower, upper, y, x, self._work,
                                      self.kkt, self._max_iter)
             iters += more
-        self._warm = code == 0 and self.kkt[6] <= self._warm_limit
+        self._warm = code == 0 and self.kkt[self._terms] <= self._warm_limit
         if not self._warm:
             y[:] = 0.0  # a ray, a failed run or huge multipliers are no warm start
             if code != 0:
