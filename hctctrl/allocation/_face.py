@@ -1,7 +1,7 @@
 """Compiled kernel of :func:`hctctrl.allocation.face.face_through` (the face of F_q through p).
 
 One call replaces about 25 small numpy calls (their dispatch, not their
-arithmetic, cost 40-50 us per scaled request). The method and the
+arithmetic, dominated a scaled request). The method and the
 tolerances are documented in :mod:`hctctrl.allocation.face`. Imported when
 the scale mode first runs, cached on disk by numba. No validation here.
 """

@@ -25,7 +25,7 @@ recomputed only when it matters: when a request falls in the band while
 delta exceeds ``refresh_tol`` (default 5 % of the thinnest half-width of F_q
 at the last refresh). Requests deep inside (the common case) or far outside
 are decided by the old F_q however old it is, so a refresh (one hyperplane
-shifting, about 80 us) happens only near the boundary of F_q as the
+shifting, the tick's most expensive step) happens only near the boundary of F_q as the
 configuration drifts. The violated facets reported for an "outside" request
 are those of F_q at its last refresh.
 If F_q is flat (a fault left too few actuators), or too large to build (the

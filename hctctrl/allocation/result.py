@@ -137,8 +137,8 @@ class AllocationResult:
 
         Arguments in field order, unchecked (the allocator's tick uses it). The
         fields are set on a mutable twin with the same slots, whose class is then
-        switched to :class:`AllocationResult` (about 0.3 us instead of 1.5 us):
-        the instance is as frozen as any other.
+        switched to :class:`AllocationResult` (several times faster than the
+        frozen ``__init__``): the instance is as frozen as any other.
 
         Parameters
         ----------

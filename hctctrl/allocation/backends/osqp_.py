@@ -10,7 +10,7 @@ so do the solves of box-only problems (the least-squares QP), where the
 polish prints "Polishing not needed" whenever it finds no active bound (once
 in 1000 paper requests); so nothing is printed from inside ``allocate()``.
 With equality rows (the exact QP) those are always active and nothing is
-printed: the hot path does not pay the ~5 us of the redirection.
+printed: the hot path does not pay for the redirection.
 """
 
 from __future__ import annotations
