@@ -20,6 +20,7 @@ from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
 from hctctrl.sim.posture_replan import ReplanParams
 from hctctrl.sim.sensors.navigation import NavigationParams
 from hctctrl.sim.sensors.planar import SensorParams
+from hctctrl.sim.supervisor import SupervisorParams
 from hctctrl.sim.task import TaskParams
 from hctctrl.sim.truth import Dispersion, check_perturbations
 
@@ -92,6 +93,8 @@ class SimConfig:
     replan: ReplanParams = field(default_factory=ReplanParams)  # with the disturbance filter
     # the winches' load cells and the loop's cable-loss detection; None: no detection
     load_cells: LoadCellParams | None = field(default_factory=LoadCellParams)
+    # the supervisor around the controller (hctctrl.sim.supervisor); None: none
+    supervisor: SupervisorParams | None = None
     max_speed: float = 20.0  # [m/s or rad/s] above this the run is declared diverged
     max_excursion: float = 30.0  # [m] from the start
 

@@ -36,6 +36,7 @@ import numpy as np
 from hctctrl.capability import end_effector_force_set
 from hctctrl.exceptions import ConfigurationError, SimulationError
 from hctctrl.sim.controller_base import ReplanningController
+from hctctrl.sim.supervisor import SupervisedController
 from hctctrl.sim.task import search_posture
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -115,7 +116,11 @@ def tell_allocator(loop: Loop, lost: list[int]) -> dict[str, Any]:
     ``Allocator.set_available`` drops them (with the ones it already lacks), the
     posture is searched again on the reduced set from the controller's estimate
     and, where the task force no longer fits, the force set-point is lowered to
-    90 % of the new alpha_M (zero when nothing fits). Used by :class:`FaultHook`
+    90 % of the new alpha_M (zero when nothing fits); a supervised controller
+    (:class:`hctctrl.sim.supervisor.SupervisedController`) re-assesses at once
+    instead, with its own estimate on the reduced set (the set-point drops to what
+    fits at once), and its posture target moves to the new posture over
+    ``SimConfig.replan.blend`` seconds instead of jumping there. Used by :class:`FaultHook`
     when the delay of a reported fault has passed and by the loop's own fault
     detection (:mod:`hctctrl.sim.fault_detection`).
 
@@ -145,13 +150,22 @@ def tell_allocator(loop: Loop, lost: list[int]) -> dict[str, Any]:
     target[frame.joints] = found.q[frame.joints]
     target[frame.searched_attitude] = found.q[frame.searched_attitude]
     goal = ctrl.posture_goal  # where a re-plan move in progress was going
-    cancelled = ctrl.set_posture(target)  # the move would overwrite the target otherwise
     force = float(ctrl.force)
-    if not found.contains_force:
-        force = max(0.0, 0.9 * found.alpha_max) if math.isfinite(found.alpha_max) else 0.0
-        ctrl.set_force(force)
-        if hasattr(loop.estimator, "f_d"):  # the disturbance filter's contact term
-            loop.estimator.f_d = force
+    if isinstance(ctrl, SupervisedController):
+        # the supervisor's estimate decides, at once, on the reduced set (on the face of a
+        # degenerate F_q, where the search finds every posture flat); the posture moves
+        # there smoothly (a jump of the arm's target swings the vehicle while the task
+        # force still presses on it), the move replacing one in progress
+        force = ctrl.reassess(q_start, [loop.system.actuator_names[i] for i in lost])
+        cancelled = bool(np.any(goal != ctrl.posture))
+        ctrl.move_posture(target, loop.config.replan.blend, loop.config.dt)
+    else:
+        cancelled = ctrl.set_posture(target)  # the move would overwrite the target otherwise
+        if not found.contains_force:
+            force = max(0.0, 0.9 * found.alpha_max) if math.isfinite(found.alpha_max) else 0.0
+            ctrl.set_force(force)
+            if hasattr(loop.estimator, "f_d"):  # the disturbance filter's contact term
+                loop.estimator.f_d = force
     return {"alpha_max_after_N": found.alpha_max, "posture_after": found.q.tolist(),
             "posture_status": found.status, "force_setpoint_after_N": force,
             "posture_flat_points": found.rejected_flat,

@@ -52,6 +52,7 @@ from hctctrl.sim.sensors.base import Sensor, ticks_between_samples
 from hctctrl.sim.sensors.navigation import navigation_sensors
 from hctctrl.sim.sensors.planar import planar_sensors
 from hctctrl.sim.sensors.schedule import SampleSchedule
+from hctctrl.sim.supervisor import SupervisedController, SupervisorRecorder, supervisor_priorities
 from hctctrl.sim.task import CircleTask, TaskParams, capable_posture
 from hctctrl.sim.truth import Truth, nominal_truth, perturbed_truth, scaled_truth, truth_rng
 from hctctrl.sim.verdict import verdict
@@ -355,6 +356,8 @@ class Loop:
             else [])
         if system.n_c and config.load_cells is not None:  # the winches' load cells find a
             self.controller_hooks.append(CableMonitor(config.load_cells))  # cable gone slack
+        if isinstance(controller, SupervisedController):  # its mode and set-point logged
+            self.controller_hooks.append(SupervisorRecorder(controller))
 
     def run(self, hooks: Iterable[TickHook] = (), progress: Callable[[int], Any] | None = None
             ) -> RunResult:
@@ -551,7 +554,25 @@ class Loop:
             r["force_delivered_mean_N"] = float(np.mean(f)) if f.size else None
             r["force_rms_error_after_N"] = (float(np.sqrt(np.mean(
                 (f - r["force_setpoint_after_N"]) ** 2))) if f.size else None)
+        sp = data.get("force_setpoint")
+        for r in faults:  # against the set-point the supervisor held, tick by tick
+            after = data["t"] >= r["broken_at_s"]
+            r["force_rms_error_vs_setpoint_after_N"] = (
+                float(np.sqrt(np.mean((data["force"][after] - sp[after]) ** 2)))
+                if sp is not None and after.any() else None)
+            r["force_setpoint_end_N"] = float(sp[-1]) if sp is not None and len(sp) else None
         summary["faults"] = faults
+        ctrl = self.controller
+        if isinstance(ctrl, SupervisedController):
+            summary["supervisor"] = ctrl.summary()
+            retreat = next((tr for tr in ctrl.transitions if tr["to"] == "retreat"), None)
+            if retreat is not None:
+                summary["verdict_reason"] += (f"; the supervisor gave up contact at "
+                                              f"{retreat['t_s']:.3g} s: {retreat['reason']}")
+            elif ctrl.transitions:
+                summary["verdict_reason"] += (f"; the supervisor held the set-point at "
+                                              f"{float(ctrl.state[0]['setpoint']):.4g} N at "
+                                              "the end")
         summary["posture_replans"] = [r.summary() for h in hooks
                                       for r in getattr(h, "plans", [])]
         # "sensors" is the configured model; "sensor_set" the sensors this run really had
@@ -645,7 +666,11 @@ def build(system: HCTSystem, config: SimConfig, components: Components | None = 
                               frame)
     task = comp.task(system.end_effector_position(q0), cfg.task, frame)
     contact = MovingContact(cfg.contact, task.z_ref, frame)
-    alloc = make_allocator(cfg.allocator, system, cfg.solver)
+    # with the supervisor, the least-squares priorities are its: attitude, depth, joints,
+    # position (the allocator's own ones otherwise)
+    prio = ({"priority": supervisor_priorities(system, frame, cfg.supervisor)}
+            if cfg.supervisor is not None and cfg.allocator == "qp" else {})
+    alloc = make_allocator(cfg.allocator, system, cfg.solver, **prio)
     f_static = system.bias(q0) + system.end_effector_jacobian(q0).T @ frame.force_vector(force)
     # the plant and the actuators are the truth's; the controller, the allocator and
     # the filter keep the nominal system
@@ -666,6 +691,8 @@ def build(system: HCTSystem, config: SimConfig, components: Components | None = 
     est.initialise({s.name: s.measure(st, r) for s, r in zip(sensors, rngs)
                     if s.name in est.initial_names})
     ctrl = comp.controller(system, cfg, alloc, q0, force, frame)
+    if cfg.supervisor is not None and isinstance(ctrl, ReplanningController):
+        ctrl = SupervisedController(ctrl, system, alloc, frame, force, cfg.supervisor, cfg.dt)
     loop = Loop(system, cfg, frame, plant, bank, sensors, est, ctrl, alloc, task, rngs, q0,
                 alpha0, label)
     loop.truth = truth

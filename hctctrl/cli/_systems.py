@@ -206,3 +206,17 @@ def add_perturb_arg(p: argparse.ArgumentParser, truth: str) -> None:
                    f"nominal system); NAME one of {', '.join(PERTURB_NAMES)}. Repeatable, one "
                    "per NAME, e.g. --perturb vehicle.volume=0.96 --perturb thruster_gain=0.9; "
                    f"{truth}; recorded in the summary's truth")
+
+
+def add_supervisor_arg(p: argparse.ArgumentParser) -> None:
+    """``--no-supervisor``: run the controller without the supervisor (on by default).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    p.add_argument("--no-supervisor", action="store_true",
+                   help="run without the supervisor (hctctrl.sim.supervisor: lowers the force "
+                   "set-point to what fits, gives up contact in a controlled way, allocator "
+                   "priorities attitude and depth first; on by default)")

@@ -29,7 +29,13 @@ from hctctrl.cli._arg_types import (
     output_file,
 )
 from hctctrl.cli._outputs import EXIT_DIVERGED, progress_bar
-from hctctrl.cli._systems import add_model_args, add_perturb_arg, run_length, system_from_args
+from hctctrl.cli._systems import (
+    add_model_args,
+    add_perturb_arg,
+    add_supervisor_arg,
+    run_length,
+    system_from_args,
+)
 from hctctrl.exceptions import ConfigurationError, SolverNotAvailable
 
 #: Exit status of an interrupted run (as :mod:`hctctrl.cli` uses for Ctrl-C).
@@ -99,6 +105,7 @@ def _config(args: argparse.Namespace, planar: bool = True) -> Any:
     """
     from hctctrl.sim.config import SimConfig
     from hctctrl.sim.environment import ContactParams, CurrentParams
+    from hctctrl.sim.supervisor import SupervisorParams
     from hctctrl.sim.truth import parse_perturbations
 
     models = _models(args, planar)
@@ -111,6 +118,7 @@ def _config(args: argparse.Namespace, planar: bool = True) -> Any:
         "duration": args.duration, "truth": models["truth"],
         "actuator_model": models["actuators"], "sensor_model": models["sensors"],
         "perturb": parse_perturbations(args.perturb),
+        "supervisor": None if args.no_supervisor else SupervisorParams(),
     }
     force = args.force
     if force is None and _is_demo(args):
@@ -219,6 +227,8 @@ def fault_lines(results: list[Any]) -> list[str]:
             told = rep.get("told_at_s")
             how = (f"told at {told:.3f} s ({rep.get('told_by') or 'report'})" if told is not None
                    else "never told (the run ended first)")
+            if rep.get("detection_delay_s") is not None and rep.get("told_by") != "report":
+                how += f", detected {rep['detection_delay_s']:.3f} s after the break"
             before = rep.get("force_setpoint_before_N")
             after = rep.get("force_setpoint_after_N")
             if before is None or after is None or after == before:
@@ -360,6 +370,10 @@ def _simulate(args: argparse.Namespace, written: list[Path], video_written: list
         print(f"{key:{width}s} " + " ".join(vals))
     for r in results:
         print(f"{r.label}: {r.summary['verdict']}: {r.summary['verdict_reason']}")
+    for r in results:  # the supervisor's transitions, each with its time and reason
+        for tr in r.summary.get("supervisor", {}).get("transitions", []):
+            print(f"{r.label}: supervisor at {tr['t_s']:.3f} s: {tr['from']} -> {tr['to']}: "
+                  f"{tr['reason']}")
     for line in fault_lines(results):
         print(line)
     for r in results:  # a joint that reached a position limit stopped there
@@ -455,6 +469,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="USBL, DVL, IMU, depth, encoders and a biased force sensor with a "
                    "disturbance-estimating filter (navigation), or the ideal pose/encoders/force "
                    "(default: navigation; ideal for a spatial system)")
+    add_supervisor_arg(p)
     p.add_argument("--record", type=record_file, default=None, metavar="FILE",
                    help="save every allocation problem to this .npz file")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -1,0 +1,614 @@
+"""The supervisor: keeps the task inside what the vehicle can do, or gives it up safely.
+
+A controller layer (:class:`SupervisedController`, itself a
+:class:`hctctrl.sim.controller_base.ReplanningController`) between the loop and
+the motion-force controller. From what the controller sees, the filter's
+estimated configuration, its lumped disturbance ``a_d`` and the allocator's
+answers, it keeps a *capability estimate*: alpha_M along s at the estimated
+configuration with the estimated disturbance fed forward, on the actuators
+the allocator has (on the face F_q spans when it is degenerate,
+:mod:`hctctrl.sim.supervisor_capability`), re-computed every ``every``
+seconds with ``a_d`` low-passed over ``tau``. Its modes:
+
+``nominal``
+    the task force fits with the margin: ``F_task <= (1 - margin) alpha_M``;
+``lowered``
+    it does not: the force set-point is lowered to ``(1 - margin) alpha_M``
+    (at ``rate_down`` N/s; raised again at ``rate_up`` N/s, up to the task
+    force, as the estimate grows; back to ``nominal`` once the task force fits
+    with ``hysteresis`` to spare). When the allocator still finds the requests
+    infeasible on more than ``infeasible_share`` of the ticks of a
+    ``window`` at the lowered set-point, the estimate was optimistic (a model
+    error the filter does not see): ``learn`` of the task force more is taken
+    off, each time;
+``retreat``
+    even that fails: what fits is below ``min_share`` of the task force, no
+    force fits at all (the line of eq. 18 misses F_q), or the estimated
+    roll/pitch left ``tilt_limit`` of its start. Contact is given up in a
+    controlled way: the force set-point goes to zero and the tip's reference
+    moves ``retreat_distance`` away from the surface along its normal
+    (``-s``) over ``retreat_time``, a smoothstep, then holds there,
+    following the task's surface; the tip is held on it by a virtual spring
+    of stiffness ``retreat_stiffness`` read by the force loop (the surface
+    pad's own stiffness by default, so the law's gains are those it was tuned
+    with). The vehicle's attitude is held by the posture of the null space, its depth
+    by the tip's reference; the retreat is for the rest of the run.
+
+The priorities, attitude and depth first, joint limits and the arm next,
+position, then force, are the allocator's: the supervisor's
+:func:`supervisor_priorities` are the least-squares priorities P of the
+run's allocator (:class:`hctctrl.allocation.Allocator`), which decide what
+an infeasible request gives up, and the force is what the set-point gives
+up before any request is infeasible. Joint limits are the controller's and
+the plant's (postures clipped into them; the plant stops a joint there).
+
+Every mode change is a *transition*, logged with its time, the modes, the
+estimate and the reason (:attr:`SupervisedController.transitions`, the
+summary's ``supervisor`` section, and the console of ``hctctrl simulate``);
+the log gets per-tick channels ``supervisor_mode``, ``force_setpoint`` and
+``alpha_estimate`` (:class:`SupervisorRecorder`). The per-tick state is one
+record of :data:`SUPERVISOR_STATE` (named fields), so that the tick can be
+compiled later.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hctctrl.allocation import AllocationResult
+from hctctrl.exceptions import ConfigurationError
+from hctctrl.model.system import HCTSystem
+from hctctrl.sim.controller_base import ReplanningController
+from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.supervisor_capability import estimate_capability
+
+if TYPE_CHECKING:  # pragma: no cover
+    from hctctrl.allocation.baselines import AnyAllocator
+    from hctctrl.sim.loop import Loop
+
+#: The supervisor's modes, in the order of their codes (the log's ``supervisor_mode``).
+MODES = ("nominal", "lowered", "retreat")
+NOMINAL, LOWERED, RETREAT = 0, 1, 2
+
+#: The per-tick state of :class:`SupervisedController`, one record: mode, the task force
+#: asked [N], the set-point commanded and its target [N], the estimate [N], the learnt
+#: extra margin [N], the low-passed M a_d [N, N m] is kept beside it (an array of its own),
+#: the infeasible ticks of the window, when the retreat began [s] and the tick count.
+SUPERVISOR_STATE = np.dtype([
+    ("mode", "i1"), ("requested", "f8"), ("setpoint", "f8"), ("target", "f8"),
+    ("alpha_min", "f8"), ("alpha_max", "f8"), ("learnt", "f8"), ("window_ticks", "i8"),
+    ("window_infeasible", "i8"), ("retreat_t0", "f8"), ("tick", "i8"), ("rank", "i8"),
+])
+
+
+@dataclass(frozen=True)
+class SupervisorParams:
+    """The supervisor's rules (module notes) [s, -, N, N/s, rad, m, N/m].
+
+    Attributes
+    ----------
+    every : float
+        Period of the capability estimate [s].
+    tau : float
+        Time constant of the disturbance's low-pass [s].
+    margin : float
+        Share of alpha_M kept free: the set-point is at most ``(1 - margin)
+        alpha_M`` [-].
+    hysteresis : float
+        Share of the task force the estimate must exceed it by to return to
+        ``nominal`` [-].
+    rate_down, rate_up : float
+        Largest rate of the set-point going down and up [N/s].
+    window : float
+        Window of the allocator's infeasible ticks [s].
+    infeasible_share : float
+        Share of infeasible ticks in a window that says the estimate is optimistic [-].
+    face_tol : float
+        On a degenerate F_q, an infeasible answer counts only when it misses
+        more than this share of the request's part inside the span [-].
+    learn : float
+        Share of the task force taken off each time it is [-].
+    unlearn : float
+        Share of one ``learn`` step given back after each window with no
+        infeasible tick [-].
+    grace : float
+        The allocator's infeasible ticks are not read before this time (the
+        start transient) [s].
+    min_share : float
+        Below this share of the task force a set-point is not worth holding:
+        retreat [-].
+    tilt_limit : float
+        Largest estimated roll or pitch excursion from the start before a retreat [rad].
+    retreat_distance : float
+        How far the tip backs away from the surface [m].
+    retreat_time : float
+        Duration of the back-away [s].
+    retreat_stiffness : float
+        Stiffness of the virtual spring the force loop reads in a retreat [N/m].
+    priorities : tuple of float
+        The allocator's least-squares priorities: attitude, depth, joints, position [-].
+    """
+
+    every: float = 0.05
+    tau: float = 0.5
+    margin: float = 0.1
+    hysteresis: float = 0.05
+    rate_down: float = 100.0
+    rate_up: float = 10.0
+    window: float = 0.5
+    infeasible_share: float = 0.5
+    face_tol: float = 0.01
+    learn: float = 0.05
+    unlearn: float = 0.2
+    grace: float = 1.0
+    min_share: float = 0.1
+    tilt_limit: float = 0.3
+    retreat_distance: float = 0.3
+    retreat_time: float = 2.0
+    retreat_stiffness: float = 2000.0
+    priorities: tuple[float, float, float, float] = (100.0, 100.0, 10.0, 1.0)
+
+    def __post_init__(self) -> None:
+        for name in ("every", "tau", "rate_down", "rate_up", "window", "retreat_time",
+                     "retreat_stiffness"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ConfigurationError(f"SupervisorParams.{name} = {v!r}: give a finite "
+                                         "value > 0")
+        for name in ("margin", "hysteresis", "infeasible_share", "learn", "min_share",
+                     "unlearn", "face_tol"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and 0.0 <= v < 1.0):
+                raise ConfigurationError(f"SupervisorParams.{name} = {v!r}: give a share in "
+                                         "[0, 1)")
+        for name in ("tilt_limit", "retreat_distance", "grace"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ConfigurationError(f"SupervisorParams.{name} = {v!r}: give a finite "
+                                         "value >= 0")
+        if len(self.priorities) != 4 or not all(math.isfinite(p) and p > 0
+                                                for p in self.priorities):
+            raise ConfigurationError(f"SupervisorParams.priorities = {self.priorities!r}: give "
+                                     "four finite values > 0 (attitude, depth, joints, "
+                                     "position)")
+
+
+def supervisor_priorities(system: HCTSystem, frame: PlanarFrame, params: SupervisorParams
+                          ) -> np.ndarray:
+    """The allocator's least-squares priorities P (n_q,): attitude, depth, joints, position.
+
+    Parameters
+    ----------
+    system : HCTSystem
+        The system (its coordinates).
+    frame : PlanarFrame
+        Where the vehicle's position, attitude and joints are in ``q``; the
+        depth is the position entry along the task's normal axis.
+    params : SupervisorParams
+        The four priorities.
+    """
+    att, depth, joints, position = params.priorities
+    p = np.full(system.n_q, position)
+    p[frame.attitude] = att
+    p[frame.position.start + frame.normal_axis] = depth
+    p[frame.joints] = joints
+    return p
+
+
+def _smoothstep(x: float) -> tuple[float, float]:
+    """``3 x^2 - 2 x^3`` on [0, 1] and its derivative."""
+    x = min(max(x, 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x)
+
+
+class SupervisedController:
+    """The supervisor around a controller with a set-point interface (module notes).
+
+    Parameters
+    ----------
+    inner : ReplanningController
+        The controller supervised (the built-in motion-force controller).
+    system : HCTSystem
+        The controller's (nominal) model.
+    allocator : AnyAllocator
+        The run's allocator (the actuators it has).
+    frame : PlanarFrame
+        The task frame (``s``, the attitude entries).
+    force : float
+        The task force [N].
+    params : SupervisorParams
+        The rules.
+    dt : float
+        Control period [s].
+    """
+
+    def __init__(self, inner: ReplanningController, system: HCTSystem,
+                 allocator: AnyAllocator, frame: PlanarFrame, force: float,
+                 params: SupervisorParams, dt: float) -> None:
+        self.inner, self.system, self.allocator, self.frame = inner, system, allocator, frame
+        self.p, self.dt = params, dt
+        self.state = np.zeros(1, dtype=SUPERVISOR_STATE)
+        st = self.state[0]
+        st["mode"] = NOMINAL
+        st["requested"] = st["setpoint"] = st["target"] = float(force)
+        st["alpha_min"] = st["alpha_max"] = math.nan
+        st["retreat_t0"] = math.nan
+        st["rank"] = system.n_q
+        self.task_force = float(force)
+        self.disturbance_force = np.zeros(system.n_q)  # low-passed M a_d [N, N m]
+        self.attitude0: np.ndarray | None = None
+        self._every = max(1, int(round(params.every / dt)))
+        self._window = max(1, int(round(params.window / dt)))
+        self._s = np.asarray(frame.s, dtype=float)
+        self._basis: np.ndarray | None = None  # the span of a degenerate F_q (its face)
+        #: the transitions: t [s], from, to, reason, and the numbers they were decided on
+        self.transitions: list[dict[str, Any]] = []
+
+    # --- the controller protocol, by delegation -------------------------------------------
+    @property
+    def last_acc(self) -> np.ndarray:
+        """The inner controller's expected acceleration [m/s^2, rad/s^2]."""
+        return self.inner.last_acc
+
+    @last_acc.setter
+    def last_acc(self, value: np.ndarray) -> None:
+        self.inner.last_acc = value
+
+    @property
+    def refreshed(self) -> bool:
+        """Whether the inner controller refreshed its contact gain."""
+        return self.inner.refreshed
+
+    @refreshed.setter
+    def refreshed(self, value: bool) -> None:
+        self.inner.refreshed = value
+
+    @property
+    def contact_gain(self) -> np.ndarray:
+        """The inner controller's contact gain [1/kg, rad/(N s^2)]."""
+        return self.inner.contact_gain
+
+    @contact_gain.setter
+    def contact_gain(self, value: np.ndarray) -> None:
+        self.inner.contact_gain = value
+
+    @property
+    def force(self) -> float:
+        """The force set-point commanded now [N]."""
+        return float(self.inner.force)
+
+    @property
+    def posture(self) -> np.ndarray:
+        """The inner controller's null-space posture target [m, rad]."""
+        return self.inner.posture
+
+    @property
+    def mm(self) -> np.ndarray:
+        """The inner controller's mass matrix [kg, kg m^2]."""
+        return self.inner.mm
+
+    @property
+    def posture_goal(self) -> np.ndarray:
+        """Where the inner controller's posture target is going [m, rad]."""
+        return self.inner.posture_goal
+
+    @property
+    def mode(self) -> str:
+        """The mode now (one of :data:`MODES`)."""
+        return MODES[int(self.state[0]["mode"])]
+
+    def set_force(self, force: float) -> None:
+        """A new requested set-point (a fault's re-plan): the supervisor holds at most this.
+
+        Parameters
+        ----------
+        force : float
+            The set-point asked along s [N].
+        """
+        st = self.state[0]
+        st["requested"] = float(force)
+        if st["mode"] != RETREAT:
+            st["setpoint"] = min(float(st["setpoint"]), float(force))
+            st["target"] = min(float(st["target"]), float(force))
+            self.inner.set_force(float(st["setpoint"]))
+
+    def set_posture(self, target: np.ndarray) -> bool:
+        """Hold the inner controller's posture target at ``target`` [m, rad].
+
+        Parameters
+        ----------
+        target : numpy.ndarray
+            (n_q,) The new posture target [m, rad].
+        """
+        return self.inner.set_posture(target)
+
+    def move_posture(self, goal: np.ndarray, duration: float, dt: float = 1e-3) -> None:
+        """Move the inner controller's posture target to ``goal`` over ``duration``.
+
+        Parameters
+        ----------
+        goal : numpy.ndarray
+            (n_q,) Where the posture target ends [m, rad].
+        duration : float
+            Length of the move [s].
+        dt : float
+            Control period [s].
+        """
+        if self.state[0]["mode"] != RETREAT:  # a retreat keeps the posture it holds
+            self.inner.move_posture(goal, duration, dt)
+
+    # --- the supervisor --------------------------------------------------------------------
+    def _transition(self, t: float, to: int, reason: str) -> None:
+        st = self.state[0]
+        self.transitions.append({
+            "t_s": round(t, 6), "from": MODES[int(st["mode"])], "to": MODES[to],
+            "reason": reason, "alpha_max_estimate_N": float(st["alpha_max"]),
+            "setpoint_N": float(st["target"]) if to != RETREAT else 0.0,
+            "rank": int(st["rank"])})
+        st["mode"] = to
+
+    def _retreat(self, t: float, reason: str) -> None:
+        st = self.state[0]
+        self._transition(t, RETREAT, reason)
+        st["retreat_t0"] = t
+        st["target"] = st["setpoint"] = 0.0
+        self.inner.set_force(0.0)
+        self.inner.set_posture(self.inner.posture_goal)  # stop a posture move where it is
+
+    def reassess(self, q: np.ndarray, lost: list[str]) -> float:
+        """Re-assess at once: the allocator was told that ``lost`` are gone; the new target.
+
+        Called by :func:`hctctrl.sim.faults.tell_allocator` (a reported or detected
+        fault) instead of its own set-point rule: the estimate on the reduced set
+        decides (on the face of F_q when it is degenerate), and a lower set-point
+        is taken at once, not at ``rate_down``.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            (n_q,) The estimated configuration [m, rad].
+        lost : list of str
+            The actuators lost.
+
+        Returns
+        -------
+        float
+            The set-point the supervisor now goes to [N] (0 in a retreat).
+        """
+        st = self.state[0]
+        self._assess(np.asarray(q, dtype=float), int(st["tick"]) * self.dt,
+                     cause=f"{', '.join(lost)} lost: ")
+        if st["mode"] != RETREAT and st["target"] < st["setpoint"]:
+            # a lost actuator is a step in capability, not a drift: no ramp down
+            st["setpoint"] = st["target"]
+            self.inner.set_force(float(st["setpoint"]))
+        return 0.0 if st["mode"] == RETREAT else float(st["target"])
+
+    def _assess(self, q: np.ndarray, t: float, cause: str = "") -> None:
+        """The capability estimate and the mode it calls for (``cause``: why now, if told)."""
+        st, p = self.state[0], self.p
+        if st["mode"] == RETREAT:
+            return
+        n_att = q[self.frame.attitude]
+        if self.attitude0 is None:
+            self.attitude0 = np.array(n_att, dtype=float)
+        tilt = float(np.max(np.abs((n_att - self.attitude0)[: 2]))) if n_att.size else 0.0
+        est = estimate_capability(self.system, q, self.allocator.available,
+                                  self.disturbance_force, self._s)
+        st["alpha_min"], st["alpha_max"], st["rank"] = est.alpha_min, est.alpha_max, est.rank
+        self._basis = est.basis
+        face = (f" (on the face of the degenerate F_q, rank {est.rank} < {self.system.n_q})"
+                if est.on_face else "")
+        requested = float(st["requested"])
+        if tilt > p.tilt_limit:
+            self._retreat(t, cause + f"the estimated attitude left its start by {tilt:.3g} rad "
+                             f"(limit {p.tilt_limit:g} rad): contact given up, attitude first")
+            return
+        if not math.isfinite(est.alpha_max):
+            self._retreat(t, cause + "no force along s fits at the estimated configuration "
+                          f"with the estimated disturbance{face}: contact given up")
+            return
+        fits = (1.0 - p.margin) * est.alpha_max - float(st["learnt"])
+        # the allocator's word: infeasible on most of the window at the set-point held
+        if st["window_ticks"] >= self._window:
+            share = st["window_infeasible"] / st["window_ticks"]
+            if share > p.infeasible_share and st["setpoint"] > 0 and t >= p.grace:
+                st["learnt"] += p.learn * self.task_force
+                fits -= p.learn * self.task_force
+                self.transitions.append({
+                    "t_s": round(t, 6), "from": MODES[int(st["mode"])], "to": "lowered",
+                    "reason": f"the allocator found {100 * share:.0f} % of the requests "
+                              f"infeasible over {p.window:g} s at the set-point "
+                              f"{float(st['setpoint']):.4g} N: the estimate is optimistic, "
+                              f"{p.learn * self.task_force:.3g} N more taken off",
+                    "alpha_max_estimate_N": est.alpha_max, "setpoint_N": max(0.0, fits),
+                    "rank": est.rank})
+                if st["mode"] == NOMINAL:
+                    st["mode"] = LOWERED
+            elif share == 0.0 and st["learnt"] > 0:  # clean again: give some of it back
+                st["learnt"] = max(0.0, float(st["learnt"]) - p.unlearn * p.learn
+                                   * self.task_force)
+            st["window_ticks"] = st["window_infeasible"] = 0
+        if fits < p.min_share * self.task_force or fits < est.alpha_min:
+            self._retreat(t, cause + f"what fits, {max(fits, 0.0):.4g} N ((1 - {p.margin:g}) x "
+                          f"alpha_M {est.alpha_max:.4g} N{face}), is below "
+                          f"{100 * p.min_share:g} % of the task force "
+                          f"{self.task_force:g} N: contact given up")
+            return
+        if st["mode"] == NOMINAL and requested > fits:
+            st["target"] = fits
+            self._transition(t, LOWERED, cause + f"the task force {requested:.4g} N does not fit: "
+                                         f"alpha_M {est.alpha_max:.4g} N at the estimated "
+                                         f"configuration with the estimated disturbance{face}; "
+                                         f"set-point lowered to {fits:.4g} N "
+                                         f"(margin {100 * p.margin:g} %)")
+        elif st["mode"] == LOWERED:
+            if fits >= requested * (1.0 + p.hysteresis) and st["learnt"] == 0:
+                st["target"] = requested
+                self._transition(t, NOMINAL, f"the task force {requested:.4g} N fits again: "
+                                             f"alpha_M {est.alpha_max:.4g} N{face}")
+            else:
+                st["target"] = min(requested, fits)
+                if cause:
+                    self._transition(t, LOWERED, cause + f"alpha_M {est.alpha_max:.4g} N on the "
+                                                 f"reduced set{face}; set-point "
+                                                 f"{float(st['target']):.4g} N")
+        else:
+            st["target"] = requested
+
+    def step(self, q: np.ndarray, qd: np.ndarray, force: float, ref: np.ndarray, dt: float,
+             disturbance: np.ndarray | None) -> np.ndarray:
+        """The inner controller's f_q for the supervised set-point and reference.
+
+        Parameters
+        ----------
+        q, qd : numpy.ndarray
+            (n_q,) Estimated configuration [m, rad] and its rate [m/s, rad/s].
+        force : float
+            Estimated contact force along s [N].
+        ref : numpy.ndarray
+            (3, n_e) Task reference (position [m], velocity [m/s], acceleration [m/s^2]).
+        dt : float
+            Control period [s].
+        disturbance : numpy.ndarray or None
+            (n_q,) The filter's disturbance acceleration estimate, if any.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n_q,) The desired generalized force [N, N m].
+        """
+        st, p = self.state[0], self.p
+        k = int(st["tick"])
+        t = k * self.dt
+        st["tick"] = k + 1
+        if disturbance is not None and k % self.inner_refresh == 0:
+            a = min(1.0, self.inner_refresh * self.dt / p.tau)
+            self.disturbance_force += a * (self.inner.mm @ disturbance - self.disturbance_force)
+        if k % self._every == 0:
+            self._assess(q, t)
+        if st["mode"] != RETREAT:
+            target, sp = float(st["target"]), float(st["setpoint"])
+            if target != sp:
+                step = (min(target - sp, p.rate_up * dt) if target > sp
+                        else max(target - sp, -p.rate_down * dt))
+                st["setpoint"] = sp + step
+                self.inner.set_force(float(st["setpoint"]))
+            return self.inner.step(q, qd, force, ref, dt, disturbance)
+        # the retreat: the tip's reference backs away along -s, the force loop reads the
+        # virtual spring that holds it there
+        x, xd = _smoothstep((t - float(st["retreat_t0"])) / p.retreat_time)
+        back = ref.copy()
+        away = -self._s
+        back[0] += away * (p.retreat_distance * x)
+        back[1] += away * (p.retreat_distance * xd / p.retreat_time)
+        tip = self.system.end_effector_position(q)
+        spring = p.retreat_stiffness * float(away @ (back[0] - tip))
+        return self.inner.step(q, qd, spring, back, dt, disturbance)
+
+    @property
+    def inner_refresh(self) -> int:
+        """Ticks between the disturbance low-pass updates (the inner model's refresh)."""
+        return int(getattr(getattr(self.inner, "p", None), "model_every", 1))
+
+    def observe(self, allocation: AllocationResult) -> None:
+        """Count the allocator's infeasible answers; the inner controller observes.
+
+        Parameters
+        ----------
+        allocation : AllocationResult
+            What the allocator made of this tick's f_q.
+        """
+        st = self.state[0]
+        st["window_ticks"] += 1
+        if not allocation.feasible and self._missed_on_face(allocation):
+            st["window_infeasible"] += 1
+        self.inner.observe(allocation)
+
+    def _missed_on_face(self, allocation: AllocationResult) -> bool:
+        """Whether an infeasible answer misses the request inside the span of F_q.
+
+        On a full-rank F_q every infeasible answer does. On a degenerate one
+        the part of the request outside the span is missed by any answer; only
+        a miss inside it, ``|U^T (f_q - achieved)| > face_tol |U^T f_q|``, says
+        that the set-point asks too much.
+        """
+        u = self._basis
+        if u is None:
+            return True
+        f_q = np.asarray(allocation.f_q, dtype=float)
+        miss = u.T @ (f_q - np.asarray(allocation.achieved, dtype=float))
+        return bool(np.linalg.norm(miss) > self.p.face_tol * np.linalg.norm(u.T @ f_q))
+
+    def summary(self) -> dict[str, Any]:
+        """The summary's ``supervisor`` section: the rules, the transitions, the last mode."""
+        st = self.state[0]
+        return {"mode": self.mode, "task_force_N": self.task_force,
+                "setpoint_N": float(st["setpoint"]), "transitions": list(self.transitions),
+                "priorities": dict(zip(("attitude", "depth", "joints", "position"),
+                                       self.p.priorities)),
+                "margin": self.p.margin}
+
+
+class SupervisorRecorder:
+    """Tick hook that logs the supervisor's mode, set-point and estimate every tick.
+
+    Parameters
+    ----------
+    supervisor : SupervisedController
+        The run's supervisor.
+    """
+
+    def __init__(self, supervisor: SupervisedController) -> None:
+        self.supervisor = supervisor
+
+    def on_start(self, loop: Loop) -> None:
+        """Add the channels ``supervisor_mode``, ``force_setpoint`` and ``alpha_estimate``.
+
+        Parameters
+        ----------
+        loop : Loop
+            The loop about to run.
+        """
+        log = loop.log
+        self._mode = log.add_channel("supervisor_mode", (), np.int8)
+        self._sp = log.add_channel("force_setpoint", ())
+        self._alpha = log.add_channel("alpha_estimate", ())
+        log.add_constant("supervisor_modes", list(MODES))
+
+    def on_tick(self, loop: Loop, k: int, t: float) -> None:
+        """Write tick ``k``'s mode, set-point and estimate; the filter's contact term follows.
+
+        The disturbance filter models the contact force's share of the motion
+        about the set-point (its ``f_d``): it is the supervisor's, before the
+        next tick's prediction.
+
+        Parameters
+        ----------
+        loop : Loop
+            The running loop.
+        k : int
+            The tick.
+        t : float
+            Its time [s].
+        """
+        st = self.supervisor.state[0]
+        est = loop.estimator
+        if hasattr(est, "f_d"):  # the disturbance filter's contact term: the set-point held
+            est.f_d = float(st["setpoint"])
+        self._mode[k] = st["mode"]
+        self._sp[k] = st["setpoint"]
+        self._alpha[k] = st["alpha_max"]
+
+    def on_end(self, loop: Loop) -> None:
+        """Nothing to complete (the loop puts :meth:`SupervisedController.summary` in the summary).
+
+        Parameters
+        ----------
+        loop : Loop
+            The loop that ran.
+        """
