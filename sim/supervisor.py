@@ -24,7 +24,8 @@ seconds with ``a_d`` low-passed over ``tau``. Its modes:
 ``retreat``
     even that fails: what fits is below ``min_share`` of the task force, no
     force fits at all (the line of eq. 18 misses F_q), or the estimated
-    roll/pitch left ``tilt_limit`` of its start. Contact is given up in a
+    roll/pitch is more than ``tilt_limit`` off the attitude of the posture
+    target (the one the controller is told to hold). Contact is given up in a
     controlled way: the force set-point goes to zero and the tip's reference
     moves ``retreat_distance`` away from the surface along its normal
     (``-s``) over ``retreat_time``, a smoothstep, then holds there,
@@ -122,7 +123,8 @@ class SupervisorParams:
         Below this share of the task force a set-point is not worth holding:
         retreat [-].
     tilt_limit : float
-        Largest estimated roll or pitch excursion from the start before a retreat [rad].
+        Largest estimated roll or pitch excursion from the posture target's before a
+        retreat [rad].
     retreat_distance : float
         How far the tip backs away from the surface [m].
     retreat_time : float
@@ -240,7 +242,6 @@ class SupervisedController:
         st["rank"] = system.n_q
         self.task_force = float(force)
         self.disturbance_force = np.zeros(system.n_q)  # low-passed M a_d [N, N m]
-        self.attitude0: np.ndarray | None = None
         self._every = max(1, int(round(params.every / dt)))
         self._window = max(1, int(round(params.window / dt)))
         self._s = np.asarray(frame.s, dtype=float)
@@ -394,9 +395,10 @@ class SupervisedController:
         if st["mode"] == RETREAT:
             return
         n_att = q[self.frame.attitude]
-        if self.attitude0 is None:
-            self.attitude0 = np.array(n_att, dtype=float)
-        tilt = float(np.max(np.abs((n_att - self.attitude0)[: 2]))) if n_att.size else 0.0
+        # the roll/pitch the controller is told to hold: its null-space posture target (the
+        # re-planner and a fault's re-plan move it on purpose; the start's is no reference)
+        target_att = np.asarray(self.inner.posture, dtype=float)[self.frame.attitude]
+        tilt = (float(np.max(np.abs((n_att - target_att)[: 2]))) if n_att.size else 0.0)
         est = estimate_capability(self.system, q, self.allocator.available,
                                   self.disturbance_force, self._s)
         st["alpha_min"], st["alpha_max"], st["rank"] = est.alpha_min, est.alpha_max, est.rank
@@ -405,8 +407,9 @@ class SupervisedController:
                 if est.on_face else "")
         requested = float(st["requested"])
         if tilt > p.tilt_limit:
-            self._retreat(t, cause + f"the estimated attitude left its start by {tilt:.3g} rad "
-                             f"(limit {p.tilt_limit:g} rad): contact given up, attitude first")
+            self._retreat(t, cause + f"the estimated attitude is {tilt:.3g} rad off the "
+                             f"commanded one (limit {p.tilt_limit:g} rad): contact given up, "
+                             "attitude first")
             return
         if not math.isfinite(est.alpha_max):
             self._retreat(t, cause + "no force along s fits at the estimated configuration "

@@ -80,7 +80,7 @@ class _Answer:
 def _supervisor(force: float, **kw):
     sys_, q0, alpha = _task_posture()
     inner = _Inner(sys_.n_q)
-    inner.force = force
+    inner.force, inner.posture = force, q0.copy()  # it holds the posture it starts at
     sup = SupervisedController(inner, sys_, _Alloc(sys_.n_a), PLANAR, force,
                                SupervisorParams(**kw), 1e-3)
     return sys_, q0, alpha, inner, sup
@@ -194,13 +194,17 @@ def test_retreat_when_what_fits_is_too_little_backs_the_tip_away_along_the_norma
     assert inner.force == 0.0 and sup.mode == "retreat"
 
 
-def test_retreat_when_the_estimated_attitude_leaves_its_start():
-    sys_, q0, _, _, sup = _supervisor(50.0)
+def test_retreat_when_the_estimated_attitude_leaves_the_commanded_one():
+    sys_, q0, _, inner, sup = _supervisor(50.0)
     _ticks(sup, q0, 60)
     tilted = q0.copy()
-    tilted[2] += 0.4
+    tilted[2] += 0.25
+    inner.posture = tilted.copy()  # a commanded pitch change (a re-plan) is no reason
     _ticks(sup, tilted, 60)
-    assert sup.mode == "retreat" and "attitude" in sup.transitions[-1]["reason"]
+    assert sup.mode == "nominal"
+    _ticks(sup, tilted + np.array([0.0, 0.0, 0.31, 0.0, 0.0]), 60)  # 0.31 rad off it is
+    assert sup.mode == "retreat"
+    assert "0.31 rad off the commanded one" in sup.transitions[-1]["reason"]
 
 
 def test_a_fault_re_plan_caps_the_set_point_and_the_layer_is_a_replanning_controller():
