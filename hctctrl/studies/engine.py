@@ -119,21 +119,47 @@ def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
             client.close()
             cluster.close()
     else:
-        import dask
-
-        # the connect timeout alone does not bound the handshake: a peer that accepts the
-        # connection and never answers hung the client; the tcp timeout bounds each read
-        try:
-            with dask.config.set({"distributed.comm.timeouts.tcp": "5s"}):
-                client = distributed.Client(scheduler, timeout="10s")
-        except (OSError, AssertionError) as exc:  # AssertionError: Dask's "Timeout too low"
-            raise HCTError(f"scheduler {scheduler!r} did not answer within 10 s "
-                           f"({type(exc).__name__}: {exc}); start one with 'dask scheduler' "
-                           "or use --scheduler local") from None
+        client = _connect(distributed, scheduler)
         try:
             yield client
         finally:
             client.close()
+
+
+#: How long a scheduler address may take to answer [s].
+CONNECT_TIMEOUT_S = 10.0
+
+
+def _connect(distributed: Any, scheduler: str, timeout_s: float = CONNECT_TIMEOUT_S) -> Any:
+    """``distributed.Client(scheduler)``, or HCTError when it does not answer in ``timeout_s``.
+
+    Dask's connect timeout does not bound the handshake: a peer that accepts the
+    connection and never answers leaves the client reading forever. The client
+    is made in a daemon thread that is given up after the timeout (with a
+    margin for the connect timeout's own retries).
+    """
+    import threading
+
+    box: dict[str, Any] = {}
+
+    def connect() -> None:
+        try:
+            box["client"] = distributed.Client(scheduler, timeout=f"{timeout_s:g}s")
+        except BaseException as exc:  # handed to the caller's thread
+            box["error"] = exc
+
+    thread = threading.Thread(target=connect, name="hctctrl-connect", daemon=True)
+    thread.start()
+    thread.join(timeout_s + 5.0)
+    error = box.get("error")
+    if thread.is_alive() or isinstance(error, (OSError, TimeoutError)):
+        why = "no answer" if error is None else f"{type(error).__name__}: {error}"
+        raise HCTError(f"scheduler {scheduler!r} did not answer within {timeout_s:g} s "
+                       f"({why}); start one with 'dask scheduler' or use --scheduler "
+                       "local") from None
+    if error is not None:
+        raise error
+    return box["client"]
 
 
 def worker_threads(client: Any) -> int:
