@@ -13,7 +13,6 @@ import csv
 import dataclasses
 import math
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -21,14 +20,12 @@ import numpy as np
 
 from hctctrl.model.description import SystemDescription
 from hctctrl.model.system import HCTSystem
+from hctctrl.sim.batch import Task, run_many
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.verdict import VERDICTS
 
 #: Metrics of a campaign row (from the run's summary).
 METRICS = ("force_rms_error_N", "position_rms_error_m", "max_force_error_N", "infeasible_ticks")
-
-
-Task = tuple[SystemDescription, str, SimConfig]
 
 
 def run_summary(desc: SystemDescription, label: str, config: SimConfig) -> dict[str, Any]:
@@ -51,81 +48,32 @@ def run_summary(desc: SystemDescription, label: str, config: SimConfig) -> dict[
     return run(system, config, label).summary
 
 
-Worker = Callable[[SystemDescription, str, SimConfig], dict[str, Any]]
-#: Called with ``(label, config, summary)`` of each run as it finishes.
-OnDone = Callable[[str, SimConfig, dict[str, Any]], Any]
-
-
-def run_many(tasks: list[Task], jobs: int = 1, progress: Callable[[int], Any] | None = None,
-             worker: Worker | None = None, on_done: OnDone | None = None,
-             ) -> list[tuple[str, SimConfig, dict[str, Any]]]:
-    """``(label, config, summary)`` of every task, in ``jobs`` worker processes (1: here).
-
-    ``worker(desc, label, config)`` gives the summary (default :func:`run_summary`;
-    a module-level function, so that worker processes can import it).
-    ``on_done(label, config, summary)`` is called in this process as each run
-    finishes (in the order they finish), e.g. to keep it on disk; Ctrl-C
-    cancels the runs not yet started.
-
-    Parameters
-    ----------
-    tasks : list[Task]
-        ``(description, label, config)`` of each run.
-    jobs : int, optional
-        Worker processes (1: in this process).
-    progress : Callable[[int], Any] | None, optional
-        ``progress(1)`` after each run; None: none.
-    worker : Worker | None, optional
-        ``worker(desc, label, config) -> summary`` (a module-level function);
-        None: :func:`run_summary`.
-    on_done : OnDone | None, optional
-        ``on_done(label, config, summary)`` in this process as each run
-        finishes; None: none.
-    """
-    if worker is None:
-        worker = run_summary  # looked up now: a test may replace the module's function
-    out: list[tuple[str, SimConfig, dict[str, Any]]] = []
-
-    def finished(label: str, config: SimConfig, summary: dict[str, Any]) -> None:
-        out.append((label, config, summary))
-        if on_done is not None:
-            on_done(label, config, summary)
-        if progress is not None:
-            progress(1)
-
-    if jobs <= 1:
-        for t in tasks:
-            finished(t[1], t[2], worker(*t))
-        return out
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = {pool.submit(worker, *t): t for t in tasks}
-        try:
-            for f in as_completed(futures):
-                t = futures[f]
-                finished(t[1], t[2], f.result())
-        except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
-    return out
-
-
 def _row(label: str, config: SimConfig, s: dict[str, Any]) -> dict[str, Any]:
-    row: dict[str, Any] = {"seed": config.seed, "system": label}
+    row: dict[str, Any] = {"seed": config.seed, "system": label,
+                           "force_N": config.contact.force, "duration_s": config.total_time()}
     for m in METRICS:
         row[m] = s[m]
     row["diverged"] = s["status"] != "completed"
     row["status"] = s["status"]
     row["verdict"] = s["verdict"]
+    row["verdict_reason"] = s.get("verdict_reason", "")
     row["real_time_factor"] = s["real_time_factor"]
+    row.update({f"perturb.{k}": float(v) for k, v in sorted(config.perturb)})
     row.update({f"truth.{k}": v for k, v in s["truth"]["parameters"].items()})
     return row
 
 
-def run_campaign(system: HCTSystem, runs: int, seed: int, base: SimConfig, jobs: int = 1,
+def run_campaign(system: HCTSystem, runs: int, seed: int, base: SimConfig, client: Any = None,
                  progress: Callable[[int], Any] | None = None,
                  done: list[dict[str, Any]] | None = None,
                  on_row: Callable[[dict[str, Any]], Any] | None = None) -> list[dict[str, Any]]:
     """``runs`` perturbed runs (seeds from ``seed`` on) of ``system`` and its cable-free one.
+
+    Each row holds the seed, the system, the task force, the run's length,
+    the error metrics, the status and verdict, the real-time factor, the
+    ``--perturb`` factors (``perturb.*``) and the truth's drawn parameters
+    (``truth.*``). The rows depend on the seeds only, not on where or in which
+    order the runs are made.
 
     Parameters
     ----------
@@ -137,8 +85,9 @@ def run_campaign(system: HCTSystem, runs: int, seed: int, base: SimConfig, jobs:
         First seed.
     base : SimConfig
         Configuration of every run (its ``seed`` is replaced).
-    jobs : int
-        Worker processes (1: in this process).
+    client : distributed.Client or None
+        Where the runs are made (:func:`hctctrl.sim.batch.batch_client`); None:
+        in this process.
     progress : callable, optional
         ``progress(1)`` after each run.
     done : list of dict, optional
@@ -158,7 +107,7 @@ def run_campaign(system: HCTSystem, runs: int, seed: int, base: SimConfig, jobs:
                          if (seed + i, label) not in have]
     rows = list(done or [])
     rows += [_row(*r) for r in run_many(
-        tasks, jobs, progress,
+        tasks, run_summary, client, progress,
         on_done=None if on_row is None else (lambda *r: on_row(_row(*r))))]
     rows.sort(key=lambda r: (r["seed"], r["system"] != "hct"))
     return rows
@@ -186,6 +135,27 @@ def summarize_campaign(rows: list[dict[str, Any]]) -> dict[str, Any]:
         out[label]["runs"] = len(mine)
         out[label]["diverged"] = int(sum(bool(r["diverged"]) for r in mine))
         out[label]["verdicts"] = {v: sum(r.get("verdict") == v for r in mine) for v in VERDICTS}
+    return out
+
+
+def system_rows(stats: dict[str, Any]) -> list[dict[str, Any]]:
+    """:func:`summarize_campaign` as one flat row per system (the Parquet summary).
+
+    Columns: ``system``, ``runs``, ``diverged``, ``verdict.<verdict>`` (counts)
+    and ``<metric>.median``, ``<metric>.p95``.
+
+    Parameters
+    ----------
+    stats : dict[str, Any]
+        What :func:`summarize_campaign` returns.
+    """
+    out = []
+    for label, st in stats.items():
+        row: dict[str, Any] = {"system": label, "runs": st["runs"], "diverged": st["diverged"]}
+        row.update({f"verdict.{v}": n for v, n in st["verdicts"].items()})
+        for m in METRICS:
+            row.update({f"{m}.{q}": st[m][q] for q in ("median", "p95")})
+        out.append(row)
     return out
 
 

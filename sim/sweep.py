@@ -50,7 +50,7 @@ import numpy as np
 
 from hctctrl.model.description import SystemDescription
 from hctctrl.model.system import HCTSystem
-from hctctrl.sim.campaign import Task, run_many
+from hctctrl.sim.batch import Task, run_many
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.executed_capability import PREDICTIONS, executed_capability
 
@@ -201,7 +201,8 @@ def _row(label: str, config: SimConfig, s: dict[str, Any]) -> dict[str, Any]:
         row[f"alpha_M_{name}_N"] = s["predicted_min_N"][name]
     row.update({"alpha_M_start_N": s["alpha_max_start_N"],
                 "infeasible_ticks": s["infeasible_ticks"], "status": s["status"],
-                "criterion_failed": v.criterion, "reason": v.reason})
+                "criterion_failed": v.criterion, "reason": v.reason, "seed": config.seed})
+    row.update({f"perturb.{k}": float(f) for k, f in sorted(config.perturb)})
     return row
 
 
@@ -220,7 +221,7 @@ def _bracket(rows: list[dict[str, Any]], label: str) -> tuple[float, float] | No
     return None
 
 
-def run_sweep(system: HCTSystem, forces: list[float], base: SimConfig, jobs: int = 1,
+def run_sweep(system: HCTSystem, forces: list[float], base: SimConfig, client: Any = None,
               progress: Callable[[int], Any] | None = None, refine: int = 3,
               done: list[dict[str, Any]] | None = None,
               on_row: Callable[[dict[str, Any]], Any] | None = None) -> list[dict[str, Any]]:
@@ -234,8 +235,9 @@ def run_sweep(system: HCTSystem, forces: list[float], base: SimConfig, jobs: int
         The grid of task forces [N], increasing.
     base : SimConfig
         Configuration of every run (its task force is replaced).
-    jobs : int
-        Worker processes (1: in this process).
+    client : distributed.Client or None
+        Where the runs are made (:func:`hctctrl.sim.batch.batch_client`); None:
+        in this process.
     progress : callable, optional
         ``progress(1)`` after each run.
     refine : int
@@ -257,7 +259,7 @@ def run_sweep(system: HCTSystem, forces: list[float], base: SimConfig, jobs: int
         rows.extend(have[k] for k in ((t[1], t[2].contact.force) for t in tasks) if k in have)
         tasks = [t for t in tasks if (t[1], t[2].contact.force) not in have]
         rows.extend(_row(*r) for r in run_many(
-            tasks, jobs, progress, sweep_run,
+            tasks, sweep_run, client, progress,
             on_done=None if on_row is None else (lambda *r: on_row(_row(*r)))))
 
     run_new([(system.description, label, _config(base, f)) for f in forces for label in labels])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from hctctrl.cli._arg_types import DURATION, JOBS, SEED, WORKERS, output_dir
+from hctctrl.cli._arg_types import DURATION, SEED, WORKERS, output_dir
 from hctctrl.cli._systems import add_perturb_arg
 from hctctrl.exceptions import ConfigurationError, HCTError
 
@@ -83,10 +83,11 @@ def require_study_engine(scheduler: str) -> None:
 
 
 def add_batch_args(p: argparse.ArgumentParser) -> None:
-    """``--out DIR | --resume DIR --jobs J --seed S --duration S --no-progress --no-figures``.
+    """``--out DIR | --resume DIR --seed S --duration S --no-progress --no-figures``.
 
     The options of a batch of runs (``campaign``, ``sweep-force``); its journal
-    and ``--resume`` are :mod:`hctctrl.cli._journal`'s.
+    and ``--resume`` are :mod:`hctctrl.cli._journal`'s, where its runs are made
+    (``--scheduler``, ``--workers``) :mod:`hctctrl.cli._batch`'s.
     """
     p.add_argument("--out", type=output_dir, default=None, metavar="DIR",
                    help="output directory (created if needed); each finished run is kept there "
@@ -94,7 +95,6 @@ def add_batch_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", type=output_dir, default=None, metavar="DIR",
                    help="continue the interrupted batch of --out DIR: its settings, the runs it "
                    "has not made yet, the set written there")
-    p.add_argument("--jobs", type=JOBS, default=1, metavar="J", help="worker processes")
     p.add_argument("--seed", type=SEED, default=0, help="(first) seed")
     p.add_argument("--duration", type=DURATION, default=None,
                    metavar="S", help="simulated time per run [s] (default: one lap, 50 s)")

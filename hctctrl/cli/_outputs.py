@@ -104,8 +104,9 @@ def commit(stage: Path, out: Path, names: Sequence[str], earlier: Sequence[str] 
 
 
 def write_result_set(out: Path, stem: str, write_csv: Callable[[Path], Path],
-                     figure: Callable[[Path], Path] | None, doc: dict) -> list[Path]:
-    """``STEM.csv``, ``STEM.png`` (unless ``figure`` is None) and ``STEM.json`` as a set.
+                     figure: Callable[[Path], Path] | None, doc: dict,
+                     tables: Sequence[tuple[str, Callable[[Path], Path]]] = ()) -> list[Path]:
+    """``STEM.csv``, ``tables``, ``STEM.png`` (unless ``figure`` is None), ``STEM.json`` as a set.
 
     Staged and committed (:func:`staging`, :func:`commit`), the JSON
     document last, so an interrupted write leaves the previous set.
@@ -120,9 +121,13 @@ def write_result_set(out: Path, stem: str, write_csv: Callable[[Path], Path],
         ``path -> path`` writers of the table and of the figure.
     doc : dict
         Content of the JSON file.
+    tables : sequence of (str, callable)
+        ``(file name, path -> path writer)`` of further files of the set
+        (e.g. Parquet tables).
     """
     with staging(out) as stage:
         names = [write_csv(stage / f"{stem}.csv").name]
+        names += [write(stage / name).name for name, write in tables]
         if figure is not None:
             names.append(figure(stage / f"{stem}.png").name)
         # an earlier set's figure does not stay beside a new set without one

@@ -1,10 +1,13 @@
 """``hctctrl campaign``: many perturbed runs of the HCT system and its cable-free version.
 
-Writes ``campaign.csv`` (one row per run and system: seed, system, the error
-metrics, infeasible ticks, diverged, the drawn truth parameters),
-``campaign.json`` (per system: median and p95 of each metric, divergences)
-and ``campaign.png`` (the distributions) into ``--out``. Each finished run is
-kept in ``campaign.partial.jsonl`` as it completes (:mod:`hctctrl.cli._journal`):
+Writes ``campaign.csv`` and ``campaign.parquet`` (one row per run and system:
+seed, system, task force, the error metrics, infeasible ticks, status,
+verdict, the ``--perturb`` factors and the drawn truth parameters),
+``campaign_systems.parquet`` and ``campaign.json`` (per system: median and p95
+of each metric, divergences, verdict counts) and ``campaign.png`` (the
+distributions) into ``--out``, as a set. The runs are made where
+``--scheduler`` says (:mod:`hctctrl.cli._batch`). Each finished run is kept in
+``campaign.partial.jsonl`` as it completes (:mod:`hctctrl.cli._journal`):
 Ctrl-C keeps them, ``--resume DIR`` makes the rest.
 """
 
@@ -13,18 +16,29 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hctctrl.cli import EXIT_INTERRUPTED
 from hctctrl.cli._arg_types import FORCE, int_in
-from hctctrl.cli._batch_args import add_batch_args, batch_defaults
-from hctctrl.cli._journal import estimate_line, interrupted_message, open_journal
+from hctctrl.cli._batch import (
+    add_batch_engine_args,
+    batch_engine,
+    batch_workers_arg,
+    parquet_tables,
+    require_batch_engine,
+)
+from hctctrl.cli._batch_args import add_batch_args, batch_defaults, study_scheduler
+from hctctrl.cli._journal import Journal, interrupted_message, open_journal
 from hctctrl.cli._outputs import (
     EXIT_DIVERGED,
     note_if_shorter_than_settling,
-    progress_bar,
     write_result_set,
 )
 from hctctrl.cli._systems import add_model_args, run_length, system_with_cables
+
+if TYPE_CHECKING:
+    from hctctrl.model.system import HCTSystem
+    from hctctrl.sim.config import SimConfig
 
 #: The task force of a campaign [N]: the paper's task, which both systems hold, so that the
 #: campaign compares how well they hold it (simulate's demo presses 300 N, more than the
@@ -47,53 +61,89 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 
     run_length(args)  # the option checks before the imports and the system
     parse_perturbations(args.perturb)
+    scheduler = study_scheduler(args)
+    batch_workers_arg(args)  # --jobs, deprecated, is --workers
     journal = open_journal(args, "campaign", "campaign", SETTINGS)
     run_length(args)  # the settings of a resumed campaign too
-    perturb = parse_perturbations(args.perturb)
-    from hctctrl.sim.campaign import (
-        campaign_figure,
-        run_campaign,
-        summarize_campaign,
-        write_campaign_csv,
-    )
-    from hctctrl.sim.config import SimConfig
-    from hctctrl.sim.environment import ContactParams
-
     system = system_with_cables(args, "campaign", planar=True)
     if args.plant == "mujoco":
         from hctctrl.sim.plants.mujoco import import_mujoco
 
         import_mujoco()  # missing: one line saying what to install, before any run
-    base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
-                     duration=args.duration, perturb=perturb, plant=args.plant,
-                     contact=ContactParams(force=args.force))
+    require_batch_engine(scheduler, args.workers)
+    base = campaign_config(args)
     note_if_shorter_than_settling(base.total_time(), base.settle_time())
-    out = Path(args.out)
     total = 2 * args.runs
-    todo = total - len(journal.rows)
-    line = estimate_line("campaign", todo, base.total_time(), args.jobs, journal.rows)
-    if line:
-        print(line, file=sys.stderr)
     try:
-        with progress_bar(todo, "campaign", not args.no_progress, unit="run") as bar:
-            rows = run_campaign(system, args.runs, args.seed, base, args.jobs, bar,
-                                done=journal.rows, on_row=journal)
-    except KeyboardInterrupt:
-        print(interrupted_message("campaign", journal, total), file=sys.stderr)
-        return EXIT_INTERRUPTED
-    stats = summarize_campaign(rows)
-    try:
-        written = write_result_set(
-            out, "campaign", lambda p: write_campaign_csv(p, rows),
-            None if args.no_figures else (lambda p: campaign_figure(p, rows)),
-            {"systems": stats, "runs": args.runs, "first_seed": args.seed,
-             "config": {"truth": "perturbed", "actuators": "real", "sensors": "navigation",
-                        "plant": args.plant, "duration_s": base.total_time(),
-                        "force_N": base.contact.force, "perturb": dict(base.perturb)}})
+        rows = _run(args, system, base, scheduler, journal)
+        stats, written = _write(args, rows, base)
     except KeyboardInterrupt:
         print(interrupted_message("campaign", journal, total), file=sys.stderr)
         return EXIT_INTERRUPTED
     journal.remove()
+    return _report(args, base, rows, stats, written)
+
+
+def campaign_config(args: argparse.Namespace) -> SimConfig:
+    """The configuration of every run of the campaign (its seed is each run's).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``duration``, ``perturb``, ``plant`` and ``force``.
+    """
+    from hctctrl.sim.config import SimConfig
+    from hctctrl.sim.environment import ContactParams
+    from hctctrl.sim.truth import parse_perturbations
+
+    return SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
+                     duration=args.duration, perturb=parse_perturbations(args.perturb),
+                     plant=args.plant, contact=ContactParams(force=args.force))
+
+
+def _run(args: argparse.Namespace, system: HCTSystem, base: SimConfig, scheduler: str,
+         journal: Journal) -> list[dict]:
+    """Every row: those of the journal, then each new run's, kept in the journal as it ends."""
+    from hctctrl.sim import campaign
+
+    todo = 2 * args.runs - len(journal.rows)
+    with batch_engine("campaign", args, scheduler, todo, base.total_time(),
+                      journal.rows) as (client, bar):
+        return campaign.run_campaign(system, args.runs, args.seed, base, client, bar,
+                                     done=journal.rows, on_row=journal)
+
+
+def _write(args: argparse.Namespace, rows: list[dict], base: SimConfig,
+           ) -> tuple[dict, list[Path]]:
+    """The set: campaign.csv, the two Parquet tables, campaign.png, campaign.json (last)."""
+    from hctctrl.sim.batch import write_parquet
+    from hctctrl.sim.campaign import (
+        campaign_figure,
+        summarize_campaign,
+        system_rows,
+        write_campaign_csv,
+    )
+
+    stats = summarize_campaign(rows)
+    written = write_result_set(
+        Path(args.out), "campaign", lambda p: write_campaign_csv(p, rows),
+        None if args.no_figures else (lambda p: campaign_figure(p, rows)),
+        {"systems": stats, "runs": args.runs, "first_seed": args.seed,
+         "config": {"truth": "perturbed", "actuators": "real", "sensors": "navigation",
+                    "plant": args.plant, "duration_s": base.total_time(),
+                    "force_N": base.contact.force, "perturb": dict(base.perturb)},
+         "tables": {"campaign.parquet": "one row per run and system",
+                    "campaign_systems.parquet": "one row per system: runs, divergences, "
+                    "verdict counts, median and p95 of each metric"}},
+        tables=parquet_tables([
+            ("campaign.parquet", lambda p: write_parquet(p, rows)),
+            ("campaign_systems.parquet", lambda p: write_parquet(p, system_rows(stats)))]))
+    return stats, written
+
+
+def _report(args: argparse.Namespace, base: SimConfig, rows: list[dict], stats: dict,
+            written: list[Path]) -> int:
+    """The console table of the campaign; its exit status."""
     print(f"task: {base.contact.force:g} N on a {base.task.radius:g} m circle, "
           f"{base.total_time():g} s per run, plant {args.plant}")
     for label, st in stats.items():
@@ -126,7 +176,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     """
     p = sub.add_parser("campaign", help="many perturbed runs of both systems (Monte Carlo)",
                        description="Run N perturbed-truth runs of the HCT system and of its "
-                       "cable-free version; write campaign.csv, campaign.json, campaign.png. "
+                       "cable-free version; write campaign.csv, campaign.parquet, "
+                       "campaign_systems.parquet, campaign.json, campaign.png. Each finished run "
+                       "is kept as it completes (campaign.partial.jsonl); after Ctrl-C, "
+                       "--resume DIR makes the rest. "
                        f"Exit status: 0 every run completed, {EXIT_DIVERGED} a run diverged "
                        "(the outputs are written and count the divergences), 2 a bad option, "
                        "130 interrupted.")
@@ -135,6 +188,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--runs", type=int_in(1, 10000), default=20, metavar="N",
                    help="number of seeds (each runs both systems)")
     add_batch_args(p)
+    add_batch_engine_args(p)
     p.add_argument("--force", type=FORCE, default=CAMPAIGN_FORCE, metavar="N",
                    help="task force along s of every run [N] (default 150, the paper's task, "
                    "which both systems hold; simulate's demo presses 300 N on paper_planar, "

@@ -1,8 +1,10 @@
 """``hctctrl sweep-force``: raise the task force step by step on both systems (closed loop).
 
-Writes ``sweep.csv`` (force_N, system, sustained, force_rms_error_N,
-alpha_M_predicted_N...), ``sweep.json`` (largest sustained force per system
-and the prediction) and ``sweep.png`` into ``--out``. Each finished run is
+Writes ``sweep.csv`` and ``sweep.parquet`` (one row per run: force_N, system,
+sustained, force_rms_error_N, alpha_M_predicted_N...), ``sweep_systems.parquet``
+and ``sweep.json`` (largest sustained force per system and the prediction) and
+``sweep.png`` into ``--out``, as a set; the runs are made where ``--scheduler``
+says (:mod:`hctctrl.cli._batch`). Each finished run is
 kept in ``sweep.partial.jsonl`` as it completes (:mod:`hctctrl.cli._journal`):
 Ctrl-C keeps them, ``--resume DIR`` makes the rest.
 """
@@ -17,9 +19,16 @@ import numpy as np
 
 from hctctrl.cli import EXIT_INTERRUPTED
 from hctctrl.cli._arg_types import MAX_FORCE, int_in
-from hctctrl.cli._batch_args import add_batch_args, batch_defaults
-from hctctrl.cli._journal import estimate_line, interrupted_message, open_journal
-from hctctrl.cli._outputs import EXIT_DIVERGED, progress_bar, write_result_set
+from hctctrl.cli._batch import (
+    add_batch_engine_args,
+    batch_engine,
+    batch_workers_arg,
+    parquet_tables,
+    require_batch_engine,
+)
+from hctctrl.cli._batch_args import add_batch_args, batch_defaults, study_scheduler
+from hctctrl.cli._journal import interrupted_message, open_journal
+from hctctrl.cli._outputs import EXIT_DIVERGED, write_result_set
 from hctctrl.cli._systems import add_model_args, run_length, system_with_cables
 
 #: The options that define a sweep's rows (kept in its journal, taken by --resume).
@@ -60,9 +69,12 @@ def cmd_sweep_force(args: argparse.Namespace) -> int:
 
     run_length(args)  # the option checks before the imports and the system
     parse_perturbations(args.perturb)
+    scheduler = study_scheduler(args)
+    batch_workers_arg(args)  # --jobs, deprecated, is --workers
     journal = open_journal(args, "sweep-force", "sweep", SETTINGS)
     run_length(args)  # the settings of a resumed sweep too
     perturb = parse_perturbations(args.perturb)
+    from hctctrl.sim.batch import write_parquet
     from hctctrl.sim.config import SimConfig
     from hctctrl.sim.sweep import (
         CRITERION,
@@ -75,6 +87,7 @@ def cmd_sweep_force(args: argparse.Namespace) -> int:
     )
 
     system = system_with_cables(args, "sweep-force", planar=True)
+    require_batch_engine(scheduler, args.workers)
     base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
                      duration=args.duration, perturb=perturb, seed=args.seed)
     total, settle, lap = base.total_time(), base.settle_time(), base.task.period
@@ -84,24 +97,26 @@ def cmd_sweep_force(args: argparse.Namespace) -> int:
         print(f"note: each run ({total:g} s) {where}, less than a lap ({lap:g} s), so no force "
               f"can count as sustained; give --duration of at least {settle + lap:g} s (or "
               "leave it out)", file=sys.stderr)
-    out = Path(args.out)
     most = 2 * (len(args.forces) + args.refine)  # the grid, then at most one bisection a step
-    line = estimate_line("sweep-force", most - len(journal.rows), base.total_time(), args.jobs,
-                         journal.rows)
-    if line:
-        print(line.replace(" runs ", " runs at most "), file=sys.stderr)
     try:
-        with progress_bar(most - len(journal.rows), "sweep-force", not args.no_progress,
-                          unit="run") as bar:
-            rows = run_sweep(system, args.forces, base, args.jobs, bar, args.refine,
+        with batch_engine("sweep-force", args, scheduler, most - len(journal.rows),
+                          base.total_time(), journal.rows, at_most=True) as (client, bar):
+            rows = run_sweep(system, args.forces, base, client, bar, args.refine,
                              done=journal.rows, on_row=journal)
         best = largest_sustained(rows)
         written = write_result_set(
-            out, "sweep", lambda p: write_sweep_csv(p, rows),
+            Path(args.out), "sweep", lambda p: write_sweep_csv(p, rows),
             None if args.no_figures else (lambda p: sweep_figure(p, rows)),
             {"systems": best, "forces_N": args.forces, "refine": args.refine, "seed": args.seed,
              "criterion": CRITERION, "match_tolerance": MATCH_TOLERANCE,
-             "max_infeasible_share": MAX_INFEASIBLE_SHARE, "perturb": dict(base.perturb)})
+             "max_infeasible_share": MAX_INFEASIBLE_SHARE, "perturb": dict(base.perturb),
+             "tables": {"sweep.parquet": "one row per run",
+                        "sweep_systems.parquet": "one row per system: largest sustained "
+                        "force, first failure, the predictions"}},
+            tables=parquet_tables([
+                ("sweep.parquet", lambda p: write_parquet(p, rows)),
+                ("sweep_systems.parquet", lambda p: write_parquet(
+                    p, [{"system": k, **v} for k, v in best.items()]))]))
     except KeyboardInterrupt:
         print(interrupted_message("sweep-force", journal, None), file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -168,7 +183,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep-force", help="largest force each system sustains (closed loop)",
                        description="Raise the task force step by step on the system and its "
                        "cable-free version, then bisect each system's limit; write sweep.csv, "
-                       "sweep.json, sweep.png. Each finished run is kept as it completes "
+                       "sweep.parquet, sweep_systems.parquet, sweep.json, sweep.png. Each "
+                       "finished run is kept as it completes "
                        "(sweep.partial.jsonl); after Ctrl-C, --resume DIR makes the rest. "
                        "Runs above a system's predicted capability "
                        "alpha_M are expected to fail, even to diverge. Exit status: 0, or "
@@ -177,6 +193,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "interrupted.")
     add_model_args(p)
     add_batch_args(p)
+    add_batch_engine_args(p)
     p.add_argument("--forces", type=force_range, default="50:1000:50",
                    metavar="START:STOP:STEP", help="task forces [N]")
     p.add_argument("--refine", type=int_in(0, 10), default=3, metavar="N",

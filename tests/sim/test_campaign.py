@@ -18,7 +18,7 @@ def test_campaign_rows_and_statistics(tmp_path):
     base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
                      duration=7.5)
     done = []
-    rows = run_campaign(models.paper_planar(), 1, 4, base, jobs=1, progress=done.append)
+    rows = run_campaign(models.paper_planar(), 1, 4, base, progress=done.append)
     assert [(r["seed"], r["system"]) for r in rows] == [(4, "hct"), (4, "cable_free")]
     assert len(done) == 2
     # same seed: the same drawn vehicle for both systems, cable anchors only for HCT
@@ -36,7 +36,10 @@ def test_campaign_rows_and_statistics(tmp_path):
     assert np.isfinite(float(read[0]["truth.vehicle.mass"]))
 
 
-@pytest.mark.parametrize("argv,msg", [(["--runs", "0"], "runs"), (["--jobs", "0"], "jobs"),
+@pytest.mark.parametrize("argv,msg", [(["--runs", "0"], "runs"), (["--workers", "0"], "workers"),
+                                      (["--jobs", "0"], "jobs"),
+                                      (["--jobs", "2", "--workers", "3"], "--workers only"),
+                                      (["--scheduler", "tcp://host:0"], "--scheduler"),
                                       (["--duration", "nan"], "duration"),
                                       (["--model", "spatial_example"], "planar")])
 def test_campaign_bad_values_end_in_one_line(tmp_path, capsys, argv, msg):
@@ -69,3 +72,43 @@ def test_campaign_figure_of_runs_shorter_than_the_settling_time(tmp_path):
     assert campaign_figure(tmp_path / "c.png", rows).stat().st_size > 0
     rows[0] = {"system": "hct", "force_rms_error_N": 0.8, "position_rms_error_m": nan}
     assert campaign_figure(tmp_path / "d.png", rows).stat().st_size > 0
+
+
+def test_jobs_is_the_deprecated_name_of_workers(tmp_path, capsys):
+    """--jobs J was the batch's worker processes; it still runs, with a note."""
+    assert main(["campaign", "--runs", "1", "--duration", "0.2", "--jobs", "1", "--out",
+                 str(tmp_path), "--no-progress", "--no-figures"]) == 0
+    assert "--jobs is deprecated; use --workers 1" in capsys.readouterr().err
+
+
+def test_the_set_has_parquet_tables_and_without_pyarrow_the_rest(tmp_path, capsys, monkeypatch):
+    pq = pytest.importorskip("pyarrow.parquet")
+    import hctctrl.sim.batch
+    from hctctrl.exceptions import HCTError
+
+    args = ["campaign", "--runs", "1", "--duration", "0.2", "--seed", "3", "--no-progress",
+            "--no-figures"]
+    assert main([*args, "--out", str(tmp_path / "a")]) == 0
+    runs = pq.read_table(tmp_path / "a" / "campaign.parquet").to_pylist()
+    with open(tmp_path / "a" / "campaign.csv", encoding="utf-8") as fh:
+        assert [(r["seed"], r["system"]) for r in runs] == [
+            (int(r["seed"]), r["system"]) for r in csv.DictReader(fh)] == [
+            (3, "hct"), (3, "cable_free")]
+    assert runs[0]["force_N"] == 150.0 and runs[0]["duration_s"] == pytest.approx(0.2)
+    systems = pq.read_table(tmp_path / "a" / "campaign_systems.parquet").to_pylist()
+    doc = json.loads((tmp_path / "a" / "campaign.json").read_text())
+    for s in systems:
+        st = doc["systems"][s["system"]]
+        assert s["runs"] == st["runs"] == 1
+        assert {k: s[f"verdict.{k}"] for k in st["verdicts"]} == st["verdicts"]
+        assert sum(st["verdicts"].values()) == 1
+    capsys.readouterr()
+
+    def missing():
+        raise HCTError("no pyarrow")
+
+    monkeypatch.setattr(hctctrl.sim.batch, "require_pyarrow", missing)
+    assert main([*args, "--out", str(tmp_path / "b")]) == 0
+    assert "pyarrow is not installed" in capsys.readouterr().err
+    assert sorted(p.name for p in (tmp_path / "b").iterdir()) == ["campaign.csv",
+                                                                  "campaign.json"]
