@@ -191,6 +191,10 @@ class TickData(structref.StructRefProxy):
     fq_offsets: FloatArray
     fq_slack: FloatArray
 
+    def copy(self) -> TickData:
+        """A deep copy (every array copied: J_a^T, the warm start, the scratch, F_q's binding)."""
+        return _copy_data(self)
+
     def kkt(self) -> dict[str, float]:
         """The last solve's diagnostics by name (``_dualnewton.INFO_FIELDS``)."""
         return dict(zip(dn.INFO_FIELDS, self.info.tolist()))
@@ -259,6 +263,28 @@ def _create_data(model):  # pragma: no cover - compiled
     data.fq_normals = np.zeros((0, 0))
     data.fq_offsets = np.zeros(0)
     data.fq_slack = np.zeros(0)
+    return data
+
+
+@nb.njit(cache=True)
+def _copy_data(src):  # pragma: no cover - compiled
+    data = structref.new(DATA_TYPE)  # type: ignore[call-arg, var-annotated] # numba intrinsic
+    data.jat = src.jat.copy()
+    data.g = src.g.copy()
+    data.lo = src.lo.copy()
+    data.hi = src.hi.copy()
+    data.y = src.y.copy()
+    data.work = src.work.copy()
+    data.info = src.info.copy()
+    data.rot = src.rot.copy()
+    data.euler_rate = src.euler_rate.copy()
+    data.unit = src.unit.copy()
+    data.moment = src.moment.copy()
+    data.fq_j_ref = src.fq_j_ref.copy()
+    data.fq_bmax = src.fq_bmax.copy()
+    data.fq_normals = src.fq_normals.copy()
+    data.fq_offsets = src.fq_offsets.copy()
+    data.fq_slack = src.fq_slack.copy()
     return data
 
 

@@ -215,8 +215,15 @@ class Allocator(AllocatorState):
             time.perf_counter() - t0, verdict, bad, amount, note, self._layout,
         )
 
-    def compiled_tick(self) -> CompiledTick:
+    def compiled_tick(self, warm_start: bool = False) -> CompiledTick:
         """The feasible tick as a numba-compiled function, for a user's own compiled loop.
+
+        Parameters
+        ----------
+        warm_start : bool, optional
+            False: the data starts cold (zero multipliers); True: it is a copy of
+            the allocator's own, multipliers included, so that the compiled loop
+            continues the allocator's sequence of ``allocate()`` answers bit for bit.
 
         Returns
         -------
@@ -225,7 +232,7 @@ class Allocator(AllocatorState):
             iterations)``: the same compiled call :meth:`allocate` makes first,
             with this allocator's model (the box, faults and options as they
             are now: :meth:`set_available` builds the allocator a new one, so
-            call again after it) and a new data (its own J_a^T, multipliers and
+            call again after it) and a data of its own (J_a^T, multipliers and
             buffers). See :class:`~hctctrl.allocation.tick.CompiledTick` for the
             codes and an example.
 
@@ -240,8 +247,9 @@ class Allocator(AllocatorState):
                 f"compiled_tick() needs the dualnewton backend with W + R > 0; this "
                 f"allocator uses solver = {self.solver!r}: build Allocator(system) or "
                 "Allocator(system, 'dualnewton')")
-        return CompiledTick(self._tick_kernels.tick, self._model, self._model.create_data(),
-                            self.n_a, self.n_q, np.array(self.f_prev, dtype=float))
+        data = self._data.copy() if warm_start else self._model.create_data()
+        return CompiledTick(self._tick_kernels.tick, self._model, data, self.n_a, self.n_q,
+                            np.array(self.f_prev, dtype=float))
 
     def allocate_many(self, qs: Any, f_qs: Any) -> BatchAllocationResult:
         """:meth:`allocate` on each row in order, compiled over the batch.

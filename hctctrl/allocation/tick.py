@@ -29,9 +29,11 @@ iterations)``. From compiled code::
 
 (Passing the function as an argument works too, but numba then neither
 caches the loop nor avoids recompiling the tick into it: tens of seconds.)
-Several data for one model are independent ticks (one per thread, say):
-:meth:`CompiledTick.new_data`. Without an allocator, the pair is built as
-pinocchio builds its own::
+``compiled_tick(warm_start=True)`` gives a copy of the allocator's own data
+(its multipliers included): the loop then continues the allocator's
+``allocate()`` answers bit for bit. Several data for one model are independent
+ticks (one per thread, say): :meth:`CompiledTick.new_data`. Without an
+allocator, the pair is built as pinocchio builds its own::
 
     from hctctrl.allocation._tick_model import TickModel
 

@@ -221,6 +221,22 @@ def test_tick_model_and_data_name_their_fields_and_a_fault_builds_a_new_model():
     assert res.precheck == "certified" and res.f_a[0] == 0.0
 
 
+def test_a_warm_started_compiled_tick_continues_allocate_bit_for_bit():
+    """``compiled_tick(warm_start=True)`` after 300 ``allocate`` calls: the next 300 answers."""
+    qs, fqs = _drift(SPATIAL, 600, 178)
+    a, b = Allocator(SPATIAL), Allocator(SPATIAL)
+    for q, fq in zip(qs[:300], fqs[:300]):
+        a.allocate(q, fq)
+        b.allocate(q, fq)
+    ref = np.array([a.allocate(q, fq).f_a for q, fq in zip(qs[300:], fqs[300:])])
+    ct = b.compiled_tick(warm_start=True)
+    assert np.any(ct.data.y) and not np.any(b.compiled_tick().data.y)
+    f_prev, f_a, achieved = ct.buffers()
+    out, code_out = np.empty((300, SPATIAL.n_a)), np.empty(300, dtype=np.int64)
+    _user_loop(ct.model, ct.data, qs[300:], fqs[300:], f_prev, f_a, achieved, out, code_out)
+    assert np.all(code_out == codes.OPTIMAL) and np.array_equal(out, ref)
+
+
 def test_compiled_tick_codes_for_bad_and_infeasible_requests():
     """Non-finite input, a zero-length cable, an infeasible request (a hold), a fault."""
     alloc = Allocator(PAPER)
