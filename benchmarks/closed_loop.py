@@ -1,41 +1,51 @@
-"""Real-time factor of the closed loop, and where a tick's time goes, in one sitting.
+"""Real-time factor of the closed loop, reference and compiled, and where a tick's time goes.
 
 Run: ``python -m benchmarks.closed_loop [--duration S] [--repeat N]``. Each run
 is ``hctctrl.sim.loop.build`` (posture search, kernels loaded) then ``Loop.run`` on
-the HCT system at 1 kHz for ``--duration`` simulated seconds. Three cases:
+the HCT system at 1 kHz for ``--duration`` simulated seconds, once on the
+reference loop (``SimConfig(loop="reference")``) and once with the loop's own
+choice (``loop="auto"``: the compiled ticks of :mod:`hctctrl.sim.fast_loop`
+when they cover the components, else the reference loop again, the reason in
+the table). Four cases:
 
 - ``paper_planar``, the honest loop ``hctctrl simulate`` runs by default
   (perturbed truth, real actuators, navigation sensors with the disturbance
   filter, :data:`hctctrl.sim.config.HONEST_MODELS`), on the lightweight plant;
+- ``paper_planar``, the idealised loop (``SimConfig()``'s models: nominal
+  truth, lags, ideal sensors), the one the compiled ticks cover today;
 - ``spatial_example`` with the spatial components (nominal truth, lags, ideal
   sensors: the spatial example's loop);
 - ``paper_planar`` on the MuJoCo plant with the honest models (the
   ``[mujoco]`` extra; the row says so when it is missing).
 
-The cases are interleaved (case 1, 2, 3, then again) so that they see the same
-machine load.
+The runs are interleaved (every case and loop, then again) so that they see
+the same machine load.
 
 What is timed is ``Loop.run``'s tick loop, the number ``hctctrl simulate``
 prints: every tick's plant step, actuator models, sensors, Kalman filter,
 controller, allocator, log writes and hooks (the divergence guard). Two
 figures per row: the real-time factor on the wall clock (simulated time /
 wall time, the summary's ``real_time_factor``) and on the process's CPU time
-(simulated time / CPU time of the same ticks, read by a tick hook,
-:class:`CpuClock`), which a loaded machine disturbs less.
+(simulated time / CPU time of the same ticks, read by a hook,
+:class:`CpuClock`, that sleeps through the ticks), which a loaded machine
+disturbs less. The ratio is the compiled run's over the reference run's
+(medians).
 
-**Where the time goes.** One more run per case with every component's
-per-tick methods wrapped by a timer (:class:`StageTimer`): the plant's
-``state`` and ``step`` (for MuJoCo ``mj_step`` alone too), the actuator
-bank's ``step``, each sensor's ``measure``, the filter's ``predict``,
-``update`` and contact-gain refresh, the task's reference, the controller's
-``step`` and ``observe``, the allocator's ``allocate`` and every hook's
-``on_tick``. A call made inside another timed call counts for the outer one.
-What is left of the tick loop's wall time is the loop body itself (the sample
-schedule, the log writes, reading the filter's estimate). The stages are timed
-on the wall clock (``time.perf_counter``; the CPU clock costs a system call),
-so the shares are of the instrumented run's wall time, which a loaded machine
-stretches about evenly. The wrappers cost some 0.3 us a call (about a dozen
-calls a tick), inside the stages.
+**Where the time goes.** One more reference run per case with every
+component's per-tick methods wrapped by a timer (:class:`StageTimer`): the
+plant's ``state`` and ``step`` (for MuJoCo ``mj_step`` alone too), the
+actuator bank's ``step``, each sensor's ``measure``, the filter's
+``predict``, ``update`` and contact-gain refresh, the task's reference, the
+controller's ``step`` and ``observe``, the allocator's ``allocate`` and every
+hook's ``on_tick``. A call made inside another timed call counts for the
+outer one. What is left of the tick loop's wall time is the loop body itself
+(the sample schedule, the log writes, reading the filter's estimate). The
+stages are timed on the wall clock (``time.perf_counter``; the CPU clock
+costs a system call), so the shares are of the instrumented run's wall time,
+which a loaded machine stretches about evenly. The wrappers cost some 0.3 us
+a call (about a dozen calls a tick), inside the stages. A compiled run has
+no stages to wrap: its row gives the share of the compiled calls and of the
+Python between them (the task reference of each chunk, the progress call).
 """
 
 from __future__ import annotations
@@ -63,12 +73,15 @@ STAGES = ("plant", "mj_step", "actuators", "sensors", "filter", "task", "control
 
 
 class CpuClock:
-    """A tick hook reading the process's CPU clock at the start and the end of the ticks.
+    """A hook reading the process's CPU clock at the start and the end of the ticks.
 
     Its ``on_start`` runs after the loop's own hooks' (which may compile
     kernels), just before the tick loop's wall clock starts, so the CPU time
-    covers the same span as the summary's ``real_time_factor``.
+    covers the same span as the summary's ``real_time_factor``. It sleeps
+    through the ticks (``next_tick``), so the compiled ticks still apply.
     """
+
+    next_tick = 2**62
 
     def __init__(self) -> None:
         self.start = self.end = 0.0
@@ -208,9 +221,12 @@ class Case:
     system: Callable[[], HCTSystem]
     components: Callable[[], Components | None]
     extra: dict[str, Any]
-    wall: list[float] = field(default_factory=list)
-    cpu: list[float] = field(default_factory=list)
-    status: str = ""
+    wall: dict[str, list[float]] = field(default_factory=lambda: {"reference": [], "auto": []})
+    cpu: dict[str, list[float]] = field(default_factory=lambda: {"reference": [], "auto": []})
+    status: dict[str, str] = field(default_factory=dict)
+    path: str = ""
+    reason: str = ""
+    fast_share: float = float("nan")
     stages: dict[str, float] = field(default_factory=dict)
     tick_us: float = float("nan")
     tick_cpu_us: float = float("nan")
@@ -226,17 +242,39 @@ def _mujoco_missing() -> str:
     return ""
 
 
-def _run(case: Case, duration: float, timer: StageTimer | None = None
-         ) -> tuple[float, float, str, int]:
-    """One run of ``case``: (wall RTF, CPU seconds of the ticks, status, ticks)."""
-    cfg = SimConfig(duration=duration, **case.extra)
-    loop = build(case.system(), cfg, case.components(), label="hct")
+def _run(case: Case, duration: float, loop: str, timer: StageTimer | None = None
+         ) -> tuple[float, float, dict[str, Any], int, float]:
+    """One run of ``case`` on ``loop``.
+
+    Returns the wall-clock real-time factor, the CPU seconds of the ticks, the
+    summary, the ticks done and the wall seconds spent in the compiled calls.
+    """
+    from hctctrl.sim import fast_kernel
+
+    cfg = SimConfig(duration=duration, loop=loop, **case.extra)
+    built = build(case.system(), cfg, case.components(), label="hct")
     if timer is not None:
-        timer.instrument(loop)
+        timer.instrument(built)
     clock = CpuClock()
-    res = loop.run([clock])
-    return (float(res.summary["real_time_factor"]), clock.end - clock.start,
-            str(res.summary["status"]), len(res.log["t"]))
+    inside = [0.0]
+    run_ticks = fast_kernel.run_ticks
+
+    def timed(*args: Any) -> Any:
+        if args[4] == args[5]:  # no tick: the warm-up call before the loop's clock starts
+            return run_ticks(*args)
+        t0 = time.perf_counter()
+        try:
+            return run_ticks(*args)
+        finally:
+            inside[0] += time.perf_counter() - t0
+
+    fast_kernel.run_ticks = timed  # type: ignore[assignment]  # the compiled calls' share of a compiled run
+    try:
+        res = built.run([clock])
+    finally:
+        fast_kernel.run_ticks = run_ticks
+    return (float(res.summary["real_time_factor"]), clock.end - clock.start, res.summary,
+            len(res.log["t"]), inside[0])
 
 
 @results_page("closed_loop", "Closed-loop real-time factor and the stages of a tick")
@@ -258,46 +296,64 @@ def main(argv: list[str] | None = None) -> int:
     cases = [
         Case("paper_planar", "honest: perturbed, real, navigation; lightweight",
              models.paper_planar, lambda: None, dict(HONEST_MODELS)),
+        Case("paper_planar", "idealised: nominal, lag, ideal; lightweight",
+             models.paper_planar, lambda: None, {}),
         Case("spatial_example", "spatial example: nominal, lag, ideal; lightweight",
              models.spatial_example, spatial_components, {}),
         Case("paper_planar", "honest: perturbed, real, navigation; MuJoCo",
              models.paper_planar, lambda: None, mujoco, missing=_mujoco_missing()),
     ]
+    for case in cases:  # load every kernel from numba's cache (or compile it) once, untimed
+        if not case.missing:
+            for loop in ("reference", "auto"):
+                _run(case, 0.01, loop)
     load0 = os.getloadavg()[0]
     for _ in range(args.repeat):
         for case in cases:
             if case.missing:
                 continue
-            rtf, cpu, case.status, _ = _run(case, args.duration)
-            case.wall.append(rtf)
-            case.cpu.append(args.duration / cpu)
+            for loop in ("reference", "auto"):
+                rtf, cpu, summary, n, inside = _run(case, args.duration, loop)
+                case.wall[loop].append(rtf)
+                case.cpu[loop].append(args.duration / cpu)
+                case.status[loop] = str(summary["status"])
+                if loop == "auto":
+                    case.path, case.reason = summary["loop"]["path"], summary["loop"]["reason"]
+                    case.fast_share = inside / (n * SimConfig().dt / rtf)
     for case in cases:
         if case.missing:
             continue
         timer = StageTimer()
-        rtf, cpu, _, n = _run(case, args.duration, timer)
+        rtf, cpu, _, n, _ = _run(case, args.duration, "reference", timer)
         wall = n * SimConfig().dt / rtf  # the tick loop's wall time
-        inside = sum(v for k, v in timer.seconds.items() if k != "mj_step")
-        timer.seconds["loop body"] = max(wall - inside, 0.0)
+        inside_s = sum(v for k, v in timer.seconds.items() if k != "mj_step")
+        timer.seconds["loop body"] = max(wall - inside_s, 0.0)
         case.stages = {k: v / wall for k, v in timer.seconds.items()}
         case.tick_us = wall / n * 1e6
         case.tick_cpu_us = cpu / n * 1e6
     load1 = os.getloadavg()[0]
     print(f"machine: {machine()}; load average (1 min) {load0:.1f} before, {load1:.1f} after; "
           f"HCT, 1 kHz, {args.duration:g} s simulated per run, median of {args.repeat}, "
-          "cases interleaved\n")
-    print("| system | models | real-time factor, wall (median) | min - max | "
-          "real-time factor, CPU (median) | status |")
-    print("|---|---|---|---|---|---|")
+          "cases and loops interleaved\n")
+    print("| system | models | loop | real-time factor, wall (median) | min - max | "
+          "real-time factor, CPU (median) | compiled / reference (wall, CPU) | status |")
+    print("|---|---|---|---|---|---|---|---|")
     for case in cases:
         if case.missing:
-            print(f"| {case.name} | {case.label} | - | - | - | {case.missing} |")
+            print(f"| {case.name} | {case.label} | - | - | - | - | - | {case.missing} |")
             continue
-        w, c = np.array(case.wall), np.array(case.cpu)
-        print(f"| {case.name} | {case.label} | {np.median(w):.1f} | {w.min():.1f} - "
-              f"{w.max():.1f} | {np.median(c):.1f} | {case.status} |")
-    print("\nShare of a tick's wall time in each stage (one instrumented run per case; "
-          "mj_step is a part of plant):\n")
+        for loop in ("reference", "auto"):
+            w, c = np.array(case.wall[loop]), np.array(case.cpu[loop])
+            name = "reference" if loop == "reference" else (
+                "compiled" if case.path == "fast" else f"reference ({case.reason})")
+            ratio = "" if loop == "reference" else (
+                f"{np.median(w) / np.median(case.wall['reference']):.1f}x, "
+                f"{np.median(c) / np.median(case.cpu['reference']):.1f}x")
+            print(f"| {case.name} | {case.label} | {name} | {np.median(w):.1f} | "
+                  f"{w.min():.1f} - {w.max():.1f} | {np.median(c):.1f} | {ratio} | "
+                  f"{case.status[loop]} |")
+    print("\nShare of a reference tick's wall time in each stage (one instrumented run per "
+          "case; mj_step is a part of plant):\n")
     print("| system | models | per tick, wall [us] | per tick, CPU [us] | "
           + " | ".join(STAGES) + " |")
     print("|---|---|---|---|" + "---|" * len(STAGES))
@@ -307,9 +363,21 @@ def main(argv: list[str] | None = None) -> int:
         shares = " | ".join(f"{100 * case.stages[s]:.0f} %" for s in STAGES)
         print(f"| {case.name} | {case.label} | {case.tick_us:.0f} | {case.tick_cpu_us:.0f} | "
               f"{shares} |")
-    w0 = np.array(cases[0].wall)
+    print("\nCompiled runs: share of the tick loop's wall time in the compiled calls (the rest "
+          "is the Python between two chunks of 1,000 ticks):\n")
+    print("| system | models | in the compiled calls |")
+    print("|---|---|---|")
+    for case in cases:
+        if not case.missing and case.path == "fast":
+            print(f"| {case.name} | {case.label} | {100 * case.fast_share:.0f} % |")
+    w0 = np.array(cases[0].wall["reference"])
     headline("closed loop at 1 kHz, paper system, simulate's models: real-time factor",
              f"{np.median(w0):.1f} (wall clock, median)")
+    w1, r1 = np.array(cases[1].wall["auto"]), np.array(cases[1].wall["reference"])
+    if cases[1].path == "fast":
+        headline("idealised planar loop, compiled ticks: real-time factor",
+                 f"{np.median(w1):.1f} (wall clock, median; {np.median(w1) / np.median(r1):.1f}x "
+                 "the reference loop)")
     return 0
 
 

@@ -39,6 +39,11 @@ HONEST_MODELS: dict[str, Any] = {"truth": "perturbed", "actuator_model": "real",
 #: Plants a run can use (``SimConfig.plant``): see :func:`hctctrl.sim.loop.configured_plant`.
 PLANTS = ("lightweight", "mujoco")
 
+#: ``SimConfig.loop``: ``"auto"`` runs the compiled ticks (:mod:`hctctrl.sim.fast_loop`)
+#: when every component is a built-in one they reproduce, else the reference loop;
+#: ``"reference"`` always runs the reference loop (:meth:`hctctrl.sim.loop.Loop.run`).
+LOOPS = ("auto", "reference")
+
 #: Most control ticks of one run (the log takes about 0.5 kB per tick: 0.5 GB).
 MAX_TICKS = 1_000_000
 
@@ -97,6 +102,7 @@ class SimConfig:
     supervisor: SupervisorParams | None = None
     max_speed: float = 20.0  # [m/s or rad/s] above this the run is declared diverged
     max_excursion: float = 30.0  # [m] from the start
+    loop: str = "auto"  # one of LOOPS: the compiled ticks when they apply, or the reference
 
     def __post_init__(self) -> None:
         def bad(name: str, value: object, fix: str) -> ConfigurationError:
@@ -122,7 +128,7 @@ class SimConfig:
         if self.settle is not None and not (finite(self.settle) and self.settle >= 0):
             raise bad("settle", self.settle, "give a finite time >= 0 [s] (or None)")
         for name, allowed in (("truth", TRUTHS), ("actuator_model", ACTUATOR_MODELS),
-                              ("sensor_model", SENSOR_MODELS)):
+                              ("sensor_model", SENSOR_MODELS), ("loop", LOOPS)):
             value = getattr(self, name)
             if value not in allowed:
                 raise ConfigurationError(f"SimConfig.{name} = {value!r} is unknown; use one of "

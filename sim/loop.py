@@ -39,6 +39,7 @@ from hctctrl.sim.controller_base import Controller, ControllerFactory, Replannin
 from hctctrl.sim.disturbance_estimator import DisturbanceEstimator
 from hctctrl.sim.environment import MovingContact
 from hctctrl.sim.estimator import StateEstimator
+from hctctrl.sim.fast_loop import fast_plan, run_fast
 from hctctrl.sim.fault_detection import CableMonitor
 from hctctrl.sim.frames import PLANAR, PlanarFrame
 from hctctrl.sim.hooks import DivergenceGuard, HookSchedule, TickHook
@@ -348,6 +349,8 @@ class Loop:
         self.f_q = np.zeros(system.n_q)
         self.allocation: Any = None
         self.truth: Truth = nominal_truth(system)  # build() sets the plant's truth
+        #: which loop ran the ticks ("fast": hctctrl.sim.fast_loop, or "reference") and why
+        self.loop_path, self.loop_reason = "reference", ""
         #: the controller's own hooks (the posture re-planner, for a controller whose posture
         #: can be re-planned), run before the caller's: their on_start builds and compiles
         #: what they need before a caller's starts
@@ -386,8 +389,18 @@ class Loop:
             h.on_start(self)
         ticking = HookSchedule(hooks)  # after on_start: the hooks' next_tick are set
         schedule = self._sample_schedule()
+        plan = fast_plan(self, hooks)  # the compiled ticks, or why the reference runs
         wall0 = time.perf_counter()
-        n_done, error = self._tick(ch, schedule, ticking, progress)
+        self.loop_path, self.loop_reason = "reference", plan if isinstance(plan, str) else ""
+        if not isinstance(plan, str):
+            n_done, why, progress = run_fast(self, ch, plan, progress)
+            error = None
+            if why:  # the compiled ticks met what they do not handle: the reference runs
+                self.loop_reason = why
+            else:
+                self.loop_path = "fast"
+        if self.loop_path == "reference":
+            n_done, error = self._tick(ch, schedule, ticking, progress)
         wall = time.perf_counter() - wall0
         for h in hooks:
             h.on_end(self)
@@ -536,6 +549,7 @@ class Loop:
         summary["joint_limits"] = limit_stops(sys_, data["t"], data["q"],
                                               np.arange(sys_.n_q)[self.frame.joints])
         summary["plant"] = getattr(self.plant, "name", type(self.plant).__name__)
+        summary["loop"] = {"path": self.loop_path, "reason": self.loop_reason}
         summary["truth"] = self.truth.summary()
         faults = [dict(r) for h in hooks for r in getattr(h, "reports", [])]
         found = {d["actuator"]: d for h in hooks for d in getattr(h, "detections", [])}

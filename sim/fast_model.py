@@ -1,0 +1,357 @@
+"""The compiled loop's records: the constants of a run (:class:`FastModel`) and its state.
+
+After pinocchio's model/data split: :func:`build_fast` reads a built
+:class:`hctctrl.sim.loop.Loop` once and returns a :class:`FastModel` (what no
+tick changes: the plant's and the controller's chain records, J_a^T's
+constants, the lags, the sensors' rates and noise, the filter's matrices, the
+controller's gains, the load cells, the divergence limits) and a
+:class:`FastData` (everything a tick writes: the plant's state, the applied
+forces, the filter's ``x`` and ``P``, the controller's integral and cached
+model, the allocator's workspace and previous command, the load-cell
+counters), each with named fields. The data are *copies* of the components'
+state: the compiled ticks (:mod:`hctctrl.sim.fast_kernel`) never touch the
+components, so the reference loop can still run from the start, and
+:func:`write_back` puts the final state into the components after a run.
+
+:func:`build_fast` returns a reason instead when a component is not one the
+compiled ticks reproduce (:func:`hctctrl.sim.fast_loop.fast_plan` states it).
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+
+#: Sensors of the compiled ticks, in the loop's order: bit ``1 << i`` of a due mask.
+POSE, ENCODERS, FORCE = 0, 1, 2
+
+
+class FastModel(NamedTuple):
+    """Constants of a compiled run (built once by :func:`build_fast`).
+
+    Attributes
+    ----------
+    dt : float
+        Control period [s].
+    n_q, n_a : int
+        Generalized coordinates, actuators.
+    n_v : int
+        Vehicle pose coordinates (the pose sensor's entries of ``q``).
+    plant_chain, ctrl_chain : ChainRecord
+        The plant's (true) and the controller's (nominal) chain records
+        (:mod:`hctctrl.model._records`).
+    thruster_wrench, anchors, attach : numpy.ndarray
+        The plant's J_a^T constants (:func:`hctctrl.model._compiled.planar_fill`).
+    jat0 : numpy.ndarray
+        The plant's J_a^T (n_q, n_a) with its constant entries written.
+    s : numpy.ndarray
+        Force direction (2,).
+    normal_axis : int
+        The world axis along ``s`` (the pad's).
+    pad_stiffness, pad_damping, pad_offset : float
+        The pad [N/m, N s/m, m] (:class:`hctctrl.sim.environment.MovingContact`).
+    lag_alpha, lag_lower, lag_upper : numpy.ndarray
+        Per actuator (n_a,): ``1 - exp(-dt / tau)`` of its lag and its limits.
+    every : numpy.ndarray
+        Ticks between two samples of each sensor (3,) int.
+    pose_std, encoder_std, force_std : numpy.ndarray
+        The sensors' true noise.
+    kf_f, kf_b, kf_q : numpy.ndarray
+        The filter's F, B, Q.
+    kf_h, kf_r : tuple of numpy.ndarray
+        Stacked H and R of each due mask (index 0 unused).
+    i_force : int
+        The force entry of the filter's state.
+    model_every : int
+        Ticks between two refreshes of the controller's M and n.
+    gains : numpy.ndarray
+        The law's gains record (:data:`hctctrl.sim._compiled.LAW_GAINS`).
+    w_inv, posture, kp_vec : numpy.ndarray
+        The law's inverse weights, null-space posture and its gains (n_q,).
+    cables : numpy.ndarray
+        Indices of the cables in ``f_a`` (int); empty: no load cells.
+    cell_noise, cell_threshold : float
+        Load cells' noise [N] and threshold [N].
+    cell_ticks : int
+        Ticks below threshold that declare a cable lost.
+    max_speed2, max_excursion2 : float
+        Divergence limits (squared) [m^2/s^2, m^2].
+    origin : numpy.ndarray
+        The vehicle's start position (its position entries of ``q``) [m].
+    n_position : int
+        Number of position entries of ``q``.
+    """
+
+    dt: float
+    n_q: int
+    n_a: int
+    n_v: int
+    plant_chain: Any
+    ctrl_chain: Any
+    thruster_wrench: np.ndarray
+    anchors: np.ndarray
+    attach: np.ndarray
+    jat0: np.ndarray
+    s: np.ndarray
+    normal_axis: int
+    pad_stiffness: float
+    pad_damping: float
+    pad_offset: float
+    lag_alpha: np.ndarray
+    lag_lower: np.ndarray
+    lag_upper: np.ndarray
+    every: np.ndarray
+    pose_std: np.ndarray
+    encoder_std: np.ndarray
+    force_std: np.ndarray
+    kf_f: np.ndarray
+    kf_b: np.ndarray
+    kf_q: np.ndarray
+    kf_h: tuple[np.ndarray, ...]
+    kf_r: tuple[np.ndarray, ...]
+    i_force: int
+    model_every: int
+    gains: np.ndarray
+    w_inv: np.ndarray
+    posture: np.ndarray
+    kp_vec: np.ndarray
+    cables: np.ndarray
+    cell_noise: float
+    cell_threshold: float
+    cell_ticks: int
+    max_speed2: float
+    max_excursion2: float
+    origin: np.ndarray
+    n_position: int
+
+
+class FastData(NamedTuple):
+    """What the compiled ticks write (copies of the components' state, named fields).
+
+    Attributes
+    ----------
+    q, qd : numpy.ndarray
+        The plant's state (n_q,) [m, rad; m/s, rad/s].
+    applied : numpy.ndarray
+        The actuators' applied forces (n_a,) [N, N m].
+    x, p : numpy.ndarray
+        The filter's state and covariance.
+    ctrl_mm, ctrl_n : numpy.ndarray
+        The controller's cached M and ``C qd + D + Q``.
+    last_acc : numpy.ndarray
+        The acceleration handed to the filter's next prediction (n_q,).
+    counters : numpy.ndarray
+        int64: ``[controller ticks]``.
+    integral : numpy.ndarray
+        (1,) the force-error integral [N s].
+    workspace : numpy.ndarray
+        The allocator's compiled tick workspace (its warm start).
+    f_prev : numpy.ndarray
+        The allocator's previous command (n_a,).
+    cell_low : numpy.ndarray
+        Ticks each cable's load cell has read below the threshold (int64).
+    available : numpy.ndarray
+        Whether each cable may be used (bool).
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    applied: np.ndarray
+    x: np.ndarray
+    p: np.ndarray
+    ctrl_mm: np.ndarray
+    ctrl_n: np.ndarray
+    last_acc: np.ndarray
+    counters: np.ndarray
+    integral: np.ndarray
+    workspace: np.ndarray
+    f_prev: np.ndarray
+    cell_low: np.ndarray
+    available: np.ndarray
+
+
+class FastLog(NamedTuple):
+    """The loop's log channels the compiled ticks write (the arrays of the run's TickLog).
+
+    Parameters
+    ----------
+    t, q, qd, q_est, qd_est, x_e, x_ref, force, force_est : numpy.ndarray
+        As :meth:`hctctrl.sim.loop.Loop.run` writes them.
+    f_q_desired, f_q_achieved, f_a_command, f_a_applied : numpy.ndarray
+        Likewise.
+    status, feasible : numpy.ndarray
+        int8 and bool channels.
+    alloc_time : numpy.ndarray
+        The compiled tick's time, in cycles of the CPU's counter until the
+        caller scales it to seconds.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_est: np.ndarray
+    qd_est: np.ndarray
+    x_e: np.ndarray
+    x_ref: np.ndarray
+    force: np.ndarray
+    force_est: np.ndarray
+    f_q_desired: np.ndarray
+    f_q_achieved: np.ndarray
+    f_a_command: np.ndarray
+    f_a_applied: np.ndarray
+    status: np.ndarray
+    feasible: np.ndarray
+    alloc_time: np.ndarray
+
+
+def _sensor_layout(loop: Any) -> str | tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The planar sensors' rates and noise, or why the sensors are not those."""
+    from hctctrl.sim.sensors.base import ticks_between_samples
+    from hctctrl.sim.sensors.planar import CoordinateSensor, ForceSensor
+
+    sensors, frame, est = loop.sensors, loop.frame, loop.estimator
+    kinds = [type(s) for s in sensors]
+    if kinds != [CoordinateSensor, CoordinateSensor, ForceSensor]:
+        return ("the sensors are not the ideal planar set (pose, encoders, force): "
+                f"{[s.name for s in sensors]}")
+    pose, enc, force = sensors
+    if (pose.name, enc.name) != ("pose", "encoders") or pose.index != frame.pose or \
+            enc.index != frame.joints:
+        return "the coordinate sensors are not the pose and the encoders of the frame"
+    if not all(est.knows(s.name) for s in sensors):
+        return "the filter does not fuse every sensor (a sensor logged apart)"
+    every = np.array([ticks_between_samples(s.rate, loop.config.dt) for s in sensors],
+                     dtype=np.int64)
+    return every, pose.noise.std.copy(), enc.noise.std.copy(), force.noise.std.copy()
+
+
+def _filter_matrices(est: Any) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """Stacked (H, R) of every due mask of the three sensors, as the filter stacks them."""
+    names = ("pose", "encoders", "force")
+    hs: list[np.ndarray] = [np.zeros((1, est.nx))]
+    rs: list[np.ndarray] = [np.zeros((1, 1))]
+    for mask in range(1, 8):
+        due = tuple(n for i, n in enumerate(names) if mask >> i & 1)
+        h, r = est._matrices(due)  # the filter's own stacking (cached per tuple of names)
+        hs.append(np.ascontiguousarray(h))
+        rs.append(np.ascontiguousarray(r))
+    return tuple(hs), tuple(rs)
+
+
+def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
+    """``(model, data)`` of a built loop, or the reason its ticks cannot be compiled.
+
+    Parameters
+    ----------
+    loop : Loop
+        A built loop whose hooks' ``on_start`` ran.
+    hooks : list of TickHook
+        Every hook of the run (the controller's, the caller's, the guard).
+    """
+    from hctctrl.allocation import Allocator
+    from hctctrl.model.dynamics import PlanarTermsEvaluator
+    from hctctrl.sim.actuators.base import ActuatorBank
+    from hctctrl.sim.actuators.lag import FirstOrderLag
+    from hctctrl.sim.controller import MotionForceController
+    from hctctrl.sim.environment import MovingContact
+    from hctctrl.sim.estimator import StateEstimator
+    from hctctrl.sim.fault_detection import CableMonitor
+    from hctctrl.sim.frames import PlanarFrame
+    from hctctrl.sim.hooks import DivergenceGuard
+    from hctctrl.sim.plants.lightweight import LightweightPlant
+
+    cfg, plant, bank, est, ctrl, alloc = (loop.config, loop.plant, loop.actuators,
+                                          loop.estimator, loop.controller, loop.allocator)
+    if type(loop.frame) is not PlanarFrame or len(loop.frame.s) != 2:
+        return "the frame is not the planar one"
+    if type(plant) is not LightweightPlant:
+        return f"the plant is {type(plant).__name__}, not the lightweight plant"
+    if not (isinstance(plant.ev, PlanarTermsEvaluator) and isinstance(
+            getattr(ctrl, "ev", None), PlanarTermsEvaluator)):
+        return "the plant's or the controller's model is not the planar compiled one"
+    if not plant.compiled_rk4:
+        return f"the plant's integrator is {cfg.integrator!r}, not the compiled RK4 step"
+    if plant.current_schedule is not None or plant.current_params.amplitude:
+        return "the water current varies (the compiled ticks hold it constant)"
+    if plant._stops.active:
+        return "a joint has position limits (joint stops)"
+    if cfg.substeps != 1:
+        return f"substeps = {cfg.substeps} (the compiled ticks step the plant once a tick)"
+    if type(plant.contact) is not MovingContact or plant.contact.z_ref != loop.task.z_ref or \
+            plant.contact.axis != 1:
+        return "the contact is not the task's moving pad"
+    if type(bank) is not ActuatorBank or any(type(m) is not FirstOrderLag for _, m in bank.parts):
+        return "the actuators are not first-order lags (actuator_model='lag')"
+    for obj, names in ((plant, ("state", "step")), (bank, ("step", "reset")),
+                       (est, ("predict", "update")), (ctrl, ("step", "observe")),
+                       (alloc, ("allocate",)), *((s, ("measure",)) for s in loop.sensors)):
+        replaced = [n for n in names if n in getattr(obj, "__dict__", {})]
+        if replaced:
+            return (f"{type(obj).__name__}.{replaced[0]} is replaced on the instance (the "
+                    "compiled ticks would not call it)")
+    layout = _sensor_layout(loop)
+    if isinstance(layout, str):
+        return layout
+    if type(est) is not StateEstimator or est.has_disturbance or not est.compiled:
+        return "the filter is not the compiled state estimator without a disturbance state"
+    if type(ctrl) is not MotionForceController or ctrl._move is not None:
+        return "the controller is not the motion-force controller holding its posture"
+    if type(alloc) is not Allocator or alloc._fast_tick is None:
+        return "the allocator has no compiled tick (the dualnewton QP allocator has)"
+    monitors = [h for h in hooks if type(h) is CableMonitor]
+    for h in hooks:
+        if type(h) in (CableMonitor, DivergenceGuard):
+            continue
+        if getattr(h, "next_tick", 0) < loop.n_ticks:
+            return (f"the hook {type(h).__name__} runs during the ticks (a hook that sleeps "
+                    "through the run, next_tick >= the number of ticks, does not)")
+    if len(monitors) > 1:
+        return "more than one load-cell monitor"
+    guard = loop.guard
+    every, pose_std, enc_std, force_std = layout
+    kf_h, kf_r = _filter_matrices(est)
+    dt = cfg.dt
+    lo, hi, alpha = (np.empty(loop.system.n_a) for _ in range(3))
+    for sl, lag in [(sl, m) for sl, m in bank.parts if isinstance(m, FirstOrderLag)]:
+        lo[sl], hi[sl] = lag.lower, lag.upper
+        alpha[sl] = float(1.0 - np.exp(-dt / lag.tau))  # as FirstOrderLag.step computes it
+    act = plant._actuation
+    nq, na = loop.system.n_q, loop.system.n_a
+    if monitors:
+        mon = monitors[0]
+        cables = np.asarray(mon._cables, dtype=np.int64)
+        cell = (mon.p.noise, mon.p.threshold, int(mon._ticks))
+        low = np.asarray(mon._low, dtype=np.int64).copy()
+    else:
+        cables, cell, low = np.zeros(0, dtype=np.int64), (0.0, 0.0, 1), np.zeros(0, np.int64)
+    pos = np.arange(nq)[loop.frame.position]
+    origin = np.array([start for _, start in guard.origin])
+    model = FastModel(
+        dt=float(dt), n_q=nq, n_a=na, n_v=loop.frame.n_v,
+        plant_chain=plant.ev.record, ctrl_chain=ctrl.ev.record,
+        thruster_wrench=act._tw, anchors=act._anchors, attach=act._attach,
+        jat0=plant._jat.copy(),
+        s=np.array(loop.frame.s, dtype=float), normal_axis=int(plant.contact.axis),
+        pad_stiffness=float(plant.contact.p.stiffness), pad_damping=float(plant.contact.p.damping),
+        pad_offset=float(plant.contact.offset),
+        lag_alpha=alpha, lag_lower=lo, lag_upper=hi,
+        every=every, pose_std=pose_std, encoder_std=enc_std, force_std=force_std,
+        kf_f=est.kf.F.copy(), kf_b=est.kf.B.copy(), kf_q=est.kf.Q.copy(), kf_h=kf_h, kf_r=kf_r,
+        i_force=int(est.i_f), model_every=int(ctrl.p.model_every), gains=ctrl.gains.copy(),
+        w_inv=ctrl.w_inv.copy(), posture=ctrl.posture.copy(), kp_vec=ctrl.kp_vec.copy(),
+        cables=cables, cell_noise=float(cell[0]), cell_threshold=float(cell[1]),
+        cell_ticks=cell[2], max_speed2=float(guard.max_speed2),
+        max_excursion2=float(guard.max_exc2), origin=origin, n_position=len(pos))
+    data = FastData(
+        q=plant.q.copy(), qd=plant.qd.copy(), applied=bank.applied.copy(),
+        x=est.kf.x.copy(), p=est.kf.P.copy(),
+        ctrl_mm=np.array(ctrl.mm, dtype=float), ctrl_n=np.array(ctrl.nonlin, dtype=float),
+        last_acc=np.array(ctrl.last_acc, dtype=float),
+        counters=np.array([ctrl.ticks], dtype=np.int64),
+        integral=np.array([ctrl.integral], dtype=float),
+        workspace=alloc._tick_ws.copy(), f_prev=np.array(alloc.f_prev, dtype=float),
+        cell_low=low, available=np.array(alloc.available[cables], dtype=bool))
+    if plant.t != 0.0 or any(getattr(lag, "_dt", dt) not in (dt, -1.0) for _, lag in bank.parts):
+        return "the plant or the actuators were stepped before the run"
+    return model, data
