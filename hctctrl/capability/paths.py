@@ -14,6 +14,7 @@ posture.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -101,6 +102,7 @@ def circle_path(
     substeps: int = 10,
     tol: float = 1e-9,
     plane: tuple[int, int] | None = None,
+    progress: Callable[[int], object] | None = None,
 ) -> CirclePath:
     """The paper's circular end-effector path turned into configurations (Section V).
 
@@ -131,6 +133,9 @@ def circle_path(
         Tolerance of the inverse kinematics on the end-effector position [m].
     plane : tuple[int, int] | None, optional
         Indices of the two task-space axes the circle lies in.
+    progress : callable, optional
+        Called with the number of points done since its last call (a progress
+        bar's ``update``), as the points are integrated one after the other.
     """
     q, r, angles = _circle_args(system, q0, radius, n_points)
     substeps = as_int("substeps", substeps, CapabilityError, low=1)
@@ -159,6 +164,8 @@ def circle_path(
         q = _correct(system, q, full[i], tol)
         qs[i] = q
         worst = max(worst, float(np.linalg.norm(system.end_effector_position(q) - full[i])))
+        if progress is not None:
+            progress(1 if i > 1 else 2)  # the first call counts the start point too
     return CirclePath(qs, targets, angles, centre, r, worst)
 
 

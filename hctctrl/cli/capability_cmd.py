@@ -6,7 +6,9 @@ import argparse
 import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -45,6 +47,47 @@ def _angles(text: str) -> tuple[float, ...]:
     return tuple(ANGLE(t) for t in parts)
 
 
+#: Points per call of :func:`~hctctrl.capability.capability_along_path` (one progress step).
+CHUNK = 250
+
+
+def along_path_in_chunks(system: Any, qs: np.ndarray, s: np.ndarray,
+                         bar: Callable[[int], object]) -> Any:
+    """:func:`~hctctrl.capability.capability_along_path` of ``qs``, :data:`CHUNK` points a call.
+
+    The same result as one call (each point is computed on its own), with
+    ``bar`` told after each chunk, so a long path shows its progress in points.
+
+    Parameters
+    ----------
+    system : HCTSystem
+        The system.
+    qs : numpy.ndarray
+        (k, n_q) configurations [m, rad].
+    s : numpy.ndarray
+        (n_e,) force direction.
+    bar : callable
+        Called with the number of points done after each chunk.
+    """
+    from dataclasses import replace
+
+    from hctctrl.capability import capability_along_path
+
+    parts = []
+    for start in range(0, max(qs.shape[0], 1), CHUNK):
+        parts.append(capability_along_path(system, qs[start:start + CHUNK], s))
+        bar(len(parts[-1].alpha_max))
+    if len(parts) == 1:
+        return parts[0]
+    return replace(parts[0],
+                   alpha_min=np.concatenate([p.alpha_min for p in parts]),
+                   alpha_max=np.concatenate([p.alpha_max for p in parts]),
+                   binding_min=sum((p.binding_min for p in parts), ()),
+                   binding_max=sum((p.binding_max for p in parts), ()),
+                   status=np.concatenate([p.status for p in parts]),
+                   outside_limits=sum((p.outside_limits for p in parts), ()))
+
+
 def cmd_capability(args: argparse.Namespace) -> int:
     """Reproduce the case study: alpha_min/alpha_max along the circle, HCT vs cable-free.
 
@@ -53,7 +96,6 @@ def cmd_capability(args: argparse.Namespace) -> int:
     args : argparse.Namespace
         The parsed command line.
     """
-    from hctctrl.capability import capability_along_path
     from hctctrl.capability.paper_reading import PAPER_READING
     from hctctrl.capability.paths import circle_path, posture, vehicle_circle_path
     from hctctrl.capability.report import capability_figure, write_capability_csv
@@ -82,16 +124,17 @@ def cmd_capability(args: argparse.Namespace) -> int:
     q0 = posture(hct, args.depth, args.pitch, args.arm)
     if path_kind == "vehicle":
         path = vehicle_circle_path(hct, q0, radius=args.radius, n_points=args.points)
-    else:
-        path = circle_path(hct, q0, radius=args.radius, n_points=args.points,
-                           plane=(0, 1) if args.plane == "xy" else None)
+    else:  # point after point (inverse kinematics): the longest part of a long path
+        with progress_bar(args.points, "path (inverse kinematics)", not args.no_progress,
+                          unit="point") as bar:
+            path = circle_path(hct, q0, radius=args.radius, n_points=args.points,
+                               plane=(0, 1) if args.plane == "xy" else None, progress=bar)
     results = {}
     k = path.q.shape[0]
     for label, sysm in (("hct", hct), ("cable_free", free)):
-        with progress_bar(1, f"F_e along path ({label}, {k} points)",
-                          not args.no_progress, unit="path") as bar:
-            results[label] = capability_along_path(sysm, path.q, s)
-            bar(1)
+        with progress_bar(k, f"F_e along path ({label})", not args.no_progress,
+                          unit="point") as bar:
+            results[label] = along_path_in_chunks(sysm, path.q, s, bar)
     elapsed = time.perf_counter() - t0
     reading = (f"{path_kind} path from q0 = ({', '.join(f'{v:g}' for v in q0)})"
                + (" [--paper: depth, pitch, arm fitted to the paper's statements]"
