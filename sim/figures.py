@@ -87,7 +87,9 @@ def make_figures(out: Path, results: list, config: Any) -> list[Path]:
     ax.legend(fontsize=8)
     written.append(_save(fig, out / "capability.png", plt))
     if spatial:  # the 3-D F_e at each run's start posture, drawn as two sections
-        written.append(_force_sets(out, results, force))
+        sections = _force_sets(out, results, force)
+        if sections is not None:
+            written.append(sections)
     return written
 
 
@@ -106,15 +108,21 @@ def _fault_marks(ax: Any, r: Any) -> None:
                     f"{LABELS.get(r.label, r.label)}")
 
 
-def _force_sets(out: Path, results: list, force: float) -> Path:
-    """``force_sets.png``: sections of F_e at each run's start posture (spatial runs)."""
-    from hctctrl.capability import end_effector_force_set
-    from hctctrl.capability.sections import force_set_sections_figure
+def _force_sets(out: Path, results: list, force: float) -> Path | None:
+    """``force_sets.png``: sections of F_e at each run's start posture (spatial runs).
 
-    sets = {f"{LABELS.get(r.label, r.label)}, start posture":
-            end_effector_force_set(r.system, np.array(r.summary["posture"])) for r in results}
+    A run whose F_q is flat there is left out and said in the title; None when
+    every one is flat (no figure).
+    """
+    from hctctrl.capability.sections import force_set_sections_figure, sets_to_draw
+
+    sets, note = sets_to_draw({f"{LABELS.get(r.label, r.label)}, start posture":
+                               (r.system, np.array(r.summary["posture"])) for r in results})
+    if not sets:
+        return None
     return force_set_sections_figure(out / "force_sets.png", sets, force,
-                                     title="F_e (static, with the current), sections")
+                                     title="F_e (static, with the current), sections"
+                                     + (f"; {note}" if note else ""))
 
 
 def _actuators(plt: Any, out: Path, r: Any) -> Path:

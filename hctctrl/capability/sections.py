@@ -57,6 +57,42 @@ def section_polygon(poly: HPolytope, origin: Any, u: Any, v: Any,
     return pts[order]
 
 
+def sets_to_draw(systems: dict[str, tuple[Any, Any]]) -> tuple[dict[str, HPolytope], str]:
+    """F_e of each ``label -> (system, q)``, leaving out those whose F_q is flat at ``q``.
+
+    A flat F_q (zero-width, parallel or too few actuators, e.g. the cable-free
+    variant of a vehicle whose thrusters are all parallel) has no F_e section to
+    draw; it is said in the returned note instead of stopping the caller (whose
+    runs are done by then).
+
+    Parameters
+    ----------
+    systems : dict
+        Label -> (HCTSystem, configuration (n_q,) [m, rad]).
+
+    Returns
+    -------
+    sets : dict
+        Label -> F_e of the systems that have one.
+    note : str
+        ``""``, or e.g. ``"cable-free: F_q is flat (rank 5 < n_q = 9), no section"``.
+    """
+    import re
+
+    from hctctrl.capability.force_sets import end_effector_force_set
+    from hctctrl.exceptions import FlatForceSet
+
+    sets: dict[str, HPolytope] = {}
+    flat = []
+    for label, (system, q) in systems.items():
+        try:
+            sets[label] = end_effector_force_set(system, q)
+        except FlatForceSet as exc:
+            rank = re.search(r"rank \d+ < n_q = \d+", str(exc))
+            flat.append(f"{label}: F_q is flat" + (f" ({rank.group(0)})" if rank else ""))
+    return sets, (", ".join(flat) + ", no section") if flat else ""
+
+
 def force_set_sections_figure(path: str | Path, sets: dict[str, HPolytope], force: float,
                               title: str = "") -> Path:
     """Two sections of spatial F_e sets, overlaid per set, written as a PNG.

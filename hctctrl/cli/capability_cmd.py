@@ -99,6 +99,7 @@ def cmd_capability(args: argparse.Namespace) -> int:
     from hctctrl.capability.paper_reading import PAPER_READING
     from hctctrl.capability.paths import circle_path, posture, vehicle_circle_path
     from hctctrl.capability.report import capability_figure, write_capability_csv
+    from hctctrl.capability.status import ForceSetStatus
 
     hct = system_with_cables(args, "capability", planar=False)
     if args.paper:
@@ -148,27 +149,32 @@ def cmd_capability(args: argparse.Namespace) -> int:
                                             subtitle=f"{hct.name}: {reading}",
                                             paper_lines=args.paper))
             if hct.n_e == 3:  # the 3-D F_e at the path start, drawn as two sections
-                from hctctrl.capability import end_effector_force_set
-                from hctctrl.capability.sections import force_set_sections_figure
+                from hctctrl.capability.sections import force_set_sections_figure, sets_to_draw
 
-                sets = {label: end_effector_force_set(sysm, path.q[0])
-                        for label, sysm in (("HCT (with cables)", hct), ("cable-free", free))}
-                staged.append(force_set_sections_figure(
-                    stage / "force_sets.png", sets, args.task,
-                    title=f"{hct.name}: F_e at the path start (static, with the current)"))
+                sets, note = sets_to_draw({"HCT (with cables)": (hct, path.q[0]),
+                                           "cable-free": (free, path.q[0])})
+                if note:
+                    print(f"note: F_e sections at the path start: {note}", file=sys.stderr)
+                if sets:
+                    staged.append(force_set_sections_figure(
+                        stage / "force_sets.png", sets, args.task,
+                        title=f"{hct.name}: F_e at the path start (static, with the current)"
+                        + (f"; {note}" if note else "")))
         except ImportError as exc:
             print(f"note: no figure ({exc})", file=sys.stderr)
         commit(stage, out, [f.name for f in staged])
     csv_path = out / "capability.csv"
     fig_path = out / "capability.png" if len(staged) > 1 else None
-    if len(staged) > 2:
+    if any(p.name == "force_sets.png" for p in staged):
         print(f"wrote {out / 'force_sets.png'} (F_e sections at the path start)")
     print(f"system {hct.name}, direction s = {s.tolist()}, task level {args.task:g} N, "
           f"{k} points, radius {args.radius:g} m (max EE error {path.max_error:.1e} m)")
     print(f"  {reading}")
+    sysm_of = {"hct": hct, "cable_free": free}
     for label, r in results.items():
         amin, amax = r.alpha_min, r.alpha_max
-        empty = np.isnan(amax)
+        flat = np.asarray(r.status) == ForceSetStatus.FLAT
+        empty = np.isnan(amax) & ~flat
         bad = ~(amax >= args.task) | ~(amin <= args.task)
         print(f"  {label:10s} alpha_min in [{_nan(np.nanmin, amin)}, {_nan(np.nanmax, amin)}] N   "
               f"alpha_max in [{_nan(np.nanmin, amax)}, {_nan(np.nanmax, amax)}] N   "
@@ -177,6 +183,10 @@ def cmd_capability(args: argparse.Namespace) -> int:
         if empty.any():
             print(f"  {'':10s} F_e empty (cannot hold itself) at {int(empty.sum())} points "
                   f"({_ranges(np.degrees(path.angle[empty]))} deg)")
+        if flat.any():
+            print(f"  {'':10s} F_q flat (its actuators span fewer than n_q = {sysm_of[label].n_q} "
+                  f"directions: no force range) at {int(flat.sum())} points "
+                  f"({_ranges(np.degrees(path.angle[flat]))} deg)")
         outside = ~r.within_limits
         if outside.any():
             names = sorted({n for text in r.outside_limits for n in text.split()})
