@@ -63,9 +63,9 @@ from benchmarks._results import add_results_options, headline, quick_sizes, resu
 from benchmarks._timing import machine
 from hctctrl import models
 from hctctrl.model.system import HCTSystem
+from hctctrl.sim.components import spatial_components
 from hctctrl.sim.config import HONEST_MODELS, SimConfig
 from hctctrl.sim.loop import Components, Loop, build
-from hctctrl.sim.spatial_task import spatial_components
 
 #: The stages of a tick, in the order of the table.
 STAGES = ("plant", "mj_step", "actuators", "sensors", "filter", "task", "controller",

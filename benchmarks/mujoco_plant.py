@@ -45,7 +45,7 @@ from hctctrl.allocation.baselines import make_allocator
 from hctctrl.model.rigid import without_added_mass
 from hctctrl.sim.config import HONEST_MODELS, SimConfig
 from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
-from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.frames import TaskFrame
 from hctctrl.sim.loop import Components, build, configured_plant
 from hctctrl.sim.plants.base import Plant, PlantState
 from hctctrl.sim.plants.lightweight import LightweightPlant
@@ -133,7 +133,7 @@ def timed_run(system: HCTSystem, config: SimConfig) -> tuple[RunResult, TimedPla
     timed: list[TimedPlant] = []
 
     def plant(sys_: HCTSystem, cfg: SimConfig, contact: MovingContact,
-              frame: PlanarFrame) -> Plant:
+              frame: TaskFrame) -> Plant:
         timed.append(TimedPlant(configured_plant(sys_, cfg, contact, frame)))
         return timed[-1]
 

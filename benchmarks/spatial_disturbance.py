@@ -38,14 +38,14 @@ from benchmarks._results import add_results_options, quick_sizes, results_page
 from benchmarks._timing import machine
 from hctctrl import HCTSystem, models
 from hctctrl.model.rigid import without_added_mass
+from hctctrl.sim.components import spatial_components
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.controller import ControllerParams
 from hctctrl.sim.environment import MovingContact
-from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.frames import TaskFrame
 from hctctrl.sim.plants.base import Plant
 from hctctrl.sim.plants.lightweight import LightweightPlant
 from hctctrl.sim.runner import run
-from hctctrl.sim.spatial_task import spatial_components
 
 #: name -> (velocity sensors, disturbance state, observer inertia)
 CONFIGS: dict[str, tuple[bool, bool, str]] = {
@@ -110,7 +110,7 @@ def diagnosis(configs: list[str], duration: float | None) -> None:
     system = models.spatial_example()
     true = without_added_mass(system)
 
-    def plant(s: HCTSystem, c: SimConfig, ct: MovingContact, f: PlanarFrame) -> Plant:
+    def plant(s: HCTSystem, c: SimConfig, ct: MovingContact, f: TaskFrame) -> Plant:
         return LightweightPlant(true, ct, c.current, c.integrator, f)
 
     _header("lightweight without added mass: sensors, filter")

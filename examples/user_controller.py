@@ -30,7 +30,7 @@ from hctctrl.allocation.baselines import AnyAllocator
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.controller_base import ControllerBase
-from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.frames import TaskFrame
 from hctctrl.sim.loop import Components, build
 
 #: Where the PD takes the vehicle: 5 cm forward of the start posture [m, m, rad, rad, rad].
@@ -40,7 +40,7 @@ OFFSET = np.array([0.05, 0.0, 0.0, 0.0, 0.0])
 class VehiclePD(ControllerBase):
     """A PD about ``target`` with the static terms fed forward (module notes)."""
 
-    def __init__(self, system: HCTSystem, frame: PlanarFrame, target: np.ndarray,
+    def __init__(self, system: HCTSystem, frame: TaskFrame, target: np.ndarray,
                  force: float, wn: float = 3.0) -> None:
         super().__init__(system, frame)
         self.target = np.array(target, dtype=float)
@@ -56,7 +56,7 @@ class VehiclePD(ControllerBase):
 
 
 def vehicle_pd(system: HCTSystem, config: SimConfig, allocator: AnyAllocator, q0: np.ndarray,
-               force: float, frame: PlanarFrame) -> VehiclePD:
+               force: float, frame: TaskFrame) -> VehiclePD:
     """The factory the loop calls (:data:`hctctrl.sim.controller_base.ControllerFactory`)."""
     return VehiclePD(system, frame, q0 + OFFSET, force)
 

@@ -16,7 +16,7 @@ Seams (each a protocol in a ``base.py`` and today's implementation beside it):
   :mod:`hctctrl.sim.sensors.planar` (pose, encoders, force).
 * :mod:`hctctrl.sim.hooks` -- ``TickHook`` (faults, recorders, the divergence guard).
 * :mod:`hctctrl.sim.log` -- ``TickLog``, channels any component adds.
-* :mod:`hctctrl.sim.frames` -- ``PlanarFrame``, the planar assumptions in one object.
+* :mod:`hctctrl.sim.frames` -- ``TaskFrame``: the task dimension (planar, spatial) as data.
 * :mod:`hctctrl.sim.loop` -- ``build(system, config, Components(...)) -> Loop``,
   ``Loop.run(hooks) -> RunResult``; :mod:`hctctrl.sim.runner` composes a run.
 """

@@ -58,7 +58,7 @@ from hctctrl.allocation import AllocationResult
 from hctctrl.exceptions import ConfigurationError
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim._inverse import inverse
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 
 if TYPE_CHECKING:
     from hctctrl.allocation.baselines import AnyAllocator
@@ -129,12 +129,12 @@ class MotionForceController:
         The task force set-point along the frame's force direction [N].
     params : ControllerParams
         Gains, weights, model refresh period, observer inertia.
-    frame : PlanarFrame
+    frame : TaskFrame
         The task frame (planar or spatial).
     """
 
     def __init__(self, system: HCTSystem, posture: np.ndarray, force: float,
-                 params: ControllerParams, frame: PlanarFrame = PLANAR) -> None:
+                 params: ControllerParams, frame: TaskFrame = PLANAR) -> None:
         self.system = system
         self.ev = system.dynamics_evaluator()
         self.p = params
@@ -388,7 +388,7 @@ class MotionForceController:
 
 
 def motion_force_controller(system: HCTSystem, config: SimConfig, allocator: AnyAllocator,
-                            q0: np.ndarray, force: float, frame: PlanarFrame
+                            q0: np.ndarray, force: float, frame: TaskFrame
                             ) -> MotionForceController:
     """The default controller of a run (:attr:`hctctrl.sim.loop.Components.controller`).
 
@@ -404,7 +404,7 @@ def motion_force_controller(system: HCTSystem, config: SimConfig, allocator: Any
         (n_q,) The chosen start posture, held in the null space [m, rad].
     force : float
         The task force [N].
-    frame : PlanarFrame
+    frame : TaskFrame
         The task frame.
     """
     return MotionForceController(system, q0, force, config.controller, frame)

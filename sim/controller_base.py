@@ -27,7 +27,7 @@ import numpy as np
 
 from hctctrl.allocation import AllocationResult
 from hctctrl.model.system import HCTSystem
-from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.frames import TaskFrame
 
 if TYPE_CHECKING:
     from hctctrl.allocation.baselines import AnyAllocator
@@ -167,11 +167,11 @@ class ControllerBase:
     ----------
     system : HCTSystem
         The controller's (nominal) model.
-    frame : PlanarFrame
+    frame : TaskFrame
         The task frame (its force direction ``s`` and :meth:`force_vector`).
     """
 
-    def __init__(self, system: HCTSystem, frame: PlanarFrame) -> None:
+    def __init__(self, system: HCTSystem, frame: TaskFrame) -> None:
         n = system.n_q
         self.system, self.frame = system, frame
         self.last_acc = np.zeros(n)
@@ -242,4 +242,4 @@ class ControllerBase:
 #: a run, built by :func:`hctctrl.sim.loop.build` at the chosen posture ``q0`` [m, rad] with
 #: the task force ``force`` [N] (:attr:`hctctrl.sim.loop.Components.controller`).
 ControllerFactory = Callable[[HCTSystem, "SimConfig", "AnyAllocator", np.ndarray, float,
-                              PlanarFrame], Controller]
+                              TaskFrame], Controller]

@@ -55,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hctctrl.sim.estimator import DIST_PRIOR_VAR, StateEstimator
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 
 
 @dataclass(frozen=True)
@@ -106,7 +106,7 @@ class DisturbanceEstimator(StateEstimator):
     initial_names: tuple[str, ...] = ("usbl", "imu")
 
     def __init__(self, n_q: int, dt: float, q0: np.ndarray, f0: float,  # noqa: D107
-                 params: DisturbanceEstimatorParams, frame: PlanarFrame = PLANAR) -> None:
+                 params: DisturbanceEstimatorParams, frame: TaskFrame = PLANAR) -> None:
         # the parent's layout extended with a_d and b, its own sensors: its __init__ is not called
         n = n_q
         p = params

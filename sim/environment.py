@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 
 
 @dataclass(frozen=True)
@@ -43,13 +43,13 @@ class MovingContact:
         Stiffness, damping and desired force of the pad.
     z_ref : Callable[[float], tuple[float, float]]
         Rest position of the pad and its rate at time t, ``z_ref(t) -> (z, zdot)``.
-    frame : PlanarFrame, optional
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame, optional
+        The frame of the task (its dimension, axes, force direction s).
     """
 
     def __init__(
         self, params: ContactParams, z_ref: Callable[[float], tuple[float, float]],
-        frame: PlanarFrame = PLANAR,
+        frame: TaskFrame = PLANAR,
     ) -> None:
         self.p = params
         self.z_ref = z_ref

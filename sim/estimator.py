@@ -29,7 +29,7 @@ and :meth:`predict` are this class's)::
 
 so that a force error is not taken for a disturbance. The controller feeds
 ``-M_o a_d`` forward, ``M_o`` its observer inertia (:mod:`hctctrl.sim.controller`).
-A spatial loop runs this filter by default (:func:`hctctrl.sim.spatial_task.spatial_components`,
+A spatial loop runs this filter by default (:func:`hctctrl.sim.components.spatial_components`,
 with the DVL and the gyro); the planar honest loop runs
 :class:`hctctrl.sim.disturbance_estimator.DisturbanceEstimator` (with the force
 sensor's bias as well). The estimate's rise time to a step of true
@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 from filterpy.kalman import KalmanFilter
 
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 
 #: Initial variance of each entry of the disturbance estimate [(m/s^2)^2, (rad/s^2)^2]
 #: (both filters with a disturbance state).
@@ -111,7 +111,7 @@ class StateEstimator:
         Initial force estimate along s [N].
     params : EstimatorParams
         Process and assumed measurement noise.
-    frame : PlanarFrame
+    frame : TaskFrame
         Which entries of ``q`` the pose and the encoders measure.
     disturbance : bool
         Add the lumped disturbance state ``a_d`` (module notes); ``f0`` is
@@ -122,7 +122,7 @@ class StateEstimator:
     initial_names: tuple[str, ...] = ("pose",)
 
     def __init__(self, n_q: int, dt: float, q0: np.ndarray, f0: float,
-                 params: EstimatorParams, frame: PlanarFrame = PLANAR,
+                 params: EstimatorParams, frame: TaskFrame = PLANAR,
                  disturbance: bool = False) -> None:
         n = n_q
         self._build_filter(n, dt, q0, f0, params.sigma_acc, params.sigma_force,

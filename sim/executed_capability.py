@@ -42,7 +42,7 @@ from hctctrl.capability.paths import vehicle_circle_path
 from hctctrl.exceptions import SimulationError
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.environment import CurrentParams, current_at
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 from hctctrl.sim.truth import Truth
 
 #: The four predictions of :class:`ExecutedCapability`, in the order of the module notes.
@@ -122,7 +122,7 @@ def current_schedule(truth: Truth, current: CurrentParams) -> Any:
 
 def executed_capability(nominal: HCTSystem, truth: Truth, log: dict[str, np.ndarray],
                         q0: np.ndarray, radius: float, t_from: float,
-                        current: CurrentParams | None = None, frame: PlanarFrame = PLANAR,
+                        current: CurrentParams | None = None, frame: TaskFrame = PLANAR,
                         samples: int = 120, window: float = 1.0,
                         planned_points: int = 72) -> ExecutedCapability:
     """The predictions of the module notes for one run.
@@ -143,7 +143,7 @@ def executed_capability(nominal: HCTSystem, truth: Truth, log: dict[str, np.ndar
         Start of the window [s] (the metrics' settling time).
     current : CurrentParams, optional
         The run's extra current variation (used when the truth's current is constant).
-    frame : PlanarFrame
+    frame : TaskFrame
         Gives the force direction ``s``.
     samples : int
         Most executed samples (evenly spaced in the window).

@@ -41,7 +41,7 @@ from hctctrl.sim.environment import MovingContact
 from hctctrl.sim.estimator import StateEstimator
 from hctctrl.sim.fast_loop import fast_plan, run_fast
 from hctctrl.sim.fault_detection import CableMonitor
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 from hctctrl.sim.hooks import DivergenceGuard, HookSchedule, TickHook
 from hctctrl.sim.joint_limits import limit_stops
 from hctctrl.sim.log import TickLog
@@ -66,18 +66,18 @@ STATUS_CODES = {s: i for i, s in enumerate(AllocationStatus)}
 SamplePlan = tuple[tuple[str, ...], tuple[tuple[Sensor, np.random.Generator], ...],
                    tuple[tuple[Sensor, np.random.Generator, np.ndarray], ...]]
 
-PlantFactory = Callable[[HCTSystem, SimConfig, MovingContact, PlanarFrame], Plant]
+PlantFactory = Callable[[HCTSystem, SimConfig, MovingContact, TaskFrame], Plant]
 ActuatorFactory = Callable[[HCTSystem, SimConfig], ActuatorBank]
-SensorFactory = Callable[[HCTSystem, SimConfig, PlanarFrame], Sequence[Sensor]]
-TaskFactory = Callable[[np.ndarray, TaskParams, PlanarFrame], CircleTask]
-PostureFactory = Callable[[HCTSystem, np.ndarray, float, TaskParams, PlanarFrame],
+SensorFactory = Callable[[HCTSystem, SimConfig, TaskFrame], Sequence[Sensor]]
+TaskFactory = Callable[[np.ndarray, TaskParams, TaskFrame], CircleTask]
+PostureFactory = Callable[[HCTSystem, np.ndarray, float, TaskParams, TaskFrame],
                           tuple[np.ndarray, float]]
-EstimatorFactory = Callable[[HCTSystem, SimConfig, np.ndarray, float, PlanarFrame],
+EstimatorFactory = Callable[[HCTSystem, SimConfig, np.ndarray, float, TaskFrame],
                             StateEstimator]
 
 
 def configured_plant(system: HCTSystem, config: SimConfig, contact: MovingContact,
-                      frame: PlanarFrame) -> Plant:
+                      frame: TaskFrame) -> Plant:
     """The plant ``config.plant`` names (:data:`hctctrl.sim.config.PLANTS`), the default factory.
 
     ``"lightweight"``: :class:`hctctrl.sim.plants.lightweight.LightweightPlant`;
@@ -92,8 +92,8 @@ def configured_plant(system: HCTSystem, config: SimConfig, contact: MovingContac
         The run's configuration.
     contact : MovingContact
         The moving contact (the pad).
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     """
     if config.plant == "mujoco":
         from hctctrl.sim.plants.mujoco import MujocoPlant
@@ -122,7 +122,7 @@ def configured_actuators(system: HCTSystem, config: SimConfig) -> ActuatorBank:
     return lag_bank(system, config.actuators)
 
 
-def default_sensors(system: HCTSystem, config: SimConfig, frame: PlanarFrame
+def default_sensors(system: HCTSystem, config: SimConfig, frame: TaskFrame
                     ) -> Sequence[Sensor]:
     """The default sensors (``config.sensor_model``).
 
@@ -136,8 +136,8 @@ def default_sensors(system: HCTSystem, config: SimConfig, frame: PlanarFrame
         The system.
     config : SimConfig
         The run's configuration.
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     """
     if config.sensor_model == "navigation":
         bias_rng = np.random.default_rng(np.random.SeedSequence(config.seed, spawn_key=(11,)))
@@ -146,7 +146,7 @@ def default_sensors(system: HCTSystem, config: SimConfig, frame: PlanarFrame
 
 
 def default_estimator(system: HCTSystem, config: SimConfig, q0: np.ndarray, force: float,
-                      frame: PlanarFrame) -> StateEstimator:
+                      frame: TaskFrame) -> StateEstimator:
     """The filter of the sensors (``config.sensor_model``), started at ``q0`` and ``force``.
 
     ``"navigation"``: :class:`hctctrl.sim.disturbance_estimator.DisturbanceEstimator`
@@ -164,8 +164,8 @@ def default_estimator(system: HCTSystem, config: SimConfig, q0: np.ndarray, forc
         Start configuration (n_q,) [m, rad]; None: the system's default.
     force : float
         Desired contact force [N].
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     """
     if config.sensor_model == "navigation":
         return DisturbanceEstimator(system.n_q, config.dt, q0, force, config.disturbance, frame)
@@ -173,7 +173,7 @@ def default_estimator(system: HCTSystem, config: SimConfig, q0: np.ndarray, forc
 
 
 def disturbance_estimator(system: HCTSystem, config: SimConfig, q0: np.ndarray, force: float,
-                          frame: PlanarFrame) -> StateEstimator:
+                          frame: TaskFrame) -> StateEstimator:
     """As :func:`default_estimator`, with the lumped disturbance state for the ideal sensors.
 
     ``"ideal"``: :class:`hctctrl.sim.estimator.StateEstimator` with ``disturbance=True``
@@ -190,8 +190,8 @@ def disturbance_estimator(system: HCTSystem, config: SimConfig, q0: np.ndarray, 
         Start configuration (n_q,) [m, rad]; None: the system's default.
     force : float
         Desired contact force [N].
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     """
     if config.sensor_model == "navigation":
         return default_estimator(system, config, q0, force, frame)
@@ -199,9 +199,9 @@ def disturbance_estimator(system: HCTSystem, config: SimConfig, q0: np.ndarray, 
                           disturbance=True)
 
 
-def planar_posture(system: HCTSystem, q_start: np.ndarray, force: float, params: TaskParams,
-                   frame: PlanarFrame) -> tuple[np.ndarray, float]:
-    """The default posture search: :func:`hctctrl.sim.task.capable_posture`.
+def default_posture(system: HCTSystem, q_start: np.ndarray, force: float, params: TaskParams,
+                    frame: TaskFrame) -> tuple[np.ndarray, float]:
+    """The default posture search: :func:`hctctrl.sim.task.capable_posture` in ``frame``.
 
     Parameters
     ----------
@@ -213,8 +213,8 @@ def planar_posture(system: HCTSystem, q_start: np.ndarray, force: float, params:
         Desired contact force [N].
     params : TaskParams
         Circle, timing and attitude envelope of the task.
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     """
     return capable_posture(system, q_start, force, params, frame=frame)
 
@@ -257,17 +257,18 @@ class Components:
 
     Each field is a factory called by :func:`build`; pass another one to swap
     the component, e.g. ``build(system, config, Components(plant=my_plant))``.
-    :func:`hctctrl.sim.spatial_task.spatial_components` selects the spatial task (and,
-    when asked, the filter with a disturbance state, :func:`disturbance_estimator`).
+    :func:`hctctrl.sim.components.spatial_components` selects the spatial frame (the
+    task and the posture search follow it) and, when asked, the filter with a
+    disturbance state, :func:`disturbance_estimator`.
     """
 
     plant: PlantFactory = configured_plant
     actuators: ActuatorFactory = configured_actuators
     sensors: SensorFactory = default_sensors
     estimator: EstimatorFactory = default_estimator
-    frame: PlanarFrame = field(default_factory=lambda: PLANAR)
+    frame: TaskFrame = field(default_factory=lambda: PLANAR)
     task: TaskFactory = CircleTask
-    posture: PostureFactory = planar_posture
+    posture: PostureFactory = default_posture
     controller: ControllerFactory = motion_force_controller
 
 
@@ -304,8 +305,8 @@ class Loop:
         The system.
     config : SimConfig
         The run's configuration.
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     plant : Plant
         The plant.
     actuators : ActuatorBank
@@ -330,7 +331,7 @@ class Loop:
         Name of the run.
     """
 
-    def __init__(self, system: HCTSystem, config: SimConfig, frame: PlanarFrame, plant: Plant,
+    def __init__(self, system: HCTSystem, config: SimConfig, frame: TaskFrame, plant: Plant,
                  actuators: ActuatorBank, sensors: Sequence[Sensor],
                  estimator: StateEstimator,
                  controller: Controller, allocator: AnyAllocator, task: CircleTask,

@@ -10,7 +10,7 @@ import numpy as np
 from hctctrl.capability import capability_along_path
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.config import SimConfig
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 
 #: What each count of :func:`saturation` (and of the summary) means.
 SATURATION_DEFINITIONS = {
@@ -54,7 +54,7 @@ def saturation(system: HCTSystem, command: np.ndarray, rel_tol: float = 1e-6
 
 
 def summarize(system: HCTSystem, log: dict[str, np.ndarray], cfg: SimConfig, wall: float,
-              n_done: int, reason: str, alpha0: float, frame: PlanarFrame = PLANAR
+              n_done: int, reason: str, alpha0: float, frame: TaskFrame = PLANAR
               ) -> dict[str, Any]:
     """Metrics of a run.
 
@@ -74,7 +74,7 @@ def summarize(system: HCTSystem, log: dict[str, np.ndarray], cfg: SimConfig, wal
         Why the run stopped early ("" if it completed).
     alpha0 : float
         alpha_M at the start posture [N].
-    frame : PlanarFrame
+    frame : TaskFrame
         Task direction of the capability.
     """
     t = log["t"]

@@ -1,18 +1,24 @@
-"""The circular force-contact task and the choice of a capable posture.
+"""The circular force-contact task and the choice of a capable posture, in any task dimension.
 
-Reference: the end-effector goes once around a circle of radius ``radius`` in
-the x-z plane, starting at its initial position (the circle's centre is
-``radius`` behind it along -x, as in :func:`hctctrl.capability.circle_path`),
-after a hold of ``t_hold`` seconds; the angular speed ramps up smoothly over
-``t_ramp`` seconds, so the reference has continuous velocity. The task force
-is ``F_d`` along ``s = (0, -1)`` everywhere.
+Reference: the end-effector goes once around a circle of radius ``radius``,
+starting at its initial position (the circle's centre is ``radius`` behind it
+along -x, as in :func:`hctctrl.capability.circle_path`), after a hold of
+``t_hold`` seconds; the angular speed ramps up smoothly over ``t_ramp``
+seconds, so the reference has continuous velocity. The circle lies in the
+plane of the frame's ``tangent_axis`` and ``second_axis``
+(:class:`hctctrl.sim.frames.TaskFrame`): the x-z plane of the planar task,
+the horizontal x-y plane of the spatial one, whose z stays constant. The task
+force is ``F_d`` along ``s`` (up) everywhere.
 
-Redundancy (n_q - n_e = 3 here) is resolved with the force capability
+Redundancy (n_q - n_e = 3 planar) is resolved with the force capability
 (:mod:`hctctrl.capability`): :func:`capable_posture` searches the vehicle pitch
 and the joint angles, within an attitude envelope, for the posture with the
 largest alpha_M along s whose range also contains F_d, among the postures
 where no link collides and the system can hover; the controller then
 holds that posture in the null space of the task while the vehicle translates.
+The grid's size is the frame's (:data:`hctctrl.sim.frames.LAYOUTS`): every
+joint on 9 values planar, the first three joints on 5 values spatial (roll and
+yaw held at the start).
 """
 
 from __future__ import annotations
@@ -28,7 +34,7 @@ from hctctrl.capability import end_effector_force_set
 from hctctrl.exceptions import FlatForceSet
 from hctctrl.model.collision import check_collisions
 from hctctrl.model.system import HCTSystem
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 
 
 @dataclass(frozen=True)
@@ -44,24 +50,27 @@ class TaskParams:
 
 
 class CircleTask:
-    """Reference position, velocity and acceleration on the circle.
+    """Reference position, velocity and acceleration on the circle (module notes).
 
     Parameters
     ----------
     start : np.ndarray
-        End-effector position where the circle starts [m].
+        End-effector position where the circle starts (n_e,) [m].
     params : TaskParams
         Circle, timing and attitude envelope of the task.
-    frame : PlanarFrame, optional
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame, optional
+        The frame of the task: its dimension, the circle's plane, the axis along s.
     """
 
-    def __init__(self, start: np.ndarray, params: TaskParams, frame: PlanarFrame = PLANAR
+    def __init__(self, start: np.ndarray, params: TaskParams, frame: TaskFrame = PLANAR
                  ) -> None:
         self.p = params
+        self.frame = frame
         self.centre = np.array(start, dtype=float)
         self.centre[frame.tangent_axis] -= params.radius
         self.omega = 2.0 * math.pi / params.period
+        self._ne = len(self.centre)
+        self._axes = (frame.tangent_axis, frame.second_axis)
         self._t_cached = math.nan
         self._cached = self._reference(0.0)
 
@@ -87,7 +96,7 @@ class CircleTask:
         return ang0 + self.omega * (s - p.t_ramp), self.omega, 0.0
 
     def reference(self, t: float) -> np.ndarray:
-        """(3, 2) rows ``x_ref, xd_ref, xdd_ref`` at time ``t`` [m, m/s, m/s^2].
+        """(3, n_e) rows ``x_ref, xd_ref, xdd_ref`` at time ``t`` [m, m/s, m/s^2].
 
         The last one is cached (the pad and the controller ask for the same
         time): do not modify it.
@@ -107,15 +116,21 @@ class CircleTask:
         a, w, al = self.angle(t)
         r = self.p.radius
         c, s = math.cos(a), math.sin(a)
-        # Python floats (the centre's float64 values, the same arithmetic), one flat array
-        cx, cz = float(self.centre[0]), float(self.centre[1])
-        ref = np.array((cx + r * c, cz + r * s,
-                        -r * w * s, r * w * c,
-                        -r * al * s - r * w * w * c, r * al * c - r * w * w * s)).reshape(3, 2)
-        return ref
+        ne, (i, j) = self._ne, self._axes
+        # Python floats (the centre's float64 values, the same arithmetic), one flat list:
+        # the circle's two axes move, the others stay at the centre with no rate
+        ref = [0.0] * (3 * ne)
+        for k in range(ne):
+            ref[k] = float(self.centre[k])
+        ref[i] += r * c
+        ref[j] += r * s
+        ref[ne + i], ref[ne + j] = -r * w * s, r * w * c
+        ref[2 * ne + i] = -r * al * s - r * w * w * c
+        ref[2 * ne + j] = r * al * c - r * w * w * s
+        return np.array(ref).reshape(3, ne)
 
     def z_ref(self, t: float) -> tuple[float, float]:
-        """Vertical reference and its rate (drives the contact pad).
+        """Reference along the axis of s (z) and its rate (drive the contact surface).
 
         Parameters
         ----------
@@ -123,7 +138,8 @@ class CircleTask:
             Time since the start of the task [s].
         """
         ref = self.reference(t)
-        return float(ref[0, 1]), float(ref[1, 1])
+        axis = self.frame.normal_axis
+        return float(ref[0, axis]), float(ref[1, axis])
 
 
 @dataclass(frozen=True)
@@ -196,7 +212,7 @@ def joint_grid(system: HCTSystem, joint_limit: float, steps: int,
     return [np.linspace(float(lo[j]), float(hi[j]), steps) for j in searched]
 
 
-def clip_to_joint_limits(system: HCTSystem, q: np.ndarray, frame: PlanarFrame = PLANAR
+def clip_to_joint_limits(system: HCTSystem, q: np.ndarray, frame: TaskFrame = PLANAR
                          ) -> np.ndarray:
     """A copy of ``q`` (n_q,) with its joint angles clipped into their position limits [rad].
 
@@ -206,7 +222,7 @@ def clip_to_joint_limits(system: HCTSystem, q: np.ndarray, frame: PlanarFrame = 
         Gives the limits.
     q : np.ndarray
         Configuration (n_q,) [m, rad].
-    frame : PlanarFrame
+    frame : TaskFrame
         Where the joints are in ``q``.
     """
     lower, upper = system.joint_limits()
@@ -216,16 +232,49 @@ def clip_to_joint_limits(system: HCTSystem, q: np.ndarray, frame: PlanarFrame = 
     return out
 
 
-def _collision_free(system: HCTSystem, q: np.ndarray) -> bool:
+def collision_free(system: HCTSystem, q: np.ndarray) -> bool:
+    """No link enters the vehicle box and no two non-neighbour links overlap.
+
+    :func:`hctctrl.model.collision.check_collisions` (links as capsules in 3-D,
+    segments in the plane; exact segment distances): the default check of
+    :func:`search_posture`.
+
+    Parameters
+    ----------
+    system : HCTSystem
+        The system.
+    q : np.ndarray
+        Configuration (n_q,) [m, rad].
+    """
     return check_collisions(system, q).free
 
 
+_default_check = collision_free  # search_posture's parameter of that name shadows it
+
+
+def searched_joints(system: HCTSystem, frame: TaskFrame) -> list[int]:
+    """Indices of the arm's joints the posture search puts on its grid by default.
+
+    All of them planar; the first ``frame.posture_joints`` (those that place
+    the wrist) spatial, the later ones keeping their start angles.
+
+    Parameters
+    ----------
+    system : HCTSystem
+        The system (its number of joints).
+    frame : TaskFrame
+        The frame of the task (``posture_joints``).
+    """
+    n = system.n_m if frame.posture_joints is None else min(system.n_m, frame.posture_joints)
+    return list(range(n))
+
+
 def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
-                   params: TaskParams, steps: int = 9, frame: PlanarFrame = PLANAR,
+                   params: TaskParams, steps: int | None = None, frame: TaskFrame = PLANAR,
                    collision_free: Callable[[HCTSystem, np.ndarray], bool] | None = None,
                    available: np.ndarray | None = None,
                    joints: Sequence[int] | None = None) -> PostureSearch:
-    """Posture (pitch, joints) with the largest alpha_M along s = (0, -1) containing ``force``.
+    """Posture (pitch, joints) with the largest alpha_M along s containing ``force``.
 
     A grid search over pitch in ``[-pitch_limit, pitch_limit]`` and each joint in
     ``[-joint_limit, joint_limit]`` within its position limits (:func:`joint_grid`;
@@ -237,13 +286,14 @@ def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
     postures whose range contains ``force`` win, then the largest alpha_M. If
     no grid point is collision-free and hovers, the collision-free one with the
     largest alpha_M is returned with ``status == "none"``. The attitude entry
-    searched is ``frame.searched_attitude``; ``collision_free(system, q)``
-    replaces the default check (:func:`hctctrl.sim.spatial_task.collision_free` for
-    spatial systems: the same check). ``available`` (n_a,
+    searched is ``frame.searched_attitude`` (pitch; roll and yaw of a spatial
+    vehicle keep their ``q_start`` values); ``collision_free(system, q)``
+    replaces the default check (:func:`collision_free`). ``available`` (n_a,
     bool) leaves failed actuators out of F_e (re-planning after a fault).
-    ``joints`` (indices into the arm's joints, default all) are the joints on
-    the grid; the others keep their ``q_start`` angles (``steps ** (1 +
-    len(joints))`` postures).
+    ``joints`` (indices into the arm's joints, default :func:`searched_joints`:
+    all planar, the first three spatial) are the joints on the grid; the
+    others keep their ``q_start`` angles (``steps ** (1 + len(joints))``
+    postures; ``steps`` defaults to the frame's, 9 planar and 5 spatial).
 
     Parameters
     ----------
@@ -256,19 +306,21 @@ def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
     params : TaskParams
         Circle, timing and attitude envelope of the task.
     steps : int, optional
-        Grid steps per axis of the posture search.
-    frame : PlanarFrame, optional
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+        Grid steps per axis of the posture search; None: ``frame.posture_steps``.
+    frame : TaskFrame, optional
+        The frame of the task: axes, force direction s, the searched attitude.
     available : np.ndarray | None, optional
         Availability mask (n_a,) bool in f_a order; None: all available.
     collision_free : callable, optional
         ``collision_free(system, q) -> bool`` instead of the default check.
     joints : sequence of int, optional
-        Indices of the arm's joints searched; None: all.
+        Indices of the arm's joints searched; None: :func:`searched_joints`.
     """
-    clear = _collision_free if collision_free is None else collision_free
+    clear = _default_check if collision_free is None else collision_free
+    steps = frame.posture_steps if steps is None else int(steps)
     pitches = np.linspace(-params.pitch_limit, params.pitch_limit, steps)
-    searched = list(range(system.n_m)) if joints is None else [int(j) for j in joints]
+    searched = (searched_joints(system, frame) if joints is None
+                else [int(j) for j in joints])
     grid = joint_grid(system, params.joint_limit, steps, searched)
     joint_q = np.arange(system.n_q)[frame.joints][searched]  # their entries of q
     q_start = clip_to_joint_limits(system, q_start, frame)  # the joints not searched too
@@ -306,7 +358,7 @@ def search_posture(system: HCTSystem, q_start: np.ndarray, force: float,
 
 
 def capable_posture(system: HCTSystem, q_start: np.ndarray, force: float,
-                    params: TaskParams, steps: int = 9, frame: PlanarFrame = PLANAR
+                    params: TaskParams, steps: int | None = None, frame: TaskFrame = PLANAR
                     ) -> tuple[np.ndarray, float]:
     """``(q, alpha_M)`` of :func:`search_posture` (collision-free, hovering, largest alpha_M).
 
@@ -321,9 +373,9 @@ def capable_posture(system: HCTSystem, q_start: np.ndarray, force: float,
     params : TaskParams
         Circle, timing and attitude envelope of the task.
     steps : int, optional
-        Grid steps per axis of the posture search.
-    frame : PlanarFrame, optional
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+        Grid steps per axis of the posture search; None: the frame's (9 planar, 5 spatial).
+    frame : TaskFrame, optional
+        The frame of the task: axes, force direction s, the searched attitude.
     """
     found = search_posture(system, q_start, force, params, steps, frame)
     return found.q, found.alpha_max

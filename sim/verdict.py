@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.frames import TaskFrame
 
 #: The verdicts, best first; ``not_measured`` (no tick after settling) is no judgement.
 VERDICTS = ("task_met", "task_degraded", "task_abandoned", "diverged", "not_measured")
@@ -79,7 +79,7 @@ def _first_long_run(mask: np.ndarray, t: np.ndarray, length: float) -> float | N
 
 
 def verdict(log: dict[str, np.ndarray], summary: dict[str, Any], force_setpoint: float,
-            settle: float, frame: PlanarFrame,
+            settle: float, frame: TaskFrame,
             thresholds: VerdictThresholds | None = None) -> dict[str, Any]:
     """The run's verdict with its reason and the numbers it was decided on.
 
@@ -94,7 +94,7 @@ def verdict(log: dict[str, np.ndarray], summary: dict[str, Any], force_setpoint:
         The task force [N].
     settle : float
         The settling time [s]: the verdict reads the ticks after it.
-    frame : PlanarFrame
+    frame : TaskFrame
         Where the vehicle's attitude is in ``q``.
     thresholds : VerdictThresholds, optional
         Defaults of :class:`VerdictThresholds`.

@@ -284,7 +284,7 @@ def _simulate(args: argparse.Namespace, written: list[Path], video_written: list
     hct = system_from_args(args)
     components = None
     if not hct.planar:  # the spatial task: a horizontal circle, pressing up
-        from hctctrl.sim.spatial_task import spatial_components
+        from hctctrl.sim.components import spatial_components
 
         components = spatial_components()
     config = _config(args, hct.planar)

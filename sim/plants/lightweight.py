@@ -18,7 +18,7 @@ from hctctrl.model.dynamics import PlanarTermsEvaluator
 from hctctrl.model.spatial_evaluator import SpatialTermsEvaluator
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.environment import CurrentParams, MovingContact, current_at
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
 from hctctrl.sim.joint_limits import JointStops
 from hctctrl.sim.plants.base import PlantState
@@ -41,7 +41,7 @@ class LightweightPlant:
         spatial :meth:`hctctrl.model.spatial_evaluator.SpatialTermsEvaluator.rk4_step`),
         with the actuator and contact forces held over the step (a zero-order
         hold, like the commands); the others call the model once per stage.
-    frame : PlanarFrame
+    frame : TaskFrame
         Task direction of the contact force.
     current_schedule : callable, optional
         ``t -> (x, z)`` water current [m/s] (e.g. :meth:`hctctrl.sim.truth.SlowCurrent.at`);
@@ -51,7 +51,7 @@ class LightweightPlant:
     name = "lightweight"
 
     def __init__(self, system: HCTSystem, contact: MovingContact, current: CurrentParams,
-                 integrator: str = DEFAULT_INTEGRATOR, frame: PlanarFrame = PLANAR,
+                 integrator: str = DEFAULT_INTEGRATOR, frame: TaskFrame = PLANAR,
                  current_schedule: Callable[[float], tuple[float, float]] | None = None
                  ) -> None:
         if integrator not in INTEGRATORS:

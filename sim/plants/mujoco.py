@@ -29,7 +29,7 @@ from hctctrl.exceptions import ConfigurationError, SimulationError, SolverNotAva
 from hctctrl.model.rotations import euler_rate_matrix
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.environment import CurrentParams, MovingContact, current_at
-from hctctrl.sim.frames import PLANAR, PlanarFrame
+from hctctrl.sim.frames import PLANAR, TaskFrame
 from hctctrl.sim.mjcf import FLIP, TIP_RADIUS, Pad, qpos_of, to_mjcf, to_world
 from hctctrl.sim.plants.base import PlantState
 
@@ -219,7 +219,7 @@ class MujocoPlant:
         Optional slow variation of the description's sea current (``wind``).
     integrator : str
         A key of :data:`MUJOCO_INTEGRATOR`.
-    frame : PlanarFrame
+    frame : TaskFrame
         Task direction of the contact force.
     fluid : bool
         MuJoCo's fluid model on (default) or off (rigid bodies and buoyancy only).
@@ -234,7 +234,7 @@ class MujocoPlant:
     name = "mujoco"
 
     def __init__(self, system: HCTSystem, contact: MovingContact, current: CurrentParams,
-                 integrator: str = "semi_implicit_euler", frame: PlanarFrame = PLANAR,
+                 integrator: str = "semi_implicit_euler", frame: TaskFrame = PLANAR,
                  fluid: bool = True, dt: float = 1e-3,
                  current_schedule: Callable[[float], tuple[float, ...]] | None = None
                  ) -> None:

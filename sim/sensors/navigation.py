@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.frames import TaskFrame
 from hctctrl.sim.plants.base import PlantState
 from hctctrl.sim.sensors.base import GaussianNoise, Sensor
 from hctctrl.sim.sensors.planar import CoordinateSensor
@@ -91,15 +91,15 @@ class UsblSensor:
 
     Parameters
     ----------
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     params : NavigationParams
         Noise levels, rates and biases of the navigation sensors.
     """
 
     name = "usbl"
 
-    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+    def __init__(self, frame: TaskFrame, params: NavigationParams) -> None:
         self.frame, self.p, self.rate = frame, params, float(params.usbl_rate)
         self.origin = np.array(params.usbl_origin, dtype=float)
 
@@ -128,15 +128,15 @@ class DvlSensor:
 
     Parameters
     ----------
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     params : NavigationParams
         Noise levels, rates and biases of the navigation sensors.
     """
 
     name = "dvl"
 
-    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+    def __init__(self, frame: TaskFrame, params: NavigationParams) -> None:
         self.frame, self.rate = frame, float(params.dvl_rate)
         n_pos = frame.position.stop - frame.position.start
         self.noise = GaussianNoise([params.dvl_std] * n_pos)
@@ -159,15 +159,15 @@ class ImuSensor:
 
     Parameters
     ----------
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     params : NavigationParams
         Noise levels, rates and biases of the navigation sensors.
     """
 
     name = "imu"
 
-    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+    def __init__(self, frame: TaskFrame, params: NavigationParams) -> None:
         self.frame, self.rate = frame, float(params.imu_rate)
         self.noise = GaussianNoise([params.pitch_std, params.rate_std])
         self.bias = _Walk(np.array([params.pitch_bias_walk, params.rate_bias_walk]))
@@ -200,15 +200,15 @@ class GyroSensor:
 
     Parameters
     ----------
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     params : NavigationParams
         Noise levels, rates and biases of the navigation sensors.
     """
 
     name = "gyro"
 
-    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+    def __init__(self, frame: TaskFrame, params: NavigationParams) -> None:
         self.rate = float(params.imu_rate)
         self.index = frame.attitude
         n = frame.attitude.stop - frame.attitude.start
@@ -234,15 +234,15 @@ class DepthSensor:
 
     Parameters
     ----------
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     params : NavigationParams
         Noise levels, rates and biases of the navigation sensors.
     """
 
     name = "depth"
 
-    def __init__(self, frame: PlanarFrame, params: NavigationParams) -> None:
+    def __init__(self, frame: TaskFrame, params: NavigationParams) -> None:
         self.rate = float(params.depth_rate)
         self.index = frame.position.start + 1
         self.noise = GaussianNoise([params.depth_std])
@@ -265,8 +265,8 @@ class BiasedForceSensor:
 
     Parameters
     ----------
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     params : NavigationParams
         Noise levels, rates and biases of the navigation sensors.
     rng : np.random.Generator
@@ -275,7 +275,7 @@ class BiasedForceSensor:
 
     name = "force"
 
-    def __init__(self, frame: PlanarFrame, params: NavigationParams,
+    def __init__(self, frame: TaskFrame, params: NavigationParams,
                  rng: np.random.Generator) -> None:
         self.frame, self.rate = frame, float(params.force_rate)
         self.noise = GaussianNoise([params.force_std])
@@ -296,7 +296,7 @@ class BiasedForceSensor:
         return self.frame.along_s(state.contact) + b + self.noise.sample(rng)
 
 
-def navigation_sensors(params: NavigationParams, n_m: int, frame: PlanarFrame,
+def navigation_sensors(params: NavigationParams, n_m: int, frame: TaskFrame,
                        rng: np.random.Generator) -> list[Sensor]:
     """USBL, DVL, IMU, depth, encoders and the biased force sensor (module table).
 
@@ -308,8 +308,8 @@ def navigation_sensors(params: NavigationParams, n_m: int, frame: PlanarFrame,
         Noise levels, rates and biases of the navigation sensors.
     n_m : int
         Number of arm joints.
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     rng : np.random.Generator
         Random generator of the run (seeded).
     """

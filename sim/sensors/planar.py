@@ -1,7 +1,7 @@
 """The planar vehicle's sensors: pose, joint encoders, tip force sensor.
 
 Rates and true noise levels come from :class:`SensorParams`; the indices of
-``q`` and the force direction from :class:`hctctrl.sim.frames.PlanarFrame`.
+``q`` and the force direction from :class:`hctctrl.sim.frames.TaskFrame`.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.frames import TaskFrame
 from hctctrl.sim.plants.base import PlantState
 from hctctrl.sim.sensors.base import GaussianNoise, Sensor
 
@@ -66,8 +66,8 @@ class ForceSensor:
 
     Parameters
     ----------
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     noise : GaussianNoise
         Its noise model.
     rate : float
@@ -76,7 +76,7 @@ class ForceSensor:
 
     name = "force"
 
-    def __init__(self, frame: PlanarFrame, noise: GaussianNoise, rate: float) -> None:
+    def __init__(self, frame: TaskFrame, noise: GaussianNoise, rate: float) -> None:
         self.frame, self.noise, self.rate = frame, noise, float(rate)
 
     def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
@@ -92,7 +92,7 @@ class ForceSensor:
         return self.frame.along_s(state.contact) + self.noise.sample(rng)
 
 
-def planar_sensors(params: SensorParams, n_m: int, frame: PlanarFrame) -> list[Sensor]:
+def planar_sensors(params: SensorParams, n_m: int, frame: TaskFrame) -> list[Sensor]:
     """Pose at ``pose_rate``; encoders and force at ``fast_rate`` (in that order).
 
     Parameters
@@ -101,8 +101,8 @@ def planar_sensors(params: SensorParams, n_m: int, frame: PlanarFrame) -> list[S
         Noise levels and rates of the sensors.
     n_m : int
         Number of arm joints.
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     """
     pos, pitch = params.pose_position_std, params.pose_pitch_std
     n_pos = frame.position.stop - frame.position.start

@@ -20,14 +20,14 @@ on MuJoCo").
 
 from __future__ import annotations
 
-from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.frames import TaskFrame
 from hctctrl.sim.sensors.base import Sensor
 from hctctrl.sim.sensors.navigation import DvlSensor, GyroSensor, NavigationParams
 from hctctrl.sim.sensors.planar import SensorParams, planar_sensors
 
 
 def spatial_sensors(params: SensorParams, navigation: NavigationParams, n_m: int,
-                    frame: PlanarFrame, velocity: bool = True) -> list[Sensor]:
+                    frame: TaskFrame, velocity: bool = True) -> list[Sensor]:
     """Pose, encoders, force (in that order), then the DVL and the gyro when ``velocity``.
 
     The velocity sensors come after the others, so the run's seed gives the
@@ -42,8 +42,8 @@ def spatial_sensors(params: SensorParams, navigation: NavigationParams, n_m: int
         Navigation sensor parameters.
     n_m : int
         Number of arm joints.
-    frame : PlanarFrame
-        The frame of the task (planar or spatial assumptions: axes, force direction s).
+    frame : TaskFrame
+        The frame of the task (its dimension, axes, force direction s).
     velocity : bool, optional
         Add the velocity sensors (a DVL and a gyro).
     """

@@ -23,15 +23,15 @@ import pytest
 from hctctrl import models
 from hctctrl.model.rigid import without_added_mass
 from hctctrl.model.system import HCTSystem
+from hctctrl.sim.components import spatial_components
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.controller import ControllerParams
 from hctctrl.sim.environment import MovingContact
 from hctctrl.sim.estimator import EstimatorParams, StateEstimator
-from hctctrl.sim.frames import PlanarFrame
+from hctctrl.sim.frames import SPATIAL, TaskFrame
 from hctctrl.sim.loop import build
 from hctctrl.sim.plants.base import PlantState
 from hctctrl.sim.plants.lightweight import LightweightPlant
-from hctctrl.sim.spatial_task import SPATIAL, spatial_components
 from hctctrl.sim.task import TaskParams
 
 #: The unmodelled load [N, N, N, N m, N m, N m, N m, N m, N m]: a push on the vehicle in
@@ -50,7 +50,7 @@ class PushedPlant:
     name = "lightweight+w"
 
     def __init__(self, system: HCTSystem, config: SimConfig, contact: MovingContact,
-                 frame: PlanarFrame, w: np.ndarray) -> None:
+                 frame: TaskFrame, w: np.ndarray) -> None:
         self.system, self.w = system, np.asarray(w, dtype=float)
         self.inner = LightweightPlant(system, contact, config.current, config.integrator,
                                       frame)

@@ -10,17 +10,17 @@ import pytest
 from hctctrl import models
 from hctctrl.capability import end_effector_force_set
 from hctctrl.cli import main
+from hctctrl.model.collision import check_collisions
+from hctctrl.sim.components import spatial_components
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.controller import law_gains
+from hctctrl.sim.frames import SPATIAL
 from hctctrl.sim.runner import run
-from hctctrl.sim.spatial_task import (
-    SPATIAL,
-    SpatialCircleTask,
-    links_in_vehicle_box,
-    spatial_capable_posture,
-    spatial_components,
-)
-from hctctrl.sim.task import TaskParams
+from hctctrl.sim.task import CircleTask, TaskParams, capable_posture
+
+
+def links_in_vehicle_box(system, q):
+    return list(check_collisions(system, q).with_vehicle)
 
 
 def test_frame_and_circle_reference():
@@ -29,7 +29,8 @@ def test_frame_and_circle_reference():
     Velocity and acceleration are the time derivatives of the position (central differences).
     """
     start = np.array([1.0, 2.0, 3.0])
-    task = SpatialCircleTask(start, TaskParams(radius=0.5, period=10.0, t_hold=0.5, t_ramp=1.0))
+    task = CircleTask(start, TaskParams(radius=0.5, period=10.0, t_hold=0.5, t_ramp=1.0),
+                      SPATIAL)
     assert np.allclose(task.reference(0.0)[0], start)
     h = 1e-5
     for t in (0.7, 1.2, 3.0):
@@ -93,15 +94,15 @@ def test_spatial_posture_holds_the_force_with_cables_only():
     """The chosen posture's F_e (checked directly) holds 150 N up with cables, not without."""
     system = models.spatial_example()
     params = TaskParams()
-    q, alpha = spatial_capable_posture(system, system.default_configuration().copy(), 150.0,
-                                       params)
+    q, alpha = capable_posture(system, system.default_configuration().copy(), 150.0,
+                               params, frame=SPATIAL)
     lo, hi = end_effector_force_set(system, q).ray_range(SPATIAL.s)
     assert hi == pytest.approx(alpha) and lo <= 150.0 <= hi
     assert end_effector_force_set(system, q).contains(np.zeros(3))
     assert not links_in_vehicle_box(system, q)
     free = system.without_cables()
-    q_f, alpha_f = spatial_capable_posture(free, free.default_configuration().copy(), 150.0,
-                                           params)
+    q_f, alpha_f = capable_posture(free, free.default_configuration().copy(), 150.0,
+                                   params, frame=SPATIAL)
     assert alpha_f < 150.0  # thrusters only cannot lift 150 N at any searched posture
 
 
@@ -149,9 +150,7 @@ def test_spatial_posture_search_rejects_link_link_collisions():
     """
     import itertools
 
-    from hctctrl.model.collision import check_collisions
-    from hctctrl.sim.spatial_task import collision_free
-    from hctctrl.sim.task import search_posture
+    from hctctrl.sim.task import collision_free, search_posture
 
     system = models.spatial_example()
     params = TaskParams(joint_limit=np.pi)

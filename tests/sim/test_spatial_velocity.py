@@ -13,11 +13,11 @@ from hctctrl import HCTSystem, models
 from hctctrl.exceptions import ConfigurationError
 from hctctrl.sim.controller import ControllerParams, MotionForceController
 from hctctrl.sim.estimator import EstimatorParams, StateEstimator
+from hctctrl.sim.frames import SPATIAL
 from hctctrl.sim.plants.base import PlantState
 from hctctrl.sim.sensors.navigation import DvlSensor, GyroSensor, NavigationParams
 from hctctrl.sim.sensors.planar import SensorParams
 from hctctrl.sim.sensors.spatial import spatial_sensors
-from hctctrl.sim.spatial_task import SPATIAL
 
 N_Q = 9  # the spatial example: 6 vehicle coordinates, 3 joints
 
