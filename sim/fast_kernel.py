@@ -14,8 +14,9 @@ numbers):
 3. the controller (its model refreshed every ``model_every`` ticks, then
    :func:`hctctrl.sim._compiled.motion_force_law`);
 4. the allocator's compiled tick (:func:`hctctrl.allocation.tick.kernel`) on the
-   allocator's own workspace, timed by the CPU's cycle counter (``alloc_time``
-   in cycles; the caller scales a chunk's to seconds by the wall clock);
+   allocator's model and a copy of its data (its warm start included), timed by
+   the CPU's cycle counter (``alloc_time`` in cycles; the caller scales a
+   chunk's to seconds by the wall clock);
 5. the log row; the lags ``f += alpha (command - f)`` clipped; the plant's
    RK4 step (J_a^T by :func:`hctctrl.model._compiled.planar_fill`, ``tau = J_a^T
    f_a - J_e^T f_e``, :func:`hctctrl.model._compiled.rk4_step_from`);
@@ -157,10 +158,10 @@ def run_ticks(model, data, log, ref, k0, k1, rng_pose, rng_encoders, rng_force,
         integral = motion_force_law(q_est, qd_est, f_est, r, d.ctrl_mm, d.ctrl_n, cx_e, cj_e,
                                     cjd, m.gains, dt, m.w_inv, m.posture, m.kp_vec,
                                     d.integral[0], qdd, f_q)
-        # (4) the allocator's compiled tick, on its own workspace and previous command
+        # (4) the allocator's compiled tick, on its model and a copy of its data
         fq_in[:] = f_q
         c0 = _cycles()  # type: ignore[call-arg, var-annotated]  # a numba intrinsic
-        code, _ = TICK(d.workspace, q_est, fq_in, d.f_prev, f_a, achieved)
+        code, _ = TICK(m.alloc_model, d.alloc_data, q_est, fq_in, d.f_prev, f_a, achieved)
         c1 = _cycles()
         log.alloc_time[k] = float(c1 - c0)  # [cycles]: the caller scales them to seconds
         if code != 0:

@@ -197,7 +197,7 @@ def write_back(loop: Any, plan: FastPlan) -> None:
     ctrl.last_acc, ctrl.integral, ctrl.ticks = d.last_acc.copy(), float(d.integral[0]), int(
         d.counters[0])
     alloc = loop.allocator
-    alloc._tick_ws[:] = d.workspace
+    alloc._y[:] = d.alloc_data.y  # the warm start the next allocate() continues from
     alloc.f_prev = d.f_prev.copy()
     alloc.ticks += n
     if plan.monitor is not None:

@@ -7,7 +7,7 @@ constants, the lags, the sensors' rates and noise, the filter's matrices, the
 controller's gains, the load cells, the divergence limits) and a
 :class:`FastData` (everything a tick writes: the plant's state, the applied
 forces, the filter's ``x`` and ``P``, the controller's integral and cached
-model, the allocator's workspace and previous command, the load-cell
+model, the allocator's tick data and previous command, the load-cell
 counters), each with named fields. The data are *copies* of the components'
 state: the compiled ticks (:mod:`hctctrl.sim.fast_kernel`) never touch the
 components, so the reference loop can still run from the start, and
@@ -63,6 +63,8 @@ class FastModel(NamedTuple):
         Stacked H and R of each due mask (index 0 unused).
     i_force : int
         The force entry of the filter's state.
+    alloc_model : TickModel
+        The allocator's compiled tick model (:meth:`hctctrl.allocation.Allocator.compiled_tick`).
     model_every : int
         Ticks between two refreshes of the controller's M and n.
     gains : numpy.ndarray
@@ -111,6 +113,7 @@ class FastModel(NamedTuple):
     kf_h: tuple[np.ndarray, ...]
     kf_r: tuple[np.ndarray, ...]
     i_force: int
+    alloc_model: Any
     model_every: int
     gains: np.ndarray
     w_inv: np.ndarray
@@ -145,8 +148,8 @@ class FastData(NamedTuple):
         int64: ``[controller ticks]``.
     integral : numpy.ndarray
         (1,) the force-error integral [N s].
-    workspace : numpy.ndarray
-        The allocator's compiled tick workspace (its warm start).
+    alloc_data : TickData
+        A copy of the allocator's compiled tick data (its warm start included).
     f_prev : numpy.ndarray
         The allocator's previous command (n_a,).
     cell_low : numpy.ndarray
@@ -165,7 +168,7 @@ class FastData(NamedTuple):
     last_acc: np.ndarray
     counters: np.ndarray
     integral: np.ndarray
-    workspace: np.ndarray
+    alloc_data: Any
     f_prev: np.ndarray
     cell_low: np.ndarray
     available: np.ndarray
@@ -309,6 +312,7 @@ def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
     if len(monitors) > 1:
         return "more than one load-cell monitor"
     guard = loop.guard
+    tick = alloc.compiled_tick(warm_start=True)  # its model, a copy of its data
     every, pose_std, enc_std, force_std = layout
     kf_h, kf_r = _filter_matrices(est)
     dt = cfg.dt
@@ -338,7 +342,8 @@ def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
         lag_alpha=alpha, lag_lower=lo, lag_upper=hi,
         every=every, pose_std=pose_std, encoder_std=enc_std, force_std=force_std,
         kf_f=est.kf.F.copy(), kf_b=est.kf.B.copy(), kf_q=est.kf.Q.copy(), kf_h=kf_h, kf_r=kf_r,
-        i_force=int(est.i_f), model_every=int(ctrl.p.model_every), gains=ctrl.gains.copy(),
+        i_force=int(est.i_f), alloc_model=tick.model, model_every=int(ctrl.p.model_every),
+        gains=ctrl.gains.copy(),
         w_inv=ctrl.w_inv.copy(), posture=ctrl.posture.copy(), kp_vec=ctrl.kp_vec.copy(),
         cables=cables, cell_noise=float(cell[0]), cell_threshold=float(cell[1]),
         cell_ticks=cell[2], max_speed2=float(guard.max_speed2),
@@ -350,7 +355,7 @@ def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
         last_acc=np.array(ctrl.last_acc, dtype=float),
         counters=np.array([ctrl.ticks], dtype=np.int64),
         integral=np.array([ctrl.integral], dtype=float),
-        workspace=alloc._tick_ws.copy(), f_prev=np.array(alloc.f_prev, dtype=float),
+        alloc_data=tick.data, f_prev=np.array(alloc.f_prev, dtype=float),
         cell_low=low, available=np.array(alloc.available[cables], dtype=bool))
     if plant.t != 0.0 or any(getattr(lag, "_dt", dt) not in (dt, -1.0) for _, lag in bank.parts):
         return "the plant or the actuators were stepped before the run"
