@@ -39,7 +39,8 @@ from numba.extending import intrinsic
 from hctctrl._validation import FloatArray
 from hctctrl.allocation import _dualnewton as dn
 
-__all__ = ["TickData", "TickModel", "addresses", "bind_precheck", "data_at", "model_at"]
+__all__ = ["TickData", "TickModel", "addresses", "bind_precheck", "data_at", "model_at",
+           "shared_arrays"]
 
 
 class _Fields(types.StructRef):
@@ -264,6 +265,15 @@ def _create_data(model):  # pragma: no cover - compiled
     data.fq_offsets = np.zeros(0)
     data.fq_slack = np.zeros(0)
     return data
+
+
+@nb.njit(cache=True)
+def shared_arrays(model, data):  # pragma: no cover - compiled
+    """``(model.neg_wf, data.jat, data.y)``: the arrays themselves, for the allocator's Python.
+
+    One cached call (the properties compile a getter each at their first use).
+    """
+    return model.neg_wf, data.jat, data.y
 
 
 @nb.njit(cache=True)

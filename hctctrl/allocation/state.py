@@ -7,7 +7,7 @@ whose one method of its own is the tick (:meth:`~hctctrl.allocation.Allocator.al
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -24,6 +24,18 @@ from hctctrl.allocation.result import AllocationResult, AllocatorDiagnostics, Re
 from hctctrl.allocation.tick import direct_entry
 from hctctrl.exceptions import AllocationError
 from hctctrl.model.system import HCTSystem
+
+
+class _FastTick(NamedTuple):
+    """What ``allocate()`` reads for its compiled call (unpacked at once, as a tuple)."""
+
+    entry: Any  #: the entry point of ``_tick.tick_at``'s overload (no dispatch)
+    pair: np.ndarray  #: the addresses of the tick's model and data (int64, 2)
+    n_a: int
+    n_q: int
+    solver: str  #: the result's ``solver``
+    verdict: PrecheckVerdict  #: the result's ``precheck``
+    layout: ResultLayout  #: the result's named views
 
 
 class AllocatorState:
@@ -98,7 +110,7 @@ class AllocatorState:
         # the compiled kernels (numba: imported once an allocator exists) and their state,
         # split as pinocchio's model and data (hctctrl.allocation._tick_model)
         from hctctrl.allocation import _compiled, _tick
-        from hctctrl.allocation._tick_model import TickModel, addresses
+        from hctctrl.allocation._tick_model import TickModel, addresses, shared_arrays
 
         self._kernels: Any = _compiled  # helpers of the general path (numba dispatchers)
         self._tick_kernels: Any = _tick  # the kernels on (model, data)
@@ -110,17 +122,16 @@ class AllocatorState:
         #: The tick's constants (rebuilt by set_available) and what it writes.
         self._model = TickModel.build(self._act, o, self._lower, self._upper, self._max_iter)
         self._data = self._model.create_data()
-        self._neg_wf = self._model.neg_wf  # -W f_ref: the model's array (the general path's g)
-        self._jat = self._data.jat  # J_a^T(q): the data's array, written by every tick
-        self._y = self._data.y  # the tick's warm start: the data's array
+        # the model's -W f_ref (the general path's g), the data's J_a^T(q) (written by every
+        # tick) and warm start: the arrays themselves
+        self._neg_wf, self._jat, self._y = shared_arrays(self._model, self._data)
         #: The addresses of (model, data) that allocate() passes (kept current by set_available).
         self._pair = addresses(self._model, self._data)
         self._pre_version = -1
         self.f_prev = np.clip(o.f_ref, self._lower, self._upper)
         self.ticks = 0
-        #: The compiled tick's ``(entry, pair, n_a, n_q, solver, verdict, layout)``, or None.
-        self._fast_tick: tuple[Any, np.ndarray, int, int, str, PrecheckVerdict,
-                               ResultLayout] | None = None
+        #: What allocate() needs for the compiled tick (:class:`_FastTick`), or None.
+        self._fast_tick: _FastTick | None = None
         self.warm_up()
 
     # option views (read-only arrays)
@@ -210,9 +221,8 @@ class AllocatorState:
         args = (pair, q, f_q.copy(), self._f_prev, np.empty(self.n_a), np.empty(self.n_q))
         tick(*args)  # compile or load this overload
         self._y[:] = 0.0
-        self._fast_tick = (
-            direct_entry(tick, *args), pair, self.n_a, self.n_q, self.solver, verdict,
-            self._layout)
+        self._fast_tick = _FastTick(direct_entry(tick, *args), pair, self.n_a, self.n_q,
+                                    self.solver, verdict, self._layout)
 
     def diagnostics(self) -> AllocatorDiagnostics:
         """Ticks, pre-check state and refreshes, backend chain."""
