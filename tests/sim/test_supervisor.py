@@ -42,19 +42,22 @@ class _Inner:
         self.calls: list[tuple[float, np.ndarray]] = []
         self.observed = 0
 
+    goal: np.ndarray | None = None  # a move in progress: it has just started
+
     @property
     def posture_goal(self) -> np.ndarray:
-        return self.posture.copy()
+        return (self.goal if self.goal is not None else self.posture).copy()
 
     def set_force(self, force: float) -> None:
         self.force = float(force)
 
     def set_posture(self, target: np.ndarray) -> bool:
+        cancelled, self.goal = self.goal is not None, None
         self.posture = np.array(target, dtype=float)
-        return False
+        return cancelled
 
     def move_posture(self, goal: np.ndarray, duration: float, dt: float = 1e-3) -> None:
-        self.posture = np.array(goal, dtype=float)
+        self.goal = np.array(goal, dtype=float)
 
     def step(self, q, qd, force, ref, dt, disturbance):
         self.calls.append((float(force), np.array(ref)))
@@ -270,3 +273,21 @@ def test_a_lost_actuator_that_leaves_no_force_retreats():
     assert sup.reassess(q0, ["thruster_1"]) == 0.0
     assert sup.mode == "retreat" and inner.force == 0.0
     assert "no force along s fits" in sup.transitions[-1]["reason"]
+
+
+def test_a_lost_joint_motor_runs_on_with_the_estimate_on_the_face():
+    """The honest loop with joint_2 lost at 1 s (told 50 ms later) runs to the end."""
+    from hctctrl.sim.config import SimConfig
+    from hctctrl.sim.faults import FaultHook, FaultSpec
+    from hctctrl.sim.runner import run
+
+    cfg = SimConfig(duration=2.0, truth="perturbed", actuator_model="real",
+                    sensor_model="navigation", supervisor=SupervisorParams())
+    res = run(models.paper_planar(), cfg, "j",
+              hooks=[FaultHook([FaultSpec("joint_2", 1.0, 0.05)])])
+    assert res.summary["status"] == "completed"
+    t, alpha = res.log["t"], res.log["alpha_estimate"]
+    assert np.all(np.isfinite(alpha[t > 1.1]))  # the face's estimate, not nan
+    assert res.summary["supervisor"]["mode"] != "retreat"
+    assert res.summary["faults"][0]["told_by"] == "report"
+
