@@ -358,7 +358,7 @@ class SupervisedController:
         st["retreat_t0"] = t
         st["target"] = st["setpoint"] = 0.0
         self.inner.set_force(0.0)
-        self.inner.set_posture(self.inner.posture_goal)  # stop a posture move where it is
+        self.inner.set_posture(self.inner.posture)  # stop a posture move where it is
 
     def reassess(self, q: np.ndarray, lost: list[str]) -> float:
         """Re-assess at once: the allocator was told that ``lost`` are gone; the new target.

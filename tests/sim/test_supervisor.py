@@ -291,3 +291,17 @@ def test_a_lost_joint_motor_runs_on_with_the_estimate_on_the_face():
     assert res.summary["supervisor"]["mode"] != "retreat"
     assert res.summary["faults"][0]["told_by"] == "report"
 
+
+def test_a_retreat_stops_a_posture_move_where_it_is_not_at_its_goal():
+    """A jump of the posture target to a move's goal swings the vehicle: the retreat holds."""
+    sys_, q0, _, inner, sup = _supervisor(150.0, tau=0.01)
+    goal = q0.copy()
+    goal[3:] += 1.5  # a re-planned arm posture 1.5 rad away, the move just begun
+    sup.move_posture(goal, 4.0)
+    held = inner.posture.copy()
+    dist = np.zeros(sys_.n_q)
+    dist[1] = 400.0
+    _ticks(sup, q0, 100, dist)
+    assert sup.mode == "retreat"
+    np.testing.assert_array_equal(inner.posture, held)
+    np.testing.assert_array_equal(inner.posture_goal, held)  # the move cancelled
