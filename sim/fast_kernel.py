@@ -50,7 +50,7 @@ from hctctrl.sim.fast_model import ENCODERS, FORCE, POSE
 TICK = _tick_kernel()
 
 #: Events returned by :func:`run_ticks` (0: the ticks asked for were done).
-NONE, ALLOCATION, MODEL, DETECTION, DIVERGED = 0, 1, 2, 3, 4
+NONE, ALLOCATION, MODEL, DETECTION, DIVERGED, HOOK = 0, 1, 2, 3, 4, 5
 
 
 @intrinsic
@@ -71,7 +71,169 @@ def cycles():  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def run_ticks(model, data, log, ref, k0, k1, rng_pose, rng_encoders, rng_force,
+def _sense_and_control(m, d, r, k, rng_pose, rng_encoders, rng_force):  # pragma: no cover
+    """Steps 1-3 of tick ``k``: the plant's terms and pad, the filter, the controller's f_q.
+
+    Writes the tick's plant terms (``d.plant_mm``, ``d.plant_n``, ``d.x_e``, ``d.j_e``,
+    ``d.f_e``, ``d.force``), the filter's ``x`` and ``P``, and the controller's
+    ``d.f_q``, ``d.qdd`` and ``d.integral_next``.
+    """
+    nq, nv = m.n_q, m.n_v
+    q, qd = d.q, d.qd
+    axis = m.normal_axis
+    s0, s1 = m.s[0], m.s[1]
+    # (1) the plant's state: its terms, the tip's velocity, the pad's force
+    planar_terms(m.plant_chain, q, qd, True, d.plant_mm, d.plant_n, d.x_e, d.j_e, d.jd)
+    v_e = d.j_e @ qd
+    pen = r[0, axis] + m.pad_offset - d.x_e[axis]
+    rate = r[1, axis] - v_e[axis]
+    force = max(0.0, m.pad_stiffness * pen + m.pad_damping * rate)
+    d.f_e[0] = force * s0
+    d.f_e[1] = force * s1
+    along = d.f_e[0] * s0 + d.f_e[1] * s1
+    d.force[0] = along
+    # (2) the filter: predict, the due samples, one update
+    x_new, z = d.x_new, d.z
+    predict_kernel(d.x, d.p, m.kf_f, m.kf_b, d.last_acc, m.no_shift, 0.0, m.kf_q, x_new)
+    d.x[:] = x_new
+    mask, nz = 0, 0
+    if k % m.every[POSE] == 0:
+        noise = rng_pose.standard_normal(nv) * m.pose_std
+        for i in range(nv):
+            z[nz + i] = q[i] + noise[i]
+        nz += nv
+        mask |= 1 << POSE
+    if k % m.every[ENCODERS] == 0:
+        noise = rng_encoders.standard_normal(nq - nv) * m.encoder_std
+        for i in range(nq - nv):
+            z[nz + i] = q[nv + i] + noise[i]
+        nz += nq - nv
+        mask |= 1 << ENCODERS
+    if k % m.every[FORCE] == 0:
+        noise = rng_force.standard_normal(1) * m.force_std
+        z[nz] = along + noise[0]
+        nz += 1
+        mask |= 1 << FORCE
+    if mask:
+        update_kernel(d.x, d.p, z[:nz], m.kf_h[mask], m.kf_r[mask], x_new, -1)
+        d.x[:] = x_new
+    q_est, qd_est = d.x[:nq], d.x[nq: 2 * nq]
+    f_est = d.x[m.i_force]
+    # (3) the controller
+    if d.counters[0] % m.model_every == 0:
+        planar_terms(m.ctrl_chain, q_est, qd_est, True, d.ctrl_mm, d.ctrl_n, d.cx_e, d.cj_e,
+                     d.cjd)
+    else:
+        planar_terms(m.ctrl_chain, q_est, qd_est, False, m.no_m, m.no_v, d.cx_e, d.cj_e, d.cjd)
+    d.counters[0] += 1
+    d.integral_next[0] = motion_force_law(q_est, qd_est, f_est, r, d.ctrl_mm, d.ctrl_n, d.cx_e,
+                                          d.cj_e, d.cjd, m.gains, m.dt, m.w_inv, m.posture,
+                                          m.kp_vec, d.integral[0], d.qdd, d.f_q)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _act(m, d, log, r, k, status, feasible, rng_cells, guard):  # pragma: no cover - compiled
+    """Steps 5-6 of tick ``k`` once ``d.f_a`` and ``d.achieved`` hold its allocation.
+
+    Returns the event (:data:`NONE` when the tick completed); ``guard`` False
+    leaves the divergence guard to the caller (a Python hook runs before it).
+    """
+    nq, na = m.n_q, m.n_a
+    q, qd = d.q, d.qd
+    nqv = d.x[:nq]
+    log.t[k] = k * m.dt
+    log.q[k] = q
+    log.qd[k] = qd
+    log.q_est[k] = nqv
+    log.qd_est[k] = d.x[nq: 2 * nq]
+    log.x_e[k] = d.x_e
+    log.x_ref[k] = r[0]
+    log.force[k] = d.force[0]
+    log.force_est[k] = d.x[m.i_force]
+    log.f_q_desired[k] = d.f_q
+    log.f_q_achieved[k] = d.achieved
+    log.f_a_command[k] = d.f_a
+    log.f_a_applied[k] = d.applied
+    log.status[k] = status
+    log.feasible[k] = feasible
+    ap, f_a = d.applied, d.f_a
+    for i in range(na):  # f += alpha (command - f), within the limits; a broken one gives 0
+        v = ap[i] + m.lag_alpha[i] * (f_a[i] - ap[i])
+        if v < m.lag_lower[i]:
+            v = m.lag_lower[i]
+        elif v > m.lag_upper[i]:
+            v = m.lag_upper[i]
+        ap[i] = 0.0 if m.dead[i] else v
+    if planar_fill(q, m.thruster_wrench, m.anchors, m.attach, d.jat) != -1:
+        return MODEL
+    tau = np.dot(d.jat, ap)
+    tau -= d.j_e.T @ d.f_e  # tau = J_a^T f_a - J_e^T f_e
+    if not rk4_step_from(m.plant_chain, q, qd, tau, m.dt, d.plant_mm, d.plant_n, d.q_new,
+                         d.qd_new):
+        return MODEL
+    d.q[:] = d.q_new
+    d.qd[:] = d.qd_new
+    # (6) the load cells, then the divergence guard
+    n_c = m.cables.shape[0]
+    if n_c:
+        noise = rng_cells.standard_normal(n_c)
+        found = False
+        for j in range(n_c):
+            c = m.cables[j]
+            reading = ap[c] + m.cell_noise * noise[j]
+            d.cell_reading[j] = reading
+            if reading < m.cell_threshold and f_a[c] > m.cell_threshold and d.available[j]:
+                d.cell_low[j] += 1
+            else:
+                d.cell_low[j] = 0
+            if d.cell_low[j] >= m.cell_ticks:
+                found = True
+        if found:
+            return DETECTION
+    if not guard:
+        return NONE
+    speed2 = np.dot(d.qd, d.qd)
+    moved2 = 0.0
+    for i in range(m.n_position):
+        dd = d.q[i] - m.origin[i]
+        moved2 += dd * dd
+    if not np.isfinite(speed2 + moved2 + np.dot(d.q, d.q)) or speed2 > m.max_speed2 or \
+            moved2 > m.max_excursion2:
+        return DIVERGED
+    return NONE
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def finish_tick(model, data, log, r, k, status, feasible, rng_cells,
+                guard):  # pragma: no cover - compiled
+    """Steps 5-6 of tick ``k`` after the caller allocated it (``data.f_a``, ``data.achieved``).
+
+    Parameters
+    ----------
+    model : FastModel
+        The run's constants.
+    data : FastData
+        The state; ``f_a`` and ``achieved`` hold the tick's allocation.
+    log : FastLog
+        The log channels.
+    r : numpy.ndarray
+        (3, 2) the task reference at ``k dt``.
+    k : int
+        The tick.
+    status : int
+        The allocation's status code (the log's ``status``).
+    feasible : bool
+        Whether the allocation produces f_q.
+    rng_cells : numpy.random.Generator
+        The load cells' generator.
+    guard : bool
+        Run the divergence guard (False: the caller runs it after its hooks).
+    """
+    return _act(model, data, log, r, k, status, feasible, rng_cells, guard)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def run_ticks(model, data, log, ref, k0, k1, k_hook, rng_pose, rng_encoders, rng_force,
               rng_cells):  # pragma: no cover - compiled
     """Ticks ``k0 .. k1 - 1`` (module notes); ``(ticks done, event)``.
 
@@ -87,141 +249,37 @@ def run_ticks(model, data, log, ref, k0, k1, rng_pose, rng_encoders, rng_force,
         (k1 - k0, 3, 2) the task reference at ``k dt``.
     k0, k1 : int
         First tick and one past the last.
+    k_hook : int
+        A tick after which a Python hook runs (:data:`HOOK` returned after its
+        load cells, the guard left to the caller); -1 for none.
     rng_pose, rng_encoders, rng_force, rng_cells : numpy.random.Generator
         The sensors' and the load cells' generators.
     """
     m, d = model, data
-    nq, na, nv = m.n_q, m.n_a, m.n_v
-    nx = d.x.shape[0]
-    dt = m.dt
-    axis = m.normal_axis
-    s0, s1 = m.s[0], m.s[1]
-    n_c = m.cables.shape[0]
-    # per-tick buffers (the reference allocates them per tick; the values are the same)
-    pmm, pn = np.empty((nq, nq)), np.empty(nq)
-    x_e, j_e, jd = np.empty(2), np.empty((2, nq)), np.empty(2)
-    f_e = np.empty(2)
-    x_new = np.empty(nx)
-    z = np.empty(nx)
-    cx_e, cj_e, cjd = np.empty(2), np.empty((2, nq)), np.empty(2)
-    no_m, no_v = np.zeros((0, 0)), np.zeros(0)
-    no_shift = np.zeros(0)
-    qdd, f_q, fq_in = np.empty(nq), np.empty(nq), np.empty(nq)
-    f_a, achieved = np.empty(na), np.empty(nq)
-    jat = m.jat0.copy()  # J_a^T with its constant entries (the plant's fill_constant)
-    q_new, qd_new = np.empty(nq), np.empty(nq)
+    nq = m.n_q
     for k in range(k0, k1):
-        t = k * dt
         r = ref[k - k0]
-        q, qd = d.q, d.qd
-        # (1) the plant's state: its terms, the tip's velocity, the pad's force
-        planar_terms(m.plant_chain, q, qd, True, pmm, pn, x_e, j_e, jd)
-        v_e = j_e @ qd
-        pen = r[0, axis] + m.pad_offset - x_e[axis]
-        rate = r[1, axis] - v_e[axis]
-        force = max(0.0, m.pad_stiffness * pen + m.pad_damping * rate)
-        f_e[0] = force * s0
-        f_e[1] = force * s1
-        along = f_e[0] * s0 + f_e[1] * s1
-        # (2) the filter: predict, the due samples, one update
-        predict_kernel(d.x, d.p, m.kf_f, m.kf_b, d.last_acc, no_shift, 0.0, m.kf_q, x_new)
-        d.x[:] = x_new
-        mask, nz = 0, 0
-        if k % m.every[POSE] == 0:
-            noise = rng_pose.standard_normal(nv) * m.pose_std
-            for i in range(nv):
-                z[nz + i] = q[i] + noise[i]
-            nz += nv
-            mask |= 1 << POSE
-        if k % m.every[ENCODERS] == 0:
-            noise = rng_encoders.standard_normal(nq - nv) * m.encoder_std
-            for i in range(nq - nv):
-                z[nz + i] = q[nv + i] + noise[i]
-            nz += nq - nv
-            mask |= 1 << ENCODERS
-        if k % m.every[FORCE] == 0:
-            noise = rng_force.standard_normal(1) * m.force_std
-            z[nz] = along + noise[0]
-            nz += 1
-            mask |= 1 << FORCE
-        if mask:
-            update_kernel(d.x, d.p, z[:nz], m.kf_h[mask], m.kf_r[mask], x_new, -1)
-            d.x[:] = x_new
-        q_est, qd_est = d.x[:nq], d.x[nq: 2 * nq]
-        f_est = d.x[m.i_force]
-        # (3) the controller
-        if d.counters[0] % m.model_every == 0:
-            planar_terms(m.ctrl_chain, q_est, qd_est, True, d.ctrl_mm, d.ctrl_n, cx_e, cj_e, cjd)
-        else:
-            planar_terms(m.ctrl_chain, q_est, qd_est, False, no_m, no_v, cx_e, cj_e, cjd)
-        d.counters[0] += 1
-        integral = motion_force_law(q_est, qd_est, f_est, r, d.ctrl_mm, d.ctrl_n, cx_e, cj_e,
-                                    cjd, m.gains, dt, m.w_inv, m.posture, m.kp_vec,
-                                    d.integral[0], qdd, f_q)
-        # (4) the allocator's compiled tick, on its model and a copy of its data
-        fq_in[:] = f_q
-        c0 = _cycles()  # type: ignore[call-arg, var-annotated]  # a numba intrinsic
-        code, _ = TICK(m.alloc_model, d.alloc_data, q_est, fq_in, d.f_prev, f_a, achieved)
-        c1 = _cycles()
-        log.alloc_time[k] = float(c1 - c0)  # [cycles]: the caller scales them to seconds
-        if code != 0:
+        _sense_and_control(m, d, r, k, rng_pose, rng_encoders, rng_force)
+        if d.counters[1]:  # the allocator's compiled tick is not bound: its general path
             return k - k0, ALLOCATION
-        d.f_prev[:] = f_a
-        d.integral[0] = integral  # observe(): the allocation is feasible
-        d.last_acc[:] = qdd
-        # (5) the log row, the lags, the plant step
-        log.t[k] = t
-        log.q[k] = q
-        log.qd[k] = qd
-        log.q_est[k] = q_est
-        log.qd_est[k] = qd_est
-        log.x_e[k] = x_e
-        log.x_ref[k] = r[0]
-        log.force[k] = along
-        log.force_est[k] = f_est
-        log.f_q_desired[k] = f_q
-        log.f_q_achieved[k] = achieved
-        log.f_a_command[k] = f_a
-        log.f_a_applied[k] = d.applied
-        log.status[k] = 0
-        log.feasible[k] = True
-        ap = d.applied
-        for i in range(na):  # f += alpha (command - f), within the limits
-            v = ap[i] + m.lag_alpha[i] * (f_a[i] - ap[i])
-            if v < m.lag_lower[i]:
-                v = m.lag_lower[i]
-            elif v > m.lag_upper[i]:
-                v = m.lag_upper[i]
-            ap[i] = v
-        if planar_fill(q, m.thruster_wrench, m.anchors, m.attach, jat) != -1:
-            return k - k0 + 1, MODEL
-        tau = np.dot(jat, ap)
-        tau -= j_e.T @ f_e  # tau = J_a^T f_a - J_e^T f_e
-        if not rk4_step_from(m.plant_chain, q, qd, tau, dt, pmm, pn, q_new, qd_new):
-            return k - k0 + 1, MODEL
-        d.q[:] = q_new
-        d.qd[:] = qd_new
-        # (6) the load cells, then the divergence guard
-        if n_c:
-            noise = rng_cells.standard_normal(n_c)
-            found = False
-            for j in range(n_c):
-                c = m.cables[j]
-                reading = ap[c] + m.cell_noise * noise[j]
-                if reading < m.cell_threshold and f_a[c] > m.cell_threshold and d.available[j]:
-                    d.cell_low[j] += 1
-                else:
-                    d.cell_low[j] = 0
-                if d.cell_low[j] >= m.cell_ticks:
-                    found = True
-            if found:
-                return k - k0 + 1, DETECTION
-        speed2 = np.dot(d.qd, d.qd)
-        moved2 = 0.0
-        for i in range(m.n_position):
-            dd = d.q[i] - m.origin[i]
-            moved2 += dd * dd
-        if not np.isfinite(speed2 + moved2 + np.dot(d.q, d.q)) or speed2 > m.max_speed2 or \
-                moved2 > m.max_excursion2:
-            return k - k0 + 1, DIVERGED
+        # (4) the allocator's compiled tick, on its model and a copy of its data
+        d.fq_in[:] = d.f_q
+        y = d.alloc_data.y
+        d.y_before[:] = y  # the warm start Allocator.allocate would start this tick from
+        c0 = _cycles()  # type: ignore[call-arg, var-annotated]  # a numba intrinsic
+        code, _ = TICK(m.alloc_model, d.alloc_data, d.x[:nq], d.fq_in, d.f_prev, d.f_a,
+                       d.achieved)
+        c1 = _cycles()
+        if code != 0:
+            y[:] = d.y_before
+            return k - k0, ALLOCATION
+        log.alloc_time[k] = float(c1 - c0)  # [cycles]: the caller scales them to seconds
+        d.f_prev[:] = d.f_a
+        d.integral[0] = d.integral_next[0]  # observe(): the allocation is feasible
+        d.last_acc[:] = d.qdd
+        event = _act(m, d, log, r, k, 0, True, rng_cells, k != k_hook)
+        if event != NONE:
+            return k - k0 + 1, event
+        if k == k_hook:
+            return k - k0 + 1, HOOK
     return k1 - k0, NONE

@@ -43,8 +43,6 @@ class FastModel(NamedTuple):
         (:mod:`hctctrl.model._records`).
     thruster_wrench, anchors, attach : numpy.ndarray
         The plant's J_a^T constants (:func:`hctctrl.model._compiled.planar_fill`).
-    jat0 : numpy.ndarray
-        The plant's J_a^T (n_q, n_a) with its constant entries written.
     s : numpy.ndarray
         Force direction (2,).
     normal_axis : int
@@ -53,6 +51,8 @@ class FastModel(NamedTuple):
         The pad [N/m, N s/m, m] (:class:`hctctrl.sim.environment.MovingContact`).
     lag_alpha, lag_lower, lag_upper : numpy.ndarray
         Per actuator (n_a,): ``1 - exp(-dt / tau)`` of its lag and its limits.
+    dead : numpy.ndarray
+        Per actuator (n_a,) bool: broken, it delivers 0 (a fault hook's).
     every : numpy.ndarray
         Ticks between two samples of each sensor (3,) int.
     pose_std, encoder_std, force_std : numpy.ndarray
@@ -83,6 +83,8 @@ class FastModel(NamedTuple):
         The vehicle's start position (its position entries of ``q``) [m].
     n_position : int
         Number of position entries of ``q``.
+    no_shift, no_m, no_v : numpy.ndarray
+        Empty arrays (the filter's input shift, the controller's unused outputs).
     """
 
     dt: float
@@ -94,7 +96,6 @@ class FastModel(NamedTuple):
     thruster_wrench: np.ndarray
     anchors: np.ndarray
     attach: np.ndarray
-    jat0: np.ndarray
     s: np.ndarray
     normal_axis: int
     pad_stiffness: float
@@ -103,6 +104,7 @@ class FastModel(NamedTuple):
     lag_alpha: np.ndarray
     lag_lower: np.ndarray
     lag_upper: np.ndarray
+    dead: np.ndarray
     every: np.ndarray
     pose_std: np.ndarray
     encoder_std: np.ndarray
@@ -127,6 +129,9 @@ class FastModel(NamedTuple):
     max_excursion2: float
     origin: np.ndarray
     n_position: int
+    no_shift: np.ndarray
+    no_m: np.ndarray
+    no_v: np.ndarray
 
 
 class FastData(NamedTuple):
@@ -145,7 +150,7 @@ class FastData(NamedTuple):
     last_acc : numpy.ndarray
         The acceleration handed to the filter's next prediction (n_q,).
     counters : numpy.ndarray
-        int64: ``[controller ticks]``.
+        int64: ``[controller ticks, 1 when the next allocation must be Python's]``.
     integral : numpy.ndarray
         (1,) the force-error integral [N s].
     alloc_data : TickData
@@ -156,6 +161,22 @@ class FastData(NamedTuple):
         Ticks each cable's load cell has read below the threshold (int64).
     available : numpy.ndarray
         Whether each cable may be used (bool).
+    cell_reading : numpy.ndarray
+        The load cells' last readings [N].
+    plant_mm, plant_n, x_e, j_e, jd, f_e, force : numpy.ndarray
+        The tick's plant terms (M, n), tip position, Jacobian, bias, the pad's
+        force (2,) and along s (1,).
+    x_new, z : numpy.ndarray
+        The filter's next state, the stacked samples.
+    cx_e, cj_e, cjd : numpy.ndarray
+        The controller's tip position, Jacobian and bias.
+    qdd, f_q, fq_in, integral_next : numpy.ndarray
+        The controller's acceleration, request (and the allocator's copy of it),
+        the integral if the allocation is feasible (1,).
+    f_a, achieved, y_before : numpy.ndarray
+        The tick's allocation, its image, the allocator's warm start before it.
+    jat, q_new, qd_new : numpy.ndarray
+        The plant's J_a^T and next state.
     """
 
     q: np.ndarray
@@ -172,6 +193,29 @@ class FastData(NamedTuple):
     f_prev: np.ndarray
     cell_low: np.ndarray
     available: np.ndarray
+    cell_reading: np.ndarray
+    plant_mm: np.ndarray
+    plant_n: np.ndarray
+    x_e: np.ndarray
+    j_e: np.ndarray
+    jd: np.ndarray
+    f_e: np.ndarray
+    force: np.ndarray
+    x_new: np.ndarray
+    z: np.ndarray
+    cx_e: np.ndarray
+    cj_e: np.ndarray
+    cjd: np.ndarray
+    qdd: np.ndarray
+    f_q: np.ndarray
+    fq_in: np.ndarray
+    integral_next: np.ndarray
+    f_a: np.ndarray
+    achieved: np.ndarray
+    y_before: np.ndarray
+    jat: np.ndarray
+    q_new: np.ndarray
+    qd_new: np.ndarray
 
 
 class FastLog(NamedTuple):
@@ -242,15 +286,18 @@ def _filter_matrices(est: Any) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray
     return tuple(hs), tuple(rs)
 
 
-def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
-    """``(model, data)`` of a built loop, or the reason its ticks cannot be compiled.
+def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel, FastData]:
+    """``(model, data)`` of a loop at tick ``k``, or the reason its ticks cannot be compiled.
 
     Parameters
     ----------
     loop : Loop
-        A built loop whose hooks' ``on_start`` ran.
+        A built loop whose hooks' ``on_start`` ran, its components in the state
+        of the end of tick ``k - 1``.
     hooks : list of TickHook
         Every hook of the run (the controller's, the caller's, the guard).
+    k : int
+        The next tick.
     """
     from hctctrl.allocation import Allocator
     from hctctrl.model.dynamics import PlanarTermsEvaluator
@@ -260,6 +307,7 @@ def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
     from hctctrl.sim.environment import MovingContact
     from hctctrl.sim.estimator import StateEstimator
     from hctctrl.sim.fault_detection import CableMonitor
+    from hctctrl.sim.faults import _Broken
     from hctctrl.sim.frames import PlanarFrame
     from hctctrl.sim.hooks import DivergenceGuard
     from hctctrl.sim.plants.lightweight import LightweightPlant
@@ -284,7 +332,11 @@ def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
     if type(plant.contact) is not MovingContact or plant.contact.z_ref != loop.task.z_ref or \
             plant.contact.axis != 1:
         return "the contact is not the task's moving pad"
-    if type(bank) is not ActuatorBank or any(type(m) is not FirstOrderLag for _, m in bank.parts):
+    def lag_of(model: Any) -> Any:
+        inner = model.model if type(model) is _Broken else model  # a fault hook's wrapper
+        return inner if type(inner) is FirstOrderLag else None
+
+    if type(bank) is not ActuatorBank or any(lag_of(m) is None for _, m in bank.parts):
         return "the actuators are not first-order lags (actuator_model='lag')"
     for obj, names in ((plant, ("state", "step")), (bank, ("step", "reset")),
                        (est, ("predict", "update")), (ctrl, ("step", "observe")),
@@ -300,15 +352,15 @@ def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
         return "the filter is not the compiled state estimator without a disturbance state"
     if type(ctrl) is not MotionForceController or ctrl._move is not None:
         return "the controller is not the motion-force controller holding its posture"
-    if type(alloc) is not Allocator or alloc._fast_tick is None:
+    if type(alloc) is not Allocator or not alloc._fast:
         return "the allocator has no compiled tick (the dualnewton QP allocator has)"
     monitors = [h for h in hooks if type(h) is CableMonitor]
     for h in hooks:
         if type(h) in (CableMonitor, DivergenceGuard):
             continue
-        if getattr(h, "next_tick", 0) < loop.n_ticks:
-            return (f"the hook {type(h).__name__} runs during the ticks (a hook that sleeps "
-                    "through the run, next_tick >= the number of ticks, does not)")
+        if not hasattr(h, "next_tick"):
+            return (f"the hook {type(h).__name__} runs at every tick (a hook with a "
+                    "next_tick runs between the compiled ticks)")
     if len(monitors) > 1:
         return "more than one load-cell monitor"
     guard = loop.guard
@@ -317,9 +369,13 @@ def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
     kf_h, kf_r = _filter_matrices(est)
     dt = cfg.dt
     lo, hi, alpha = (np.empty(loop.system.n_a) for _ in range(3))
-    for sl, lag in [(sl, m) for sl, m in bank.parts if isinstance(m, FirstOrderLag)]:
+    dead = np.zeros(loop.system.n_a, dtype=bool)
+    for sl, part in bank.parts:
+        lag = lag_of(part)
         lo[sl], hi[sl] = lag.lower, lag.upper
         alpha[sl] = float(1.0 - np.exp(-dt / lag.tau))  # as FirstOrderLag.step computes it
+        if type(part) is _Broken:
+            dead[sl] = part.dead
     act = plant._actuation
     nq, na = loop.system.n_q, loop.system.n_a
     if monitors:
@@ -335,11 +391,10 @@ def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
         dt=float(dt), n_q=nq, n_a=na, n_v=loop.frame.n_v,
         plant_chain=plant.ev.record, ctrl_chain=ctrl.ev.record,
         thruster_wrench=act._tw, anchors=act._anchors, attach=act._attach,
-        jat0=plant._jat.copy(),
         s=np.array(loop.frame.s, dtype=float), normal_axis=int(plant.contact.axis),
         pad_stiffness=float(plant.contact.p.stiffness), pad_damping=float(plant.contact.p.damping),
         pad_offset=float(plant.contact.offset),
-        lag_alpha=alpha, lag_lower=lo, lag_upper=hi,
+        lag_alpha=alpha, lag_lower=lo, lag_upper=hi, dead=dead,
         every=every, pose_std=pose_std, encoder_std=enc_std, force_std=force_std,
         kf_f=est.kf.F.copy(), kf_b=est.kf.B.copy(), kf_q=est.kf.Q.copy(), kf_h=kf_h, kf_r=kf_r,
         i_force=int(est.i_f), alloc_model=tick.model, model_every=int(ctrl.p.model_every),
@@ -347,16 +402,24 @@ def build_fast(loop: Any, hooks: list[Any]) -> str | tuple[FastModel, FastData]:
         w_inv=ctrl.w_inv.copy(), posture=ctrl.posture.copy(), kp_vec=ctrl.kp_vec.copy(),
         cables=cables, cell_noise=float(cell[0]), cell_threshold=float(cell[1]),
         cell_ticks=cell[2], max_speed2=float(guard.max_speed2),
-        max_excursion2=float(guard.max_exc2), origin=origin, n_position=len(pos))
+        max_excursion2=float(guard.max_exc2), origin=origin, n_position=len(pos),
+        no_shift=np.zeros(0), no_m=np.zeros((0, 0)), no_v=np.zeros(0))
+    nx, e = est.kf.x.shape[0], np.empty
     data = FastData(
         q=plant.q.copy(), qd=plant.qd.copy(), applied=bank.applied.copy(),
         x=est.kf.x.copy(), p=est.kf.P.copy(),
         ctrl_mm=np.array(ctrl.mm, dtype=float), ctrl_n=np.array(ctrl.nonlin, dtype=float),
         last_acc=np.array(ctrl.last_acc, dtype=float),
-        counters=np.array([ctrl.ticks], dtype=np.int64),
+        counters=np.array([ctrl.ticks, alloc._fast_tick is None], dtype=np.int64),
         integral=np.array([ctrl.integral], dtype=float),
         alloc_data=tick.data, f_prev=np.array(alloc.f_prev, dtype=float),
-        cell_low=low, available=np.array(alloc.available[cables], dtype=bool))
-    if plant.t != 0.0 or any(getattr(lag, "_dt", dt) not in (dt, -1.0) for _, lag in bank.parts):
-        return "the plant or the actuators were stepped before the run"
+        cell_low=low, available=np.array(alloc.available[cables], dtype=bool),
+        cell_reading=np.zeros(len(cables)),
+        plant_mm=e((nq, nq)), plant_n=e(nq), x_e=e(2), j_e=e((2, nq)), jd=e(2), f_e=e(2),
+        force=e(1), x_new=e(nx), z=e(nx), cx_e=e(2), cj_e=e((2, nq)), cjd=e(2), qdd=e(nq),
+        f_q=e(nq), fq_in=e(nq), integral_next=e(1), f_a=e(na), achieved=e(nq),
+        y_before=np.array(tick.data.y), jat=plant._jat.copy(), q_new=e(nq), qd_new=e(nq))
+    if plant._t0 != 0.0 or plant._steps != k or any(
+            getattr(lag_of(m), "_dt", dt) not in (dt, -1.0) for _, m in bank.parts):
+        return "the plant or the actuators were stepped outside the loop's ticks"
     return model, data

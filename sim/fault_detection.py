@@ -109,6 +109,23 @@ class CableMonitor:
         commanded = loop.allocation.f_a[self._cables] > self.p.threshold
         low = (reading < self.p.threshold) & commanded & available[self._cables]
         self._low = np.where(low, self._low + 1, 0)
+        self.declare(loop, t, reading)
+
+    def declare(self, loop: Loop, t: float, reading: np.ndarray) -> None:
+        """Declare lost, and tell, every cable read below the threshold for ``hold``.
+
+        The second half of :meth:`on_tick` (the compiled ticks of
+        :mod:`hctctrl.sim.fast_loop` read the load cells themselves and call it).
+
+        Parameters
+        ----------
+        loop : Loop
+            The running loop.
+        t : float
+            The tick's time [s].
+        reading : numpy.ndarray
+            The tick's load-cell readings, one per cable [N].
+        """
         for j in np.nonzero(self._low >= self._ticks)[0]:
             idx = int(self._cables[j])
             rec: dict[str, Any] = {"actuator": self._names[j], "detected_at_s": t,

@@ -204,6 +204,18 @@ class FaultHook:
                 raise SimulationError(f"fault {f.name!r}: no such actuator in "
                                       f"{loop.system.name!r}; use one of {names}")
         self._index = [names.index(f.name) for f in self.faults]
+        self.next_tick = self._next_due(loop.config.dt)
+
+    def _next_due(self, dt: float) -> int:
+        """A tick at or before the first at which :meth:`on_tick` breaks or tells something.
+
+        :class:`hctctrl.sim.hooks.HookSchedule` skips the ticks before it (on_tick
+        does nothing there); two ticks early, whatever the rounding of ``t + dt``.
+        """
+        due = [f.time if i not in self._broken else f.time + (f.delay or 0.0)
+               for i, f in enumerate(self.faults)
+               if i not in self._broken or (f.delay is not None and i not in self._told)]
+        return max(0, math.floor(min(due) / dt) - 2) if due else 2**62
 
     def _break(self, loop: Loop, i: int) -> None:
         idx = self._index[i]
@@ -257,6 +269,7 @@ class FaultHook:
             if (f.delay is not None and i in self._broken and i not in self._told
                     and t_next >= f.time + f.delay - 1e-12):
                 self._tell(loop, i)
+        self.next_tick = max(k + 1, self._next_due(loop.config.dt))
 
     def on_end(self, loop: Loop) -> None:
         """Complete the reports (the loop adds the force delivered after each fault).

@@ -350,7 +350,8 @@ class Loop:
         self.f_q = np.zeros(system.n_q)
         self.allocation: Any = None
         self.truth: Truth = nominal_truth(system)  # build() sets the plant's truth
-        #: which loop ran the ticks ("fast": hctctrl.sim.fast_loop, or "reference") and why
+        #: which loop ran the ticks ("fast": hctctrl.sim.fast_loop, "reference", or "fast, then
+        #: reference") and why
         self.loop_path, self.loop_reason = "reference", ""
         #: the controller's own hooks (the posture re-planner, for a controller whose posture
         #: can be re-planned), run before the caller's: their on_start builds and compiles
@@ -393,15 +394,18 @@ class Loop:
         plan = fast_plan(self, hooks)  # the compiled ticks, or why the reference runs
         wall0 = time.perf_counter()
         self.loop_path, self.loop_reason = "reference", plan if isinstance(plan, str) else ""
+        start = 0
         if not isinstance(plan, str):
-            n_done, why, progress = run_fast(self, ch, plan, progress)
-            error = None
-            if why:  # the compiled ticks met what they do not handle: the reference runs
-                self.loop_reason = why
-            else:
+            run = run_fast(self, ch, plan, progress)
+            n_done, error, progress = run.n_done, run.error, run.progress
+            if not run.reason:
                 self.loop_path = "fast"
-        if self.loop_path == "reference":
-            n_done, error = self._tick(ch, schedule, ticking, progress)
+            else:  # what the compiled ticks do not handle: the reference loop goes on
+                self.loop_reason, start = run.reason, run.resume
+                if start:
+                    self.loop_path = "fast, then reference"
+        if self.loop_path != "fast":
+            n_done, error = self._tick(ch, schedule, ticking, progress, start)
         wall = time.perf_counter() - wall0
         for h in hooks:
             h.on_end(self)
@@ -453,8 +457,13 @@ class Loop:
                                for i, sensor in enumerate(self.sensors)], sampling)
 
     def _tick(self, ch: dict[str, np.ndarray], schedule: SampleSchedule, ticking: HookSchedule,
-              progress: Callable[[int], Any] | None) -> tuple[int, SimulationError | None]:
-        """The tick loop: ``(ticks done, the SimulationError that ended it or None)``."""
+              progress: Callable[[int], Any] | None, start: int = 0
+              ) -> tuple[int, SimulationError | None]:
+        """The tick loop from tick ``start``: ``(ticks done, the SimulationError or None)``.
+
+        ``start > 0``: the compiled ticks (:mod:`hctctrl.sim.fast_loop`) did the
+        ticks before it and left the components as the reference loop would.
+        """
         cfg = self.config
         plant, bank, est, ctrl, task = (self.plant, self.actuators, self.estimator,
                                         self.controller, self.task)
@@ -472,10 +481,10 @@ class Loop:
         optimal = AllocationStatus.OPTIMAL
         code_optimal = STATUS_CODES[optimal]
         status, feasible = ch["status"], ch["feasible"]
-        n_done = 0
+        n_done = start
         error: SimulationError | None = None
         try:
-            for k in range(self.n_ticks):
+            for k in range(start, self.n_ticks):
                 t = k * dt
                 st = plant.state()
                 est.predict(ctrl.last_acc)

@@ -11,11 +11,12 @@ from hctctrl.sim.config import HONEST_MODELS, SimConfig
 from hctctrl.sim.loop import build
 
 
-def _both(cfg: SimConfig, hooks=()):
-    """The run on the reference loop and with the loop's own choice (auto)."""
+def _both(cfg: SimConfig, hooks=lambda: ()):
+    """The run on the reference loop and with the loop's own choice (auto); ``hooks()`` new."""
     system = models.paper_planar()
-    ref = build(system, SimConfig(**{**cfg.__dict__, "loop": "reference"}), label="hct").run()
-    auto = build(system, cfg, label="hct").run(list(hooks))
+    ref = build(system, SimConfig(**{**cfg.__dict__, "loop": "reference"}), label="hct").run(
+        list(hooks()))
+    auto = build(system, cfg, label="hct").run(list(hooks()))
     return ref, auto
 
 
@@ -107,7 +108,7 @@ def test_a_hook_awake_during_the_ticks_runs_the_reference_loop():
     res = build(models.paper_planar(), SimConfig(duration=0.05)).run([hook])
     assert hook.ticks == 50
     assert res.summary["loop"]["path"] == "reference"
-    assert "the hook _Awake runs during the ticks" in res.summary["loop"]["reason"]
+    assert "the hook _Awake runs at every tick" in res.summary["loop"]["reason"]
 
 
 def test_a_sleeping_hook_keeps_the_compiled_ticks():
@@ -116,33 +117,79 @@ def test_a_sleeping_hook_keeps_the_compiled_ticks():
     assert hook.ticks == 0 and res.summary["loop"]["path"] == "fast"
 
 
-def test_an_event_the_ticks_do_not_handle_reruns_the_reference_loop_from_the_start():
-    """The guard trips (max_speed tiny): the reference loop reruns; the same partial log."""
-    cfg = SimConfig(duration=1.0, max_speed=1e-4)
-    ref, auto = _both(cfg)
-    assert ref.error is not None and auto.error is not None
-    assert str(auto.error) == str(ref.error)
-    loop = auto.summary["loop"]
-    assert loop["path"] == "reference"
-    assert "the compiled ticks stopped at tick" in loop["reason"]
-    assert "divergence guard" in loop["reason"]
+def test_the_guard_ends_a_compiled_run_as_it_ends_the_reference_one():
+    """The guard trips (max_speed tiny): the same error, the same partial log."""
+    ref, auto = _both(SimConfig(duration=1.0, max_speed=1e-4))
+    assert ref.error is not None and str(auto.error) == str(ref.error)
+    assert auto.summary["loop"] == {"path": "fast", "reason": ""}
     _assert_same_log(ref, auto)
     assert len(auto.log["t"]) == len(ref.log["t"]) < 1000
 
 
-def test_progress_counts_every_tick_once_after_a_rerun():
-    """A rerun's progress does not count the compiled chunk twice.
+def test_progress_is_the_reference_loops():
+    """Progress calls (every 1000 ticks) as the reference loop makes them, guard trip or not."""
+    for cfg in (SimConfig(duration=2.5, max_speed=0.045), SimConfig(duration=2.5)):
+        seen: list[int] = []
+        build(models.paper_planar(), cfg).run(progress=seen.append)
+        want: list[int] = []
+        ref = build(models.paper_planar(), SimConfig(**{**cfg.__dict__, "loop": "reference"}))
+        ref.run(progress=want.append)
+        assert seen == want and sum(want) in (1000, 2000)
 
-    The guard trips after the first chunk: |qd| passes 0.045 between 1 s and 1.5 s.
+
+def test_a_faulted_run_is_compiled_between_the_fault_ticks_and_its_log_is_the_reference_loops():
+    """A faulted run: the log and the fault reports equal bit for bit.
+
+    A cable cut at 1 s, told 50 ms later (set_available, re-planned posture,
+    set-point), and a thruster dead at 1.5 s never told.
     """
-    cfg = SimConfig(duration=2.5, max_speed=0.045)
-    seen: list[int] = []
-    res = build(models.paper_planar(), cfg).run(progress=seen.append)
-    assert "stopped at tick 1" in res.summary["loop"]["reason"]  # after 1000 ticks
-    want: list[int] = []
-    ref = build(models.paper_planar(), SimConfig(**{**cfg.__dict__, "loop": "reference"}))
-    ref.run(progress=want.append)
-    assert seen == want == [1000]
+    from hctctrl.sim.faults import FaultHook, FaultSpec
+
+    def hooks():
+        return [FaultHook([FaultSpec("cable_1", 1.0, 0.05), FaultSpec("thruster_3", 1.5)])]
+
+    ref, auto = _both(SimConfig(duration=2.5, settle=0.5), hooks)
+    assert auto.summary["loop"] == {"path": "fast", "reason": ""}
+    _assert_same_log(ref, auto)
+    assert auto.summary["faults"] == ref.summary["faults"]
+    assert [r["told"] for r in auto.summary["faults"]] == [True, False]
+    assert np.all(auto.log["f_a_applied"][1001:, 4] == 0.0)  # cable_1 delivers nothing
+
+
+def test_allocations_the_compiled_tick_does_not_certify_take_the_general_path():
+    """At 3000 N the requests leave F_q: Allocator.allocate's general path, the same log."""
+    from hctctrl.sim.environment import ContactParams
+
+    ref, auto = _both(SimConfig(duration=1.5, contact=ContactParams(force=3000.0)))
+    assert auto.summary["loop"]["path"] == "fast"
+    assert np.any(ref.log["status"] != 0) and not np.all(ref.log["feasible"])
+    _assert_same_log(ref, auto)
+    assert auto.summary["infeasible_ticks"] == ref.summary["infeasible_ticks"]
+
+
+class _Mover:
+    """At tick 700 starts a posture move (not compiled): the reference loop goes on."""
+
+    next_tick = 700
+
+    def on_start(self, loop):
+        pass
+
+    def on_tick(self, loop, k, t):
+        loop.controller.move_posture(loop.controller.posture + 0.01, 0.2)
+        self.next_tick = 10**9
+
+    def on_end(self, loop):
+        pass
+
+
+def test_a_hook_that_leaves_a_component_not_compiled_hands_over_to_the_reference_loop():
+    ref, auto = _both(SimConfig(duration=1.2), lambda: [_Mover()])
+    loop = auto.summary["loop"]
+    assert loop["path"] == "fast, then reference"
+    assert "after tick 700 the controller is not the motion-force controller holding its " \
+           "posture" in loop["reason"]
+    _assert_same_log(ref, auto)
 
 
 def test_a_method_replaced_on_a_component_runs_the_reference_loop():
