@@ -65,7 +65,7 @@ MAX_FILE_BYTES = 10_000_000
 
 
 def _entry(where: str, table: Any) -> str:
-    """``[[thrusters]] #1 ('thruster_2')``: the table, the entry and its name if known."""
+    """``[[thrusters]] #2 ('thruster_2')`` (counted from 1): the table, the entry, its name."""
     name = table.get("name") if isinstance(table, Mapping) else None
     return f"{where} ({name!r})" if isinstance(name, str) else where
 
@@ -124,7 +124,7 @@ def _arm(table: Any) -> Arm:
     arm_tab = _known(Arm, "[arm]", table, skip=("links",))
     links = []
     for i, lt in enumerate(_array("arm.links", table["links"])):
-        where = f"[[arm.links]] #{i}"
+        where = f"[[arm.links]] #{i + 1}"
         lk = _known(Link, where, lt, skip=("joint",))
         if "joint" in lt:
             jw = f"[arm.links.joint] of {where}"
@@ -152,12 +152,12 @@ def description_from_dict(data: Mapping[str, Any]) -> SystemDescription:
     top = _known(SystemDescription, "top level", data)
     arm = _arm(top["arm"]) if "arm" in top else None
     thrusters = [
-        _actuator(Thruster, f"[[thrusters]] #{i}", t, "dynamics", ThrusterDynamics,
+        _actuator(Thruster, f"[[thrusters]] #{i + 1}", t, "dynamics", ThrusterDynamics,
                   "[thrusters.dynamics]")
         for i, t in enumerate(_array("thrusters", top["thrusters"]))
     ]
     cables = [
-        _actuator(Cable, f"[[cables]] #{i}", c, "winch", WinchDynamics, "[cables.winch]")
+        _actuator(Cable, f"[[cables]] #{i + 1}", c, "winch", WinchDynamics, "[cables.winch]")
         for i, c in enumerate(_array("cables", top.get("cables", [])))
     ]
     env = _build(Environment, "[environment]",

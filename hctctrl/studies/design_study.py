@@ -418,7 +418,7 @@ def study_from_dict(data: dict, source: str = "<study>", root: Path | None = Non
     variables = []
     seen: set[str] = set()
     for i, var in enumerate(raw):
-        wv = f"{w} [[variables]] {i + 1}"
+        wv = f"{w} [[variables]] #{i + 1}"
         if not isinstance(var, dict):
             raise StudyError(f"{wv}: must be a table")
         vname = var.get("name", f"v{i + 1}")

@@ -76,7 +76,7 @@ def test_bad_winch_dynamics_are_refused_from_python_and_from_toml():
         WinchDynamics(kp=-1.0)
     data = tomllib.loads(description_to_toml(_with(ThrusterDynamics(), WinchDynamics(2e6))))
     data["cables"][1]["winch"]["axial_stiffness"] = 0.0
-    with pytest.raises(ModelError, match=r"\[cables.winch\] of \[\[cables\]\] #1 \('cable_2'\): "
+    with pytest.raises(ModelError, match=r"\[cables.winch\] of \[\[cables\]\] #2 \('cable_2'\): "
                        r".*axial_stiffness = 0.0 N must be positive"):
         description_from_dict(data)
     data["cables"][1]["winch"] = {"stiffness": 1e6}

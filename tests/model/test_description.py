@@ -115,7 +115,7 @@ def test_unknown_toml_key(tmp_path):
     )
     p = tmp_path / "bad.toml"
     p.write_text(text)
-    with pytest.raises(ModelError, match=r"\[\[thrusters\]\] #0 \('thruster_1'\) has unknown "
+    with pytest.raises(ModelError, match=r"\[\[thrusters\]\] #1 \('thruster_1'\) has unknown "
                        r"key\(s\) \['colour'\]"):
         load_system(p)
 
@@ -191,14 +191,14 @@ def _tables(data):
                                                         Vehicle),
            ("[arm]", ("arm",), data["arm"], Arm),
            ("[environment]", ("environment",), data["environment"], Environment)]
-    out += [(f"[[thrusters]] #{i}", ("thrusters", i), t, Thruster)
+    out += [(f"[[thrusters]] #{i + 1}", ("thrusters", i), t, Thruster)
             for i, t in enumerate(data["thrusters"])]
-    out += [(f"[[cables]] #{i}", ("cables", i), c, Cable) for i, c in enumerate(data["cables"])]
+    out += [(f"[[cables]] #{i + 1}", ("cables", i), c, Cable) for i, c in enumerate(data["cables"])]
     for i, lk in enumerate(data["arm"]["links"]):
-        out.append((f"[[arm.links]] #{i}", ("arm", "links", i), lk, Link))
+        out.append((f"[[arm.links]] #{i + 1}", ("arm", "links", i), lk, Link))
         if "joint" in lk:
-            out.append((f"[arm.links.joint] of [[arm.links]] #{i}", ("arm", "links", i, "joint"),
-                        lk["joint"], Joint))
+            out.append((f"[arm.links.joint] of [[arm.links]] #{i + 1}",
+                        ("arm", "links", i, "joint"), lk["joint"], Joint))
     return out
 
 
@@ -289,11 +289,11 @@ def test_any_field_with_a_wrong_type_names_that_field(field, data):
     (("vehicle",), "mass", "145", r"\[vehicle\]: vehicle 'vehicle'.mass = '145' is a string, "
      r"not a number; give a number \(without quotes\)"),
     (("vehicle",), "mass", True, r"vehicle 'vehicle'.mass = True is a boolean, not a number"),
-    (("thrusters", 1), "position", "12", r"\[\[thrusters\]\] #1: thruster 'thruster_2'.position"
+    (("thrusters", 1), "position", "12", r"\[\[thrusters\]\] #2: thruster 'thruster_2'.position"
      r" = '12' is a string; pass a sequence of numbers"),
     (("environment",), "gravity", -9.81, r"environment.gravity = -9.81 m/s\^2 must be >= 0 "
      r"\(g acts along \+z, and z points down"),
-    (("arm", "links", 1), "inertia", 0.0, r"\[\[arm.links\]\] #1: link 'link_1'.inertia = 0.0 "
+    (("arm", "links", 1), "inertia", 0.0, r"\[\[arm.links\]\] #2: link 'link_1'.inertia = 0.0 "
      r"kg m\^2 must be positive \(the mass matrix must be invertible\)"),
     (("arm", "links", 1), "inertia", -2.0, r"link 'link_1'.inertia = -2.0 kg m\^2 must be "
      r"positive"),

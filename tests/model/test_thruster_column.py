@@ -80,7 +80,7 @@ def test_column_of_the_wrong_size_names_the_field():
 def test_toml_refuses_column_and_direction_together():
     data = tomllib.loads(description_to_toml(models.spatial_example().description))
     data["thrusters"][0]["column"] = [1, 0, 0, 0, 0, 0]
-    with pytest.raises(ModelError, match=r"\[\[thrusters\]\] #0: thruster "
+    with pytest.raises(ModelError, match=r"\[\[thrusters\]\] #1: thruster "
                                          r"'surge_left' gives both column and position"):
         description_from_dict(data)
 
