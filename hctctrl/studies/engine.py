@@ -271,6 +271,104 @@ def _cpu_deltas(before: dict[str, tuple[int, float, int, float]],
     return workers, tuple(parents.values())
 
 
+class WorkersDied(HCTError, RuntimeError):
+    """Every Dask worker of the cluster died or left while a study was mapped (no result)."""
+
+
+#: How long a map waits with no worker at all before it says that the workers died [s].
+NO_WORKER_GRACE_S = 20.0
+
+
+def _worker_count(client: Any) -> int | None:
+    """The workers the scheduler knows of now; None when the scheduler does not answer."""
+    try:
+        return len(client.scheduler_info().get("workers", {}))
+    except Exception:  # the scheduler itself is gone or busy: not this function's to say
+        return None
+
+
+def _no_worker_soon(client: Any, wait_s: float) -> bool:
+    """Whether the scheduler has no worker now or within ``wait_s`` [s].
+
+    A broken connection to a dying worker ("Stream is closed") may come
+    before the scheduler has noticed that the worker is gone.
+    """
+    deadline = time.monotonic() + wait_s
+    while True:
+        if _worker_count(client) == 0:
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.25)
+
+
+def _workers_died(client: Any, done: int, total: int, broken: str = "") -> WorkersDied:
+    """The one line for a map whose workers are gone (``broken``: the connection that broke)."""
+    address = getattr(getattr(client, "scheduler", None), "address", None) or "the scheduler"
+    what = (f"a Dask worker died or left (its connection broke: {broken})" if broken
+            else "the Dask workers died or left")
+    return WorkersDied(
+        f"{what} ({f'{done} of {total} chunks were done; ' if total else 'before the map; '}"
+        "nothing was written): start workers "
+        f"again (dask worker {address}) and rerun, or give --scheduler local to run on this "
+        "machine")
+
+
+def _watch_workers(client: Any, futures: list[Any], state: dict[str, Any]) -> Any:
+    """A daemon thread that cancels ``futures`` once no worker has been seen for the grace time.
+
+    Dask waits forever for a worker to come back; ``state["stopped"]`` ends the
+    thread, ``state["dead"]`` says that it cancelled.
+    """
+    import threading
+
+    def watch() -> None:
+        alone_since = None
+        while not state["stopped"]:
+            n = _worker_count(client)
+            now = time.monotonic()
+            if n == 0:
+                alone_since = now if alone_since is None else alone_since
+                if now - alone_since >= NO_WORKER_GRACE_S:
+                    state["dead"] = True
+                    try:
+                        client.cancel(futures)
+                    except Exception:  # the map fails on its own then
+                        pass
+                    return
+            else:
+                alone_since = None
+            state["wake"].wait(min(1.0, NO_WORKER_GRACE_S / 4))
+
+    state["wake"] = threading.Event()
+    thread = threading.Thread(target=watch, name="hctctrl-worker-watch", daemon=True)
+    thread.start()
+    return thread
+
+
+def run_on_workers(client: Any, func: Callable[..., Any], *args: Any) -> Any:
+    """``client.run(func, *args)`` on every worker, with a worker that dies said as such.
+
+    Parameters
+    ----------
+    client : distributed.Client
+        The Dask client.
+    func : Callable[..., Any]
+        Run once on each worker (e.g. to import and compile before the map).
+    *args
+        Its arguments.
+    """
+    distributed = require_dask()
+    try:
+        return client.run(func, *args)
+    except Exception as exc:
+        if isinstance(exc, distributed.KilledWorker) or _no_worker_soon(client, wait_s=0.0):
+            raise _workers_died(client, 0, 0) from None
+        if isinstance(exc, OSError):  # a worker killed mid-call, still listed by the scheduler
+            raise _workers_died(client, 0, 0, " ".join(str(exc).split())) from None
+        raise
+
+
 def map_chunks(
     client: Any, func: Callable[..., Any], chunks: Sequence[Any], *args: Any,
     done: Callable[[int, Any], None],
@@ -312,14 +410,33 @@ def map_chunks(
     distributed = require_dask()
     before = _worker_cpu(client)
     c0, w0 = time.process_time(), time.perf_counter()
-    shared = [client.scatter(a, broadcast=True, hash=False) for a in args]
     n = len(chunks)
-    futures = client.map(timed_call, [func] * n, list(chunks), *[[a] * n for a in shared],
-                         pure=False)
-    index = {f.key: i for i, f in enumerate(futures)}
-    for fut, timed in distributed.as_completed(futures, with_results=True):
-        record(index[fut.key], timed)  # fetched by the client's event loop as each finished
-        fut.release()
+    finished = 0
+    state: dict[str, Any] = {"stopped": False, "dead": False}
+    watch = None
+    try:
+        shared = [client.scatter(a, broadcast=True, hash=False) for a in args]
+        futures = client.map(timed_call, [func] * n, list(chunks), *[[a] * n for a in shared],
+                             pure=False)
+        watch = _watch_workers(client, futures, state)
+        index = {f.key: i for i, f in enumerate(futures)}
+        for fut, timed in distributed.as_completed(futures, with_results=True):
+            record(index[fut.key], timed)  # fetched by the client's event loop as each finished
+            finished += 1
+            fut.release()
+    except Exception as exc:
+        # Dask's own words for it are "No valid workers found", "Address removed",
+        # "Connection reset by peer" or a KilledWorker after a page of tracebacks
+        if state["dead"] or isinstance(exc, distributed.KilledWorker) or \
+                _no_worker_soon(client, wait_s=5.0 if isinstance(exc, OSError) else 0.0):
+            raise _workers_died(client, finished, n) from None
+        if isinstance(exc, OSError):  # a worker killed mid-transfer, still listed by the scheduler
+            raise _workers_died(client, finished, n, " ".join(str(exc).split())) from None
+        raise
+    finally:
+        state["stopped"] = True
+        if watch is not None:
+            state["wake"].set()
     map_s, client_cpu = time.perf_counter() - w0, time.process_time() - c0
     after = _worker_cpu(client)
     return MapTimes(tuple(cpu), tuple(wall), map_s, client_cpu, *_cpu_deltas(before, after))

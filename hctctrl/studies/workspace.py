@@ -521,7 +521,7 @@ def run_workspace(
     import time
 
     from hctctrl.model.toml_io import description_to_toml
-    from hctctrl.studies.engine import client_for, map_chunks, worker_threads
+    from hctctrl.studies.engine import client_for, map_chunks, run_on_workers, worker_threads
 
     s = np.asarray(direction, dtype=float).ravel()
     if s.size != system.n_e or not np.all(np.isfinite(s)) or not np.any(s):
@@ -560,7 +560,7 @@ def run_workspace(
         if on_plan is not None:
             on_plan(chunks)
         if client is not None:  # each worker imports, builds the systems, loads the kernels
-            client.run(_warm_worker, study)
+            run_on_workers(client, _warm_worker, study)
         t1 = time.perf_counter()
         times = map_chunks(client, evaluate_chunk, chunks, study, done=done)
     elapsed = time.perf_counter() - t0
