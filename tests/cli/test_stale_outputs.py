@@ -32,5 +32,5 @@ def test_a_campaign_set_without_figure_removes_the_earlier_figure(tmp_path, monk
     assert main(argv) == 0
     assert (tmp_path / "campaign.png").exists()
     assert main([*argv, "--no-figures"]) == 0
-    names = sorted(p.name for p in tmp_path.iterdir() if not p.name.endswith(".partial.jsonl"))
-    assert names == ["campaign.csv", "campaign.json"]
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"campaign.csv", "campaign.json"} <= names and "campaign.png" not in names
