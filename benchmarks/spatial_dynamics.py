@@ -37,14 +37,14 @@ def main(argv: list[str] | None = None) -> int:
     quick_sizes(args, parser, calls=10)
     import numba as nb
 
-    from hctctrl.model import _spatial_compiled as kern
+    from hctctrl.model import _compiled_rnea as kern
 
     system = models.spatial_example()
     n = system.n_q
     q = system.default_configuration().copy()
     qd, zero = np.full(n, 0.1), np.zeros(n)
     dyn = system.dynamics
-    chain = dyn.chain_data  # type: ignore[union-attr]
+    chain = dyn.chain_data
     ev = system.dynamics_evaluator()
     out, mm = np.empty(n), np.empty((n, n))
 

@@ -4,7 +4,7 @@
 in one call, in the reference loop's order and with its kernels (the same
 numbers):
 
-1. the plant's terms at ``(q, qd)`` (:func:`hctctrl.model._compiled.planar_terms`),
+1. the plant's terms at ``(q, qd)`` (:func:`hctctrl.model._compiled_planar.planar_terms`),
    the tip's velocity and the pad's force ``F = max(0, k p + c dp/dt)``;
 2. the filter's prediction with the controller's last acceleration
    (:func:`hctctrl.sim._kalman.predict_kernel`), the sensors that are due
@@ -19,7 +19,7 @@ numbers):
    chunk's to seconds by the wall clock);
 5. the log row; the lags ``f += alpha (command - f)`` clipped; the plant's
    RK4 step (J_a^T by :func:`hctctrl.model._compiled.planar_fill`, ``tau = J_a^T
-   f_a - J_e^T f_e``, :func:`hctctrl.model._compiled.rk4_step_from`);
+   f_a - J_e^T f_e``, :func:`hctctrl.model._compiled_dynamics.rk4_step_from`);
 6. the load cells (:class:`hctctrl.sim.fault_detection.CableMonitor`) and the
    divergence guard (:class:`hctctrl.sim.hooks.DivergenceGuard`).
 
@@ -41,7 +41,9 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 from hctctrl.allocation.tick import kernel as _tick_kernel
-from hctctrl.model._compiled import planar_fill, planar_terms, rk4_step_from
+from hctctrl.model._compiled import planar_fill
+from hctctrl.model._compiled_dynamics import rk4_step_from
+from hctctrl.model._compiled_planar import planar_terms
 from hctctrl.sim._compiled import motion_force_law
 from hctctrl.sim._kalman import predict_kernel, update_kernel
 from hctctrl.sim.fast_model import ENCODERS, FORCE, POSE

@@ -38,9 +38,9 @@ class FastModel(NamedTuple):
         Generalized coordinates, actuators.
     n_v : int
         Vehicle pose coordinates (the pose sensor's entries of ``q``).
-    plant_chain, ctrl_chain : ChainRecord
+    plant_chain, ctrl_chain : PlanarChainRecord
         The plant's (true) and the controller's (nominal) chain records
-        (:mod:`hctctrl.model._records`).
+        (:mod:`hctctrl.model._compiled_records`).
     thruster_wrench, anchors, attach : numpy.ndarray
         The plant's J_a^T constants (:func:`hctctrl.model._compiled.planar_fill`).
     s : numpy.ndarray
@@ -300,7 +300,7 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         The next tick.
     """
     from hctctrl.allocation import Allocator
-    from hctctrl.model.dynamics import PlanarTermsEvaluator
+    from hctctrl.model.evaluator import TermsEvaluator
     from hctctrl.sim.actuators.base import ActuatorBank
     from hctctrl.sim.actuators.lag import FirstOrderLag
     from hctctrl.sim.controller import MotionForceController
@@ -318,8 +318,8 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         return "the frame is not the planar one"
     if type(plant) is not LightweightPlant:
         return f"the plant is {type(plant).__name__}, not the lightweight plant"
-    if not (isinstance(plant.ev, PlanarTermsEvaluator) and isinstance(
-            getattr(ctrl, "ev", None), PlanarTermsEvaluator)):
+    evs = (plant.ev, getattr(ctrl, "ev", None))
+    if not all(isinstance(ev, TermsEvaluator) and ev.n_e == 2 for ev in evs):
         return "the plant's or the controller's model is not the planar compiled one"
     if not plant.compiled_rk4:
         return f"the plant's integrator is {cfg.integrator!r}, not the compiled RK4 step"

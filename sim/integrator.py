@@ -1,9 +1,11 @@
-"""Fixed-step integrators for ``qdd = f(q, qd)``.
+"""The plant's fixed-step integrators for ``qdd = f(q, qd)``: their names and the Python one.
 
-* :func:`rk4` (default, :data:`DEFAULT_INTEGRATOR`): classical fourth order,
-  four model calls per step. On the conservative paper system (drag, current,
-  gravity and buoyancy off, no actuation) it keeps the energy to about 1e-11
-  over 100 s at 1 ms (tests/sim/test_integrator_energy.py).
+* ``"rk4"`` (default, :data:`DEFAULT_INTEGRATOR`): classical fourth order, four
+  model calls per step, all in one compiled call of the model's own RK4
+  (:meth:`hctctrl.model.evaluator.TermsEvaluator.rk4_step`, the one RK4 of the
+  package, for planar and spatial chains alike). On the conservative paper
+  system (drag, current, gravity and buoyancy off, no actuation) it keeps the
+  energy to about 1e-11 over 100 s at 1 ms (tests/sim/test_integrator_energy.py).
 * :func:`semi_implicit_euler`: ``qd += dt qdd(q, qd); q += dt qd``. First
   order, one model call per step. It is *not* symplectic here: the map is
   symplectic only for separable Hamiltonians ``T(p) + V(q)``, and M depends on
@@ -39,34 +41,9 @@ def semi_implicit_euler(
     return q + dt * qd_new, qd_new
 
 
-def rk4(acc: Accel, q: np.ndarray, qd: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """One classical Runge-Kutta step of ``dt`` [s].
-
-    Parameters
-    ----------
-    acc : Accel
-        Acceleration function ``acc(q, qd) -> qdd`` [m/s^2, rad/s^2].
-    q : np.ndarray
-        Configuration (n_q,) [m, rad].
-    qd : np.ndarray
-        Generalized velocity (n_q,) [m/s, rad/s].
-    dt : float
-        Time step [s].
-    """
-    k1q, k1v = qd, acc(q, qd)
-    k2q, k2v = qd + 0.5 * dt * k1v, acc(q + 0.5 * dt * k1q, qd + 0.5 * dt * k1v)
-    k3q, k3v = qd + 0.5 * dt * k2v, acc(q + 0.5 * dt * k2q, qd + 0.5 * dt * k2v)
-    k4q, k4v = qd + dt * k3v, acc(q + dt * k3q, qd + dt * k3v)
-    return (
-        q + dt / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q),
-        qd + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
-    )
-
-
 DEFAULT_INTEGRATOR = "rk4"
 """The integrator a run uses unless told otherwise (passes the energy test)."""
 
-INTEGRATORS: dict[str, Callable[..., tuple[np.ndarray, np.ndarray]]] = {
-    "semi_implicit_euler": semi_implicit_euler,
-    "rk4": rk4,
-}
+INTEGRATORS: tuple[str, ...] = ("rk4", "semi_implicit_euler")
+"""The integrators a plant accepts: ``rk4`` is the model's compiled step, the other
+:func:`semi_implicit_euler` on the evaluator's accelerations."""

@@ -2,7 +2,8 @@
 
 The inputs of the batched capability (:mod:`hctctrl.capability.batch`). For a
 planar system one compiled loop calls the model's own kernels
-(:func:`hctctrl.model._compiled.planar_fill` and ``planar_terms``, the ones the
+(:func:`hctctrl.model._compiled.planar_fill` and
+:func:`hctctrl.model._compiled_dynamics.terms`, the ones the
 control loop uses) per configuration, about 5 us a point on the paper's
 system instead of about 100 us through the validated methods. Spatial systems
 go through :meth:`HCTSystem.actuation_matrix`, ``end_effector_jacobian`` and
@@ -46,9 +47,9 @@ def _planar_kernel() -> Any:
     if _KERNEL is None:
         import numba as nb
 
-        from hctctrl.model import _compiled
+        from hctctrl.model import _compiled, _compiled_dynamics
 
-        fill, terms = _compiled.planar_fill, _compiled.planar_terms
+        fill, terms = _compiled.planar_fill, _compiled_dynamics.terms
 
         @nb.njit(cache=True, nogil=True)
         def planar_batch(chain, qs, tw, anchors, attach, jat, je, h):  # pragma: no cover
@@ -109,7 +110,7 @@ def batch_setup(system: HCTSystem, qs: Any) -> BatchSetup:
     if system.planar:
         act.fill_constant(jat[0])
         jat[1:] = jat[0]
-        chain = system.dynamics_evaluator().chain_data
+        chain = system.dynamics_evaluator().record
         i, code = _planar_kernel()(chain, q, np.ascontiguousarray(act.thruster_wrench),
                                    np.ascontiguousarray(act.anchors),
                                    np.ascontiguousarray(act.attachments), jat, je, h)

@@ -19,9 +19,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 #: The kernels every ``simulate`` compiles first: (module under hctctrl/, function). The
-#: allocator's tick and the dynamics (planar or spatial: one of the two is enough).
+#: allocator's tick and the dynamics' RK4 step (planar or spatial: one kernel, any chain type).
 ALLOCATOR_TICK = ("allocation/_tick.py", "tick")
-DYNAMICS = (("model/_compiled.py", "planar_terms"), ("model/_spatial_compiled.py", "forward"))
+DYNAMICS = (("model/_compiled_dynamics.py", "rk4_step_from"),)
 
 #: The line of a cold first run.
 COMPILING = ("compiling the control kernels, first run only, about a minute (numba caches "

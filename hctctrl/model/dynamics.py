@@ -40,7 +40,6 @@ from typing import Any
 import numpy as np
 
 from hctctrl._validation import FloatArray
-from hctctrl.exceptions import ModelError
 from hctctrl.model.added_mass import ellipsoid_added_mass
 from hctctrl.model.description import Body, SystemDescription
 from hctctrl.model.kinematics import S2, PlanarChain
@@ -104,10 +103,56 @@ class PlanarDynamics:
         The kinematic chain of the system.
     """
 
+    n_e = 2
+    """End-effector dimension (x, z)."""
+
     def __init__(self, desc: SystemDescription, chain: PlanarChain) -> None:
         self.chain = chain
+        self.n_q = chain.n_q
         self.t = _BodyTable(desc, planar=True)
         self.local = np.concatenate([self.t.com, self.t.cob])
+        self._chain_data: Any = None
+
+    @property
+    def chain_data(self) -> Any:
+        """The :class:`hctctrl.model._compiled_planar.PlanarChainData` the kernels read.
+
+        Built once (it imports numba). The ``2n + 1`` model points are the
+        COMs, the COBs and the tip, as complex numbers ``x + i z`` in their
+        body frame.
+        """
+        if self._chain_data is None:
+            from hctctrl.model._compiled_planar import PlanarChainData  # lazy: numba
+
+            ch, t = self.chain, self.t
+            n = t.n
+            ids = np.concatenate([np.arange(n), np.arange(n), [n - 1]])  # COMs, COBs, tip
+            loc = np.concatenate([t.com, t.cob, [[ch.lengths[-1], 0.0]]])
+            a = np.ascontiguousarray(ch.angle_coeff, dtype=float)  # (n, nq)
+
+            def arr(x: object) -> FloatArray:
+                return np.ascontiguousarray(x, dtype=float)
+
+            self._chain_data = PlanarChainData(
+                mount=arr([ch.mount[0], ch.mount[1], ch.mount_angle]),
+                current=np.array(t.current[:2], dtype=float),
+                lengths=arr(ch.lengths),
+                link_joint=np.array(ch.link_joint, dtype=np.int64),
+                joint_offsets=arr(ch.offsets),
+                local=np.ascontiguousarray(loc[:, 0] + 1j * loc[:, 1]),
+                mask=arr(ch.affects[ids]),
+                angle_coeff=a,
+                m_rot=arr((a.T * (t.inertia + t.added[:, 2])) @ a),
+                mass=arr(t.mass),
+                added_x=arr(t.added[:, 0]),
+                added_z=arr(t.added[:, 1]),
+                drag_u=arr(t.damping[:, 0]),
+                drag_w=arr(t.damping[:, 1]),
+                drag_rot=arr(t.damping[:, 2]),
+                weight=arr(t.weight),
+                buoyancy=arr(t.buoyancy),
+            )
+        return self._chain_data
 
     def _geometry(self, q: FloatArray, hessian: bool):
         ch = self.chain
@@ -340,212 +385,3 @@ class PlanarDynamics:
         """
         mm, cqd, d, r = self.terms(q, qd)
         return mm @ qdd + cqd + d + r
-
-
-class EvaluatorSteps:
-    """The compiled RK4 step and forward dynamics shared by the planar and spatial evaluators.
-
-    A subclass sets ``nq``, ``chain_data`` (its kernels' chain constants, a
-    named tuple), ``record`` (the same arrays as one numba struct, what the
-    kernels are passed: :mod:`hctctrl.model._records`), ``_rk4``, ``_rk4_from``
-    and ``_forward`` (its compiled kernels) in its constructor.
-    """
-
-    nq: int
-    chain_data: Any
-    record: Any
-    _rk4: Any
-    _rk4_from: Any
-    _forward: Any
-
-    def rk4_step(self, q: FloatArray, qd: FloatArray, tau: FloatArray,
-                 dt: float) -> tuple[FloatArray, FloatArray]:
-        """One RK4 step of eq. (2) in one compiled call; ``tau`` held over the step.
-
-        Parameters
-        ----------
-        q, qd : numpy.ndarray
-            State at the start of the step (n_q,).
-        tau : numpy.ndarray
-            Generalized input ``J_a^T f_a - J_e^T f_e`` (n_q,) [N, N m], a
-            zero-order hold over the step like the actuator commands.
-        dt : float
-            Step [s].
-
-        Returns
-        -------
-        tuple of numpy.ndarray
-            ``(q, qd)`` at the end of the step (new arrays).
-        """
-        q_out, qd_out = np.empty(self.nq), np.empty(self.nq)
-        if not self._rk4(self.record, q, qd, tau, dt, q_out, qd_out):
-            raise ModelError("the mass matrix is not positive definite at this state; "
-                             "check the body masses and added masses of the description")
-        return q_out, qd_out
-
-    def rk4_step_from(self, q: FloatArray, qd: FloatArray, tau: FloatArray, dt: float,
-                      terms: tuple) -> tuple[FloatArray, FloatArray]:
-        """:meth:`rk4_step` reusing ``terms = evaluate(q, qd)`` for the first stage.
-
-        The same numbers as :meth:`rk4_step` (the first stage evaluates
-        exactly these terms), one model evaluation fewer: a simulator that
-        evaluated the start state for the tip and the contact passes it on.
-
-        Parameters
-        ----------
-        q, qd, tau, dt
-            As :meth:`rk4_step`.
-        terms : tuple
-            :meth:`evaluate` at ``(q, qd)`` with the current of this step.
-        """
-        q_out, qd_out = np.empty(self.nq), np.empty(self.nq)
-        if not self._rk4_from(self.record, q, qd, tau, dt, terms[0], terms[1], q_out,
-                              qd_out):
-            raise ModelError("the mass matrix is not positive definite at this state; "
-                             "check the body masses and added masses of the description")
-        return q_out, qd_out
-
-    def acceleration(self, terms: tuple, jat: FloatArray, f_a: FloatArray,
-                     f_e: FloatArray) -> FloatArray:
-        """``qdd`` from eq. (2) with the terms of :meth:`evaluate` (one compiled call).
-
-        Parameters
-        ----------
-        terms : tuple
-            ``evaluate(q, qd)`` at the same state.
-        jat : numpy.ndarray
-            J_a^T(q) (n_q, n_a).
-        f_a : numpy.ndarray
-            Applied actuator forces (n_a,) [N, N m].
-        f_e : numpy.ndarray
-            Force the end-effector applies to the environment (n_e,) [N].
-        """
-        mm, nonlin, _, j_e, _ = terms
-        qdd = np.empty(self.nq)
-        if not self._forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):
-            raise ModelError("the mass matrix is not positive definite at this state; "
-                             "check the body masses and added masses of the description")
-        return qdd
-
-
-class PlanarTermsEvaluator(EvaluatorSteps):
-    """Fast ``(M, n, x_e, J_e, Jdot_e qd)``, ``n = C qd + D + Q``, for simulators and controllers.
-
-    Same model as :class:`PlanarDynamics`, organised for speed: planar vectors
-    are complex numbers ``x + i z`` (a body-frame vector ``b`` is ``e^{-i phi} b``
-    in the world; ``S r = -i r``) and no Hessian is formed. With ``v = J qd``
-    the velocity of a point and ``a = Jdot qd`` its bias acceleration (for a
-    planar chain ``a = -sum_s omega_s^2 w_s`` over the world segment vectors
-    from the vehicle origin to the point), Lagrange's equations give
-
-    * point masses: ``C qd = sum m J_c^T a_c``;
-    * added mass ``K = R diag(A_x, A_z) R^T`` at the COB, body-frame velocity
-      relative to the water ``(nu_u, nu_w)`` (Fossen's ``nu_r``):
-      ``J_b^T (K a_b + omega (A_z - A_x)(nu_w u + nu_u w))
-      - a_b (A_z - A_x) nu_u nu_w`` (the last term is the Munk moment);
-    * rotational inertia: constant, no Coriolis term.
-
-    The arithmetic runs in one compiled call
-    (:func:`hctctrl.model._compiled.planar_terms`, about 3 us for the paper's
-    system) on the system's constants gathered once in a
-    :class:`hctctrl.model._compiled.ChainData`, compiled or loaded from
-    numba's cache when the evaluator is built. The tests check the result
-    against the Christoffel symbols of :class:`PlanarDynamics` on the paper's
-    system and on random chains.
-
-    Parameters
-    ----------
-    dyn : PlanarDynamics
-        The planar dynamics the evaluator wraps.
-    """
-
-    def __init__(self, dyn: PlanarDynamics) -> None:
-        from hctctrl.model import _compiled, _records  # lazy: numba only when a loop needs it
-
-        ch, t = dyn.chain, dyn.t
-        self.t = t
-        n, nq = t.n, ch.n_q
-        self.n, self.nq = n, nq
-        ids = np.concatenate([np.arange(n), np.arange(n), [n - 1]])  # COMs, COBs, tip
-        loc = np.concatenate([t.com, t.cob, [[ch.lengths[-1], 0.0]]])
-        a = np.ascontiguousarray(ch.angle_coeff, dtype=float)  # (n, nq)
-
-        def arr(x: object) -> FloatArray:
-            return np.ascontiguousarray(x, dtype=float)
-
-        self.chain_data = _compiled.ChainData(
-            mount=arr([ch.mount[0], ch.mount[1], ch.mount_angle]),
-            current=np.array(t.current[:2], dtype=float),  # a copy: settable per evaluator
-            lengths=arr(ch.lengths),
-            link_joint=np.array(ch.link_joint, dtype=np.int64),
-            joint_offsets=arr(ch.offsets),
-            local=np.ascontiguousarray(loc[:, 0] + 1j * loc[:, 1]),
-            mask=arr(ch.affects[ids]),
-            angle_coeff=a,
-            m_rot=arr((a.T * (t.inertia + t.added[:, 2])) @ a),
-            mass=arr(t.mass),
-            added_x=arr(t.added[:, 0]),
-            added_z=arr(t.added[:, 1]),
-            drag_u=arr(t.damping[:, 0]),
-            drag_w=arr(t.damping[:, 1]),
-            drag_rot=arr(t.damping[:, 2]),
-            weight=arr(t.weight),
-            buoyancy=arr(t.buoyancy),
-        )
-        self.record = _records.planar_record(self.chain_data)  # the kernels' argument
-        self._dummy_m = np.zeros((0, 0))
-        self._dummy_v = np.zeros(0)
-        self._kernel = _compiled.planar_terms
-        self._forward = _compiled.forward_dynamics
-        self._rk4 = _compiled.rk4_step
-        self._rk4_from = _compiled.rk4_step_from
-        # compile (or load from numba's cache) now, not in the caller's loop
-        zero = np.zeros(nq)
-        terms = self.evaluate(zero, zero)
-        self.end_effector(zero, zero)
-        self._forward(terms[0], terms[1], np.zeros((nq, 1)), np.zeros(1), terms[3],
-                      np.zeros(2), np.empty(nq))
-        self._rk4(self.record, zero, zero, zero, 1e-3, np.empty(nq), np.empty(nq))
-        self.rk4_step_from(zero, zero, zero, 1e-3, terms)
-
-    @property
-    def current(self) -> tuple[float, float]:
-        """Water current (x, z) in the world frame [m/s] (settable: a varying current)."""
-        cur = self.chain_data.current
-        return float(cur[0]), float(cur[1])
-
-    @current.setter
-    def current(self, value: tuple[float, float]) -> None:
-        cur = self.chain_data.current
-        cur[0], cur[1] = float(value[0]), float(value[1])
-
-    def end_effector(self, q: FloatArray, qd: FloatArray):
-        """``(x_e, J_e, Jdot_e qd)`` only (no validation).
-
-        Parameters
-        ----------
-        q : FloatArray
-            Configuration (n_q,) [m, rad].
-        qd : FloatArray
-            Generalized velocity (n_q,) [m/s, rad/s].
-        """
-        x_e, j_e, jd = np.empty(2), np.empty((2, self.nq)), np.empty(2)
-        self._kernel(self.record, q, qd, False, self._dummy_m, self._dummy_v, x_e, j_e, jd)
-        return x_e, j_e, jd
-
-    def evaluate(self, q: FloatArray, qd: FloatArray):
-        """``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` at ``(q, qd)`` (no validation; new arrays).
-
-        Parameters
-        ----------
-        q : FloatArray
-            Configuration (n_q,) [m, rad].
-        qd : FloatArray
-            Generalized velocity (n_q,) [m/s, rad/s].
-        """
-        nq = self.nq
-        mm, nonlin = np.empty((nq, nq)), np.empty(nq)
-        x_e, j_e, jd = np.empty(2), np.empty((2, nq)), np.empty(2)
-        self._kernel(self.record, q, qd, True, mm, nonlin, x_e, j_e, jd)
-        return mm, nonlin, x_e, j_e, jd
-

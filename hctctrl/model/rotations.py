@@ -2,7 +2,7 @@
 
 Every function is plain Python in the subset numba compiles (``math`` scalars,
 ``np.empty`` filled element by element), so the numpy kinematics call them
-directly and :mod:`hctctrl.model._compiled` / :mod:`hctctrl.model._spatial_compiled`
+directly and :mod:`hctctrl.model._compiled` / :mod:`hctctrl.model._compiled_rnea`
 compile the very same source with ``numba.njit``; there is no second copy of
 the formulas. Importing this module does not import numba.
 

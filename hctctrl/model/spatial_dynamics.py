@@ -38,7 +38,7 @@ with ``V`` the gravity-buoyancy potential. (In generalized coordinates this is
 the planar model's ``C_A(q, qd_r) qd_r`` with ``qd_r = qd - (zeta, 0, ...)``:
 the vehicle's body Jacobian does not depend on its position.)
 
-Algorithms (compiled, :mod:`hctctrl.model._spatial_compiled`): M by the
+Algorithms (compiled, :mod:`hctctrl.model._compiled_rnea`): M by the
 composite-rigid-body algorithm, ``M qdd + C qd + D + Q`` by recursive
 Newton-Euler (the vehicle is a 6-DOF root "joint" with motion subspace
 ``blockdiag(R^T, T)``); ``C(q, qd)`` as a matrix from the quadratic form
@@ -109,6 +109,9 @@ class SpatialDynamics:
         Its kinematics (for the potential energy and the chain layout).
     """
 
+    n_e = 3
+    """End-effector dimension (x, y, z)."""
+
     def __init__(self, desc: SystemDescription, chain: SpatialChain) -> None:
         self.chain = chain
         bodies: list[Body] = [desc.vehicle, *desc.links]
@@ -159,18 +162,18 @@ class SpatialDynamics:
     # ----------------------------------------------------------- compiled part
     def _k(self) -> Any:
         if self._kernels is None:
-            from hctctrl.model import _spatial_compiled  # lazy: numba only when needed
+            from hctctrl.model import _compiled_rnea  # lazy: numba only when needed
 
-            self._chain_data = _spatial_compiled.ChainData(
+            self._chain_data = _compiled_rnea.SpatialChainData(
                 **{k: np.ascontiguousarray(v) for k, v in self._data.items()},
                 tip_length=self._tip,
             )
-            self._kernels = _spatial_compiled
+            self._kernels = _compiled_rnea
         return self._kernels
 
     @property
     def chain_data(self) -> Any:
-        """The :class:`hctctrl.model._spatial_compiled.ChainData` the kernels read."""
+        """The :class:`hctctrl.model._compiled_rnea.SpatialChainData` the kernels read."""
         self._k()
         return self._chain_data
 

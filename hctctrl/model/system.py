@@ -11,10 +11,10 @@ from hctctrl._validation import FloatArray, a_type, as_vector, short_repr
 from hctctrl.exceptions import ModelError
 from hctctrl.model.actuation import ActuationModel
 from hctctrl.model.description import SystemDescription
-from hctctrl.model.dynamics import PlanarDynamics, PlanarTermsEvaluator
+from hctctrl.model.dynamics import PlanarDynamics
+from hctctrl.model.evaluator import TermsEvaluator
 from hctctrl.model.kinematics import PlanarChain, SpatialChain
 from hctctrl.model.spatial_dynamics import SpatialDynamics
-from hctctrl.model.spatial_evaluator import SpatialTermsEvaluator
 from hctctrl.model.toml_io import read_description, write_description
 
 #: How far inside a joint's position limits a posture search stays [rad] (about 3 degrees).
@@ -427,16 +427,14 @@ class HCTSystem:
         """
         return self.dynamics.restoring(self.check_q(q))
 
-    def dynamics_evaluator(self) -> PlanarTermsEvaluator | SpatialTermsEvaluator:
+    def dynamics_evaluator(self) -> TermsEvaluator:
         """A fast evaluator of ``(M, C qd + D + Q, x_e, J_e, Jdot_e qd)`` (no validation).
 
         For simulators and controllers that call the model every tick; same
-        model as :meth:`dynamics_terms`. Planar: :class:`PlanarTermsEvaluator`;
-        spatial: :class:`~hctctrl.model.spatial_evaluator.SpatialTermsEvaluator`.
+        model as :meth:`dynamics_terms`, planar or spatial
+        (:class:`~hctctrl.model.evaluator.TermsEvaluator`, ``n_e`` 2 or 3).
         """
-        if self._sdyn is not None:
-            return SpatialTermsEvaluator(self._sdyn)
-        return PlanarTermsEvaluator(self._planar("dynamics_evaluator"))
+        return TermsEvaluator(self.dynamics)
 
     def potential_energy(self, q: Any) -> float:
         """Gravity-buoyancy potential [J] with Q = dV/dq.

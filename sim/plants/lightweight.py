@@ -14,12 +14,10 @@ from collections.abc import Callable
 import numpy as np
 
 from hctctrl.exceptions import ConfigurationError
-from hctctrl.model.dynamics import PlanarTermsEvaluator
-from hctctrl.model.spatial_evaluator import SpatialTermsEvaluator
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.environment import CurrentParams, MovingContact, current_at
 from hctctrl.sim.frames import PLANAR, TaskFrame
-from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
+from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS, semi_implicit_euler
 from hctctrl.sim.joint_limits import JointStops
 from hctctrl.sim.plants.base import PlantState
 
@@ -36,11 +34,11 @@ class LightweightPlant:
     current : CurrentParams
         Optional slow variation of the description's sea current.
     integrator : str
-        A key of :data:`hctctrl.sim.integrator.INTEGRATORS`. ``"rk4"`` runs the four
-        stages in one compiled call (:meth:`hctctrl.model.dynamics.PlanarTermsEvaluator.rk4_step`,
-        spatial :meth:`hctctrl.model.spatial_evaluator.SpatialTermsEvaluator.rk4_step`),
+        One of :data:`hctctrl.sim.integrator.INTEGRATORS`. ``"rk4"`` runs the four
+        stages in one compiled call (:meth:`hctctrl.model.evaluator.TermsEvaluator.rk4_step`),
         with the actuator and contact forces held over the step (a zero-order
-        hold, like the commands); the others call the model once per stage.
+        hold, like the commands); ``"semi_implicit_euler"`` calls the model once
+        per step (:func:`hctctrl.sim.integrator.semi_implicit_euler`).
     frame : TaskFrame
         Task direction of the contact force.
     current_schedule : callable, optional
@@ -63,10 +61,8 @@ class LightweightPlant:
         self.contact = contact
         self.current_params = current
         self.base_current = np.array(system.description.environment.current, dtype=float)
-        self.step_fn = INTEGRATORS[integrator]
         # RK4 in one compiled call (planar and spatial evaluators)
-        self.compiled_rk4 = integrator == "rk4" and isinstance(
-            self.ev, (PlanarTermsEvaluator, SpatialTermsEvaluator))
+        self.compiled_rk4 = integrator == "rk4"
         self.current_schedule = current_schedule
         self._tau = np.zeros(system.n_q)
         # J_a^T: the constant entries once; also compiles the kernel before the loop
@@ -143,8 +139,7 @@ class LightweightPlant:
             self._cache = None
             self._state = None
         self.f_applied = applied
-        if self.compiled_rk4 and isinstance(self.ev, (PlanarTermsEvaluator,
-                                                      SpatialTermsEvaluator)):
+        if self.compiled_rk4:
             st = self.state()  # contact force at the start of the step
             terms = self._cache[2]  # type: ignore[index] # evaluate(q, qd), this step's water
             self.system.actuation_matrix_into(self.q, self._jat)
@@ -153,7 +148,7 @@ class LightweightPlant:
             # RK4, its first stage from the terms state() evaluated (the same numbers)
             self.q, self.qd = self.ev.rk4_step_from(self.q, self.qd, self._tau, dt, terms)
         else:
-            self.q, self.qd = self.step_fn(self._acc, self.q, self.qd, dt)
+            self.q, self.qd = semi_implicit_euler(self._acc, self.q, self.qd, dt)
         if self._stops.active:
             self._stops.apply(self.q, self.qd)
         self._cache = None

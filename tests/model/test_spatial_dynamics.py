@@ -433,3 +433,48 @@ def test_compiled_rk4_step_matches_python_rk4(spatial, rng):
     qd_ref = qd + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     q1, qd1 = ev.rk4_step(q, qd, tau, dt)
     assert np.allclose(q1, q_ref, atol=1e-13) and np.allclose(qd1, qd_ref, atol=1e-10)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_compiled_spatial_kernels_restricted_to_the_plane_are_the_planar_ones(seed):
+    """The evaluator and the RK4 step on the embedded paper system equal the planar ones.
+
+    The planar kernel (closed-form Lagrangian in complex numbers) and the
+    spatial one (CRBA and Newton-Euler in body coordinates) share only the
+    generic RK4 and the Cholesky solve; on x-z states, in a current, they must
+    give the same M, C qd + D + Q, tip, J_e, Jdot_e qd, step and ``qdd``.
+    """
+    rng = np.random.default_rng(seed)
+    desc = models.paper_planar_description()
+    planar, spatial = HCTSystem(desc), HCTSystem(embed_planar(desc))
+    ev_p, ev_s = planar.dynamics_evaluator(), spatial.dynamics_evaluator()
+    assert (ev_p.n_e, ev_s.n_e) == (2, 3)
+    cur = 0.4 * rng.standard_normal(2)
+    ev_p.current = tuple(cur)
+    ev_s.current = (cur[0], 0.0, cur[1])
+    xz = [0, 2]
+    for _ in range(5):
+        qp, qdp = random_q(planar, rng), rng.normal(size=5)
+        q, qd = _lift(qp), _lift(qdp)
+        mm_p, n_p, x_p, j_p, jd_p = ev_p.evaluate(qp, qdp)
+        mm_s, n_s, x_s, j_s, jd_s = ev_s.evaluate(q, qd)
+        scale = max(1.0, np.abs(n_p).max())
+        assert np.allclose(mm_s[np.ix_(PLANE, PLANE)], mm_p, rtol=1e-10, atol=1e-9)
+        assert np.allclose(n_s[PLANE], n_p, rtol=1e-10, atol=1e-9 * scale)
+        assert np.allclose(n_s[[1, 3, 5]], 0.0, atol=1e-9 * scale)  # no force out of the plane
+        assert np.allclose(x_s[xz], x_p, atol=1e-12) and abs(x_s[1]) < 1e-12
+        assert np.allclose(j_s[np.ix_(xz, PLANE)], j_p, atol=1e-12)
+        assert np.allclose(jd_s[xz], jd_p, atol=1e-10)
+        tau_p = 30.0 * rng.normal(size=5)
+        q1p, qd1p = ev_p.rk4_step(qp, qdp, tau_p, 1e-3)
+        q1, qd1 = ev_s.rk4_step(q, qd, _lift(tau_p), 1e-3)
+        assert np.allclose(q1[PLANE], q1p, rtol=0, atol=1e-13)
+        assert np.allclose(qd1[PLANE], qd1p, rtol=0, atol=1e-10)
+        assert np.allclose(qd1[[1, 3, 5]], 0.0, atol=1e-10)
+        f_a = rng.uniform(*planar.actuator_bounds())
+        f_e = rng.uniform(-100, 100, 2)
+        a_p = ev_p.acceleration((mm_p, n_p, x_p, j_p, jd_p), planar.actuation_matrix(qp), f_a,
+                                f_e)
+        a_s = ev_s.acceleration((mm_s, n_s, x_s, j_s, jd_s), spatial.actuation_matrix(q), f_a,
+                                np.array([f_e[0], 0.0, f_e[1]]))
+        assert np.allclose(a_s[PLANE], a_p, rtol=1e-9, atol=1e-9)

@@ -9,7 +9,7 @@ import pytest
 
 from hctctrl import models
 from hctctrl.model.system import HCTSystem
-from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
+from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS, semi_implicit_euler
 
 
 def _conservative() -> HCTSystem:
@@ -38,29 +38,20 @@ def _relative_drift(name: str, duration: float = 100.0, dt: float = 1e-3) -> flo
     q = system.default_configuration().copy()
     qd = np.array([0.3, -0.2, 0.5, 1.0, -1.5])
     e0 = energy(q, qd)
-    step = INTEGRATORS[name]
+    tau = np.zeros(system.n_q)
     for _ in range(int(round(duration / dt))):
-        q, qd = step(acc, q, qd, dt)
+        if name == "rk4":  # the plant's step: the model's compiled RK4
+            q, qd = ev.rk4_step(q, qd, tau, dt)
+        else:
+            q, qd = semi_implicit_euler(acc, q, qd, dt)
     assert np.linalg.norm(qd[2:]) > 0.1  # it kept turning
     return (energy(q, qd) - e0) / e0
 
 
 def test_default_integrator_keeps_energy_within_a_tenth_of_a_percent():
-    """Default integrator, default step (1 ms), 100 s: |dE / E| <= 0.1 %.
-
-    Both the Python step of :data:`INTEGRATORS` and the compiled
-    ``rk4_step`` the plant uses for RK4.
-    """
+    """Default integrator (the plant's compiled ``rk4_step``), 1 ms, 100 s: |dE / E| <= 0.1 %."""
     assert DEFAULT_INTEGRATOR == "rk4"
     assert abs(_relative_drift(DEFAULT_INTEGRATOR)) <= 1e-3
-    system = _conservative()
-    ev = system.dynamics_evaluator()
-    q, qd = system.default_configuration().copy(), np.array([0.3, -0.2, 0.5, 1.0, -1.5])
-    e0 = 0.5 * qd @ system.mass_matrix(q) @ qd
-    tau = np.zeros(system.n_q)
-    for _ in range(100_000):
-        q, qd = ev.rk4_step(q, qd, tau, 1e-3)
-    assert abs(0.5 * qd @ system.mass_matrix(q) @ qd - e0) <= 1e-3 * e0
 
 
 @pytest.mark.parametrize("name", sorted(INTEGRATORS))
@@ -78,26 +69,37 @@ def test_energy_drift_of_each_integrator(name):
         assert 1e-3 < abs(drift) < 0.2
 
 
-def test_compiled_rk4_step_equals_the_python_rk4(rng):
-    """``PlanarTermsEvaluator.rk4_step`` (one compiled call) against hctctrl.sim.integrator.rk4."""
-    from hctctrl import models
-    from hctctrl.sim.integrator import rk4
+@pytest.mark.parametrize("name", ["paper_planar", "spatial_example"])
+def test_compiled_rk4_step_is_rk4_written_out(rng, name):
+    """The one compiled RK4 (any chain type) equals RK4 written out on ``evaluate``'s terms.
 
-    system = models.paper_planar()
+    In a current, with a random held input: the four stages' accelerations
+    ``M^-1 (tau - (C qd + D + Q))`` and the classical weights, in numpy.
+    """
+    system = getattr(models, name)()
     ev = system.dynamics_evaluator()
-    for _ in range(5):
-        q = system.default_configuration() + 0.2 * rng.standard_normal(system.n_q)
-        qd = rng.standard_normal(system.n_q)
-        tau = 50.0 * rng.standard_normal(system.n_q)
+    ev.current = tuple(0.2 * rng.standard_normal(len(ev.current)))
+    n, dt = system.n_q, 1e-3
+    for _ in range(3):
+        q = system.default_configuration() + 0.2 * rng.standard_normal(n)
+        qd = rng.standard_normal(n)
+        tau = 50.0 * rng.standard_normal(n)
 
-        def acc(q, qd, tau=tau):
-            mm, nonlin, *_ = ev.evaluate(q, qd)
+        def acc(x, v, tau=tau):
+            mm, nonlin, *_ = ev.evaluate(x, v)
             return np.linalg.solve(mm, tau - nonlin)
 
-        expect = rk4(acc, q, qd, 1e-3)
-        got = ev.rk4_step(q, qd, tau, 1e-3)
-        assert np.allclose(got[0], expect[0], rtol=0, atol=1e-13)
-        assert np.allclose(got[1], expect[1], rtol=0, atol=1e-11)
+        k1 = acc(q, qd)
+        v2 = qd + 0.5 * dt * k1
+        k2 = acc(q + 0.5 * dt * qd, v2)
+        v3 = qd + 0.5 * dt * k2
+        k3 = acc(q + 0.5 * dt * v2, v3)
+        v4 = qd + dt * k3
+        k4 = acc(q + dt * v3, v4)
+        q1, qd1 = ev.rk4_step(q, qd, tau, dt)
+        assert np.allclose(q1, q + dt / 6 * (qd + 2 * v2 + 2 * v3 + v4), rtol=0, atol=1e-13)
+        assert np.allclose(qd1, qd + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), rtol=0, atol=1e-10)
+        assert not np.allclose(q1, q + dt * qd, rtol=0, atol=1e-9)  # it moved beyond Euler
 
 
 @pytest.mark.parametrize("name", ["paper_planar", "spatial_example"])

@@ -15,7 +15,7 @@ from hctctrl.sim.actuators.lag import ActuatorParams, lag_bank
 from hctctrl.sim.environment import ContactParams, CurrentParams, MovingContact
 from hctctrl.sim.estimator import EstimatorParams, StateEstimator
 from hctctrl.sim.frames import PLANAR
-from hctctrl.sim.integrator import rk4, semi_implicit_euler
+from hctctrl.sim.integrator import semi_implicit_euler
 from hctctrl.sim.plants.base import PlantState
 from hctctrl.sim.plants.lightweight import LightweightPlant
 from hctctrl.sim.runner import SimConfig, run
@@ -33,11 +33,14 @@ def _oscillator_error(step, dt, t_end=2.0, w=3.0):
     return abs(q[0] - np.cos(w * t_end))
 
 
-@pytest.mark.parametrize("step,order", [(semi_implicit_euler, 1.0), (rk4, 4.0)])
-def test_integrator_order_of_accuracy(step, order):
-    """Halving dt divides the error of q(t) = cos(w t) by 2^order."""
-    e1, e2 = _oscillator_error(step, 2e-3), _oscillator_error(step, 1e-3)
-    assert np.log2(e1 / e2) == pytest.approx(order, abs=0.2)
+def test_semi_implicit_euler_order_of_accuracy():
+    """Halving dt halves the error of q(t) = cos(w t): first order.
+
+    RK4's order is tested on the model's compiled step (tests/sim/test_integrator_energy.py).
+    """
+    e1 = _oscillator_error(semi_implicit_euler, 2e-3)
+    e2 = _oscillator_error(semi_implicit_euler, 1e-3)
+    assert np.log2(e1 / e2) == pytest.approx(1.0, abs=0.2)
 
 
 def test_plant_at_rest_holding_the_static_bias_stays_at_rest():
@@ -152,14 +155,17 @@ import json
 import sys
 from hctctrl import models
 from hctctrl.allocation import _compiled as alloc_kernels
+from hctctrl.allocation import _tick as tick_kernels
 from hctctrl.model import _compiled as model_kernels
+from hctctrl.model import _compiled_dynamics as dynamics_kernels
 from hctctrl.sim import _compiled as sim_kernels
 from hctctrl.sim import _kalman as kalman_kernels
 from hctctrl.sim import runner
 from hctctrl.sim.actuators import _kernels as actuator_kernels
 
 kernels = {f"{m.__name__}.{n}": getattr(m, n)
-           for m in (model_kernels, alloc_kernels, sim_kernels, kalman_kernels, actuator_kernels)
+           for m in (model_kernels, dynamics_kernels, alloc_kernels, tick_kernels, sim_kernels,
+                     kalman_kernels, actuator_kernels)
            for n in dir(m) if hasattr(getattr(m, n), "signatures")}
 seen = {}
 
@@ -198,5 +204,6 @@ def test_no_kernel_compiles_inside_the_timed_loop(label, models_):
     assert len(counts) >= 8
     grew = {k: v for k, v in counts.items() if v[1] != v[0]}
     assert not grew, f"compiled inside the loop (before, after): {grew}"
-    used = [k for k in counts if k.endswith((".front", ".planar_terms", ".motion_force_law"))]
+    used = [k for k in counts
+            if k.endswith(("._tick.tick_at", "._compiled_dynamics.terms", ".motion_force_law"))]
     assert len(used) == 3 and all(counts[k][0] >= 1 for k in used)  # compiled before the loop

@@ -1,7 +1,9 @@
 """Compiled (numba) recursive dynamics of a spatial vehicle carrying a serial arm.
 
-The algorithms of :mod:`hctctrl.model.spatial_dynamics` (whose docstring states
-the model): a recursive Newton-Euler pass for the bias (:func:`rnea`) and the
+The spatial specialisation of :func:`hctctrl.model._compiled_dynamics.chain_terms`
+(the planar chain's is :mod:`hctctrl.model._compiled_planar`). The algorithms
+of :mod:`hctctrl.model.spatial_dynamics` (whose docstring states the model): a
+recursive Newton-Euler pass for the bias (:func:`rnea`) and the
 composite-rigid-body algorithm for the mass matrix (:func:`crba`), both in
 body coordinates with spatial vectors ordered ``(linear, angular)``.
 
@@ -26,7 +28,6 @@ import numba as nb
 import numpy as np
 
 from hctctrl.model import rotations
-from hctctrl.model._compiled import acceleration_from_terms, solve_spd
 
 rpy_matrix = nb.njit(cache=True, nogil=True)(rotations.rpy_matrix)
 euler_rate_matrix = nb.njit(cache=True, nogil=True)(rotations.euler_rate_matrix)
@@ -34,7 +35,7 @@ euler_rate_bias = nb.njit(cache=True, nogil=True)(rotations.euler_rate_bias)
 axis_angle = nb.njit(cache=True, nogil=True)(rotations.axis_angle)
 
 
-class ChainData(NamedTuple):
+class SpatialChainData(NamedTuple):
     """Per-body constants of a spatial chain, body 0 the vehicle (arrays, SI units).
 
     Attributes
@@ -382,7 +383,7 @@ def crba(c, q, mm):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, nogil=True)
-def terms(c, q, qd, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - compiled
+def spatial_terms(c, q, qd, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - compiled
     """``M``, ``C qd + D + Q``, ``x_e``, ``J_e``, ``Jdot_e qd`` of a spatial chain, in place.
 
     The tip is ``(L, 0, 0)`` on the last body; its velocity is ``R (v + w x r)``,
@@ -434,77 +435,7 @@ def terms(c, q, qd, full, mm, nonlin, x_e, j_e, jd_qd):  # pragma: no cover - co
 
 
 @nb.njit(cache=True, nogil=True)
-def forward(mm, nonlin, jat, f_a, j_e, f_e, qdd):  # pragma: no cover - compiled
-    """Eq. (2) solved for ``qdd``: ``M qdd = J_a^T f_a - (C qd + D + Q) - J_e^T f_e``, in place.
-
-    Returns False if M is not positive definite (``qdd`` then undefined).
-    """
-    n = mm.shape[0]
-    rhs = np.empty(n)
-    fe = np.empty(n)
-    _mv(jat, f_a, rhs)
-    _mtv(j_e, f_e, fe)
-    for i in range(n):
-        rhs[i] -= nonlin[i] + fe[i]
-    return solve_spd(mm, rhs, qdd)
-
-
-@nb.njit(cache=True, nogil=True)
-def _accel(c, q, qd, tau, qdd):  # pragma: no cover - compiled
-    """``qdd`` of ``M qdd + C qd + D + Q = tau`` at ``(q, qd)``; False if M is not SPD."""
-    n = q.shape[0]
-    mm, rhs = np.empty((n, n)), np.empty(n)
+def spatial_inertia_bias(c, q, qd, mm, nonlin):  # pragma: no cover - compiled
+    """``M`` (CRBA) and ``C qd + D + Q`` (Newton-Euler, relative velocity) only, in place."""
     crba(c, q, mm)
-    rnea(c, q, qd, np.zeros(n), 1.0, 1.0, 1.0, True, rhs)
-    for i in range(n):
-        rhs[i] = tau[i] - rhs[i]
-    return solve_spd(mm, rhs, qdd)
-
-
-@nb.njit(cache=True, nogil=True)
-def rk4_step(c, q, qd, tau, dt, q_out, qd_out):  # pragma: no cover - compiled
-    """One classical RK4 step of eq. (2) with ``tau = J_a^T f_a - J_e^T f_e`` held over it.
-
-    The spatial counterpart of :func:`hctctrl.model._compiled.rk4_step`;
-    returns False if M is not positive definite at a stage.
-    """
-    k1 = np.empty(q.shape[0])
-    if not _accel(c, q, qd, tau, k1):
-        return False
-    return _rk4_stages(c, q, qd, tau, dt, k1, q_out, qd_out)
-
-
-@nb.njit(cache=True, nogil=True)
-def rk4_step_from(c, q, qd, tau, dt, mm0, nonlin0, q_out, qd_out):  # pragma: no cover - compiled
-    """:func:`rk4_step` with the first stage's ``M`` and ``C qd + D + Q`` at ``(q, qd)`` given.
-
-    The same numbers as :func:`rk4_step` when ``mm0, nonlin0`` are
-    :func:`terms` at ``(q, qd)`` (CRBA and RNEA, as :func:`_accel`).
-    """
-    k1 = np.empty(q.shape[0])
-    if not acceleration_from_terms(mm0, nonlin0, tau, k1):
-        return False
-    return _rk4_stages(c, q, qd, tau, dt, k1, q_out, qd_out)
-
-
-@nb.njit(cache=True, nogil=True)
-def _rk4_stages(c, q, qd, tau, dt, k1, q_out, qd_out):  # pragma: no cover - compiled
-    """Stages 2-4 of :func:`rk4_step` and the combination, from stage 1's acceleration ``k1``."""
-    n = q.shape[0]
-    ks = np.empty((4, n))  # stage accelerations
-    vs = np.empty((4, n))  # stage velocities
-    qs = np.empty(n)
-    ks[0] = k1
-    vs[0] = qd
-    weights = (0.0, 0.5, 0.5, 1.0)
-    for s in range(1, 4):
-        h = weights[s] * dt
-        for i in range(n):
-            qs[i] = q[i] + h * vs[s - 1, i]
-            vs[s, i] = qd[i] + h * ks[s - 1, i]
-        if not _accel(c, qs, vs[s], tau, ks[s]):
-            return False
-    for i in range(n):
-        q_out[i] = q[i] + dt / 6.0 * (vs[0, i] + 2.0 * vs[1, i] + 2.0 * vs[2, i] + vs[3, i])
-        qd_out[i] = qd[i] + dt / 6.0 * (ks[0, i] + 2.0 * ks[1, i] + 2.0 * ks[2, i] + ks[3, i])
-    return True
+    rnea(c, q, qd, np.zeros(q.shape[0]), 1.0, 1.0, 1.0, True, nonlin)
