@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -11,6 +11,25 @@ from hctctrl.exceptions import ModelError
 
 _NOT_SPD = ("the mass matrix is not positive definite at this state; "
             "check the body masses and added masses of the description")
+
+
+class ChainDynamics(Protocol):
+    """What :class:`TermsEvaluator` reads of a dynamics model: the dimension is data.
+
+    :class:`~hctctrl.model.dynamics.PlanarDynamics` (``n_e = 2``) and
+    :class:`~hctctrl.model.spatial_dynamics.SpatialDynamics` (``n_e = 3``) both
+    answer it. A new chain type brings its record type
+    (:mod:`hctctrl.model._compiled_records`) and one specialisation of the
+    kernels' terms function (:mod:`hctctrl.model._compiled_dynamics`); the
+    evaluator, the RK4 step and the forward solve stay as they are.
+    """
+
+    n_q: int
+    n_e: int
+
+    @property
+    def chain_data(self) -> Any:
+        """The chain's constants, a named tuple of arrays the kernels read."""
 
 
 class TermsEvaluator:
@@ -29,11 +48,11 @@ class TermsEvaluator:
 
     Parameters
     ----------
-    dyn : PlanarDynamics or SpatialDynamics
-        The system's dynamics (its ``chain_data`` and ``n_e``).
+    dyn : ChainDynamics
+        The system's dynamics, planar or spatial (its ``chain_data``, ``n_q`` and ``n_e``).
     """
 
-    def __init__(self, dyn: Any) -> None:
+    def __init__(self, dyn: ChainDynamics) -> None:
         from hctctrl.model import _compiled_dynamics, _compiled_records  # lazy: numba
 
         data = dyn.chain_data

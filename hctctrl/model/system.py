@@ -86,12 +86,11 @@ class HCTSystem:
         self.n_a = self._act.n_a
         self.n_e = self.chain.n_p
         self.n_v = self.chain.n_v
-        self._dyn: PlanarDynamics | None = None
-        self._sdyn: SpatialDynamics | None = None
+        self._dynamics: PlanarDynamics | SpatialDynamics
         if self.planar:
-            self._dyn = PlanarDynamics(description, self.chain)  # type: ignore[arg-type]
+            self._dynamics = PlanarDynamics(description, self.chain)  # type: ignore[arg-type]
         else:
-            self._sdyn = SpatialDynamics(description, self.chain)  # type: ignore[arg-type]
+            self._dynamics = SpatialDynamics(description, self.chain)  # type: ignore[arg-type]
         d = description
         lower = [t.f_min for t in d.thrusters] + [c.f_min for c in d.cables]
         upper = [t.f_max for t in d.thrusters] + [c.f_max for c in d.cables]
@@ -362,21 +361,14 @@ class HCTSystem:
         return origins, ends
 
     # -------------------------------------------------------------- dynamics
-    def _planar(self, what: str) -> PlanarDynamics:
-        if self._dyn is None:
-            raise ModelError(
-                f"{what} is implemented for planar systems only; this system is spatial "
-                "(mass_matrix, coriolis_matrix, damping, restoring and bias work for both)"
-            )
-        return self._dyn
-
     @property
     def dynamics(self) -> PlanarDynamics | SpatialDynamics:
-        """The dynamics model: :class:`PlanarDynamics` or :class:`SpatialDynamics`."""
-        dyn = self._dyn if self._dyn is not None else self._sdyn
-        if dyn is None:  # pragma: no cover - the constructor sets one of them
-            raise ModelError("internal: no dynamics model")
-        return dyn
+        """The dynamics model: :class:`PlanarDynamics` or :class:`SpatialDynamics`.
+
+        Both answer the same methods, with ``n_e`` (2 or 3) as data; the fast
+        evaluator of :meth:`dynamics_evaluator` reads either.
+        """
+        return self._dynamics
 
     def mass_matrix(self, q: Any) -> FloatArray:
         """M(q) (n_q, n_q): rigid-body inertia plus added mass [kg, kg m, kg m^2].
