@@ -46,7 +46,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.kalman import KalmanFilter
 
 from hctctrl.sim.frames import PLANAR, TaskFrame
 
@@ -184,6 +183,8 @@ class StateEstimator:
         self.i_b = 2 * n + 1 + nd if bias is not None else -1
         nx = 2 * n + 1 + nd + (bias is not None)
         self.nx = nx
+        from filterpy.kalman import KalmanFilter  # scipy.stats with it: seconds, so not at import
+
         kf = KalmanFilter(dim_x=nx, dim_z=1)
         f = np.eye(nx)
         f[:n, n : 2 * n] = dt * np.eye(n)

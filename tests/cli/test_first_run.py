@@ -86,3 +86,16 @@ def test_the_estimate_starts_after_the_first_step(monkeypatch):
         assert bar.start_t > started + 0.04 and bar.n == 1 and bar.initial == 1
         update(1)
         assert bar.n == 2
+
+
+def test_the_checks_before_the_compile_line_do_not_import_filterpy():
+    """The option checks load no filterpy (with it scipy.stats: 10 s of 13 before the first line).
+
+    ``simulate`` checks its options with ``hctctrl.sim.config`` before it says that it
+    compiles; the Kalman filter is imported when an estimator is built.
+    """
+    code = ("import sys, hctctrl.sim.config, hctctrl.cli.simulate_cmd; "
+            "print(sorted(m for m in ('filterpy', 'scipy.stats') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]"
