@@ -107,51 +107,35 @@ def motion_force_law(q, qd, f_meas, ref, terms_mm, terms_n, x_e, j_e, jd_qd, gai
 def _solve_small_spd(m, r, y):  # pragma: no cover - compiled
     """``y = A^-1 r`` for the symmetric (n_e, n_e) ``A`` given by its upper triangle ``m``.
 
-    By the adjugate for n_e = 2 and 3 (the planar and spatial tasks: a few
-    products, no square roots), by Cholesky otherwise. ``A`` is positive
-    definite away from the arm's singularities.
+    By Cholesky, ``A = U^T U`` with ``U`` upper triangular written over ``m``
+    (no work array), then ``U^T z = r`` and ``U y = z``: the same loops for
+    every task dimension (n_e = 2 planar, 3 spatial). ``A`` is positive
+    definite away from the arm's singularities; at one the square root of a
+    non-positive pivot gives NaN (numpy error model), which the loop's guards
+    see.
     """
     ne = r.shape[0]
-    if ne == 2:
-        a00, a01, a11 = m[0, 0], m[0, 1], m[1, 1]
-        det = a00 * a11 - a01 * a01
-        y[0] = (a11 * r[0] - a01 * r[1]) / det
-        y[1] = (a00 * r[1] - a01 * r[0]) / det
-        return
-    if ne == 3:
-        m00, m01, m02, m11, m12, m22 = m[0, 0], m[0, 1], m[0, 2], m[1, 1], m[1, 2], m[2, 2]
-        c00 = m11 * m22 - m12 * m12
-        c01 = m02 * m12 - m01 * m22
-        c02 = m01 * m12 - m02 * m11
-        c11 = m00 * m22 - m02 * m02
-        c12 = m01 * m02 - m00 * m12
-        c22 = m00 * m11 - m01 * m01
-        det = m00 * c00 + m01 * c01 + m02 * c02
-        y[0] = (c00 * r[0] + c01 * r[1] + c02 * r[2]) / det
-        y[1] = (c01 * r[0] + c11 * r[1] + c12 * r[2]) / det
-        y[2] = (c02 * r[0] + c12 * r[1] + c22 * r[2]) / det
-        return
-    low = np.zeros((ne, ne))  # A = L L^T
-    for j in range(ne):
+    for j in range(ne):  # A = U^T U, U over the upper triangle of m
         s = m[j, j]
         for k in range(j):
-            s -= low[j, k] * low[j, k]
-        low[j, j] = np.sqrt(s)
+            s -= m[k, j] * m[k, j]
+        d = np.sqrt(s)
+        m[j, j] = d
         for i in range(j + 1, ne):
             s = m[j, i]
             for k in range(j):
-                s -= low[i, k] * low[j, k]
-            low[i, j] = s / low[j, j]
-    for i in range(ne):  # L z = r
+                s -= m[k, j] * m[k, i]
+            m[j, i] = s / d
+    for i in range(ne):  # U^T z = r (z in y)
         s = r[i]
         for k in range(i):
-            s -= low[i, k] * y[k]
-        y[i] = s / low[i, i]
-    for i in range(ne - 1, -1, -1):  # L^T y = z
+            s -= m[k, i] * y[k]
+        y[i] = s / m[i, i]
+    for i in range(ne - 1, -1, -1):  # U y = z
         s = y[i]
         for k in range(i + 1, ne):
-            s -= low[k, i] * y[k]
-        y[i] = s / low[i, i]
+            s -= m[i, k] * y[k]
+        y[i] = s / m[i, i]
 
 
 @nb.njit(cache=True, nogil=True)

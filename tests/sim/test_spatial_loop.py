@@ -186,12 +186,12 @@ def test_short_work_class_run_completes():
     np.testing.assert_array_equal(q0[9:], start[9:])  # the wrist kept its start angles
 
 
-def test_law_for_any_task_dimension(rng):
-    """n_e = 4 (no adjugate: the Cholesky branch) against the pseudo-inverse formula in numpy."""
+@pytest.mark.parametrize(("n", "ne"), [(5, 2), (9, 3), (8, 4), (12, 6)])
+def test_law_for_any_task_dimension(rng, n, ne):
+    """One law for every n_e (the planar 2, the spatial 3, others) against the pseudo-inverse."""
     from hctctrl.sim import _compiled
     from hctctrl.sim.controller import ControllerParams
 
-    n, ne = 8, 4
     q, qd = rng.normal(size=n), rng.normal(size=n)
     mm = rng.normal(size=(n, n))
     mm = mm @ mm.T + n * np.eye(n)
@@ -215,3 +215,19 @@ def test_law_for_any_task_dimension(rng):
     fe = np.zeros(ne)
     fe[-1] = -150.0
     assert np.allclose(f_q, mm @ qdd_ref + nonlin + j_e.T @ fe)
+
+
+@pytest.mark.parametrize("ne", [1, 2, 3, 5])
+def test_small_spd_solve_is_cholesky_of_the_upper_triangle(rng, ne):
+    """Solves A y = r from A's upper triangle only (the lower is never read); U over it."""
+    from hctctrl.sim import _compiled
+
+    b = rng.normal(size=(ne, ne))
+    a = b @ b.T + ne * np.eye(ne)
+    r = rng.normal(size=ne)
+    m = np.triu(a) + np.tril(np.full((ne, ne), np.nan), -1)  # NaN below: must not be read
+    y = np.empty(ne)
+    _compiled._solve_small_spd(m, r, y)
+    np.testing.assert_allclose(y, np.linalg.solve(a, r), rtol=1e-12, atol=1e-12)
+    u = np.triu(m)
+    np.testing.assert_allclose(u.T @ u, a, rtol=1e-12, atol=1e-12)
