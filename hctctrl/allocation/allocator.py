@@ -39,6 +39,7 @@ import time
 from typing import Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hctctrl._validation import FloatArray
 from hctctrl.allocation import options as opt
@@ -97,7 +98,7 @@ class Allocator(AllocatorState):
         (False), or these, in this order.
     """
 
-    def allocate(self, q: Any, f_q: Any, **overrides: Any) -> AllocationResult:
+    def allocate(self, q: ArrayLike, f_q: ArrayLike, **overrides: Any) -> AllocationResult:
         """Actuator commands that produce ``f_q`` at ``q`` (eq. 7) within every limit.
 
         Parameters
@@ -251,7 +252,7 @@ class Allocator(AllocatorState):
         return CompiledTick(self._tick_kernels.tick, self._model, data, self.n_a, self.n_q,
                             np.array(self.f_prev, dtype=float))
 
-    def allocate_many(self, qs: Any, f_qs: Any) -> BatchAllocationResult:
+    def allocate_many(self, qs: ArrayLike, f_qs: ArrayLike) -> BatchAllocationResult:
         """:meth:`allocate` on each row in order, compiled over the batch.
 
         Row ``i`` continues from row ``i - 1``'s command (the continuity term and

@@ -10,8 +10,9 @@ from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from hctctrl._validation import FloatArray
+from hctctrl._validation import FloatArray, MaskLike
 from hctctrl.allocation import face
 from hctctrl.allocation import options as opt
 from hctctrl.allocation.backends.dualnewton_ import MAX_ITER as DUALNEWTON_MAX_ITER
@@ -168,7 +169,7 @@ class AllocatorState:
         return self._f_prev
 
     @f_prev.setter
-    def f_prev(self, value: Any) -> None:
+    def f_prev(self, value: ArrayLike) -> None:
         arr = opt.vector("f_prev", value, self.n_a)  # a new array
         arr.setflags(write=False)
         self._f_prev = arr
@@ -249,7 +250,7 @@ class AllocatorState:
             a.setflags(write=False)
         return out
 
-    def set_available(self, mask: Any) -> None:
+    def set_available(self, mask: MaskLike) -> None:
         """Mark actuators available (True) or failed (False) from now on.
 
         A failed thruster or joint is held at 0; a slack or cut cable is removed
@@ -280,7 +281,7 @@ class AllocatorState:
         """Forget the previous command (continuity and rate limits restart from f_ref)."""
         self.f_prev = np.clip(self.f_ref, self._lower, self._upper)
 
-    def actuation_matrix(self, q: Any) -> np.ndarray:
+    def actuation_matrix(self, q: ArrayLike) -> np.ndarray:
         """J_a^T(q) in the tick data's buffer (overwritten by the next call or allocate()).
 
         Parameters
@@ -298,7 +299,7 @@ class AllocatorState:
         hi = np.minimum(self._upper, self.f_prev + rate)
         return lo, np.maximum(lo, hi)
 
-    def problem(self, q: Any, f_q: Any) -> AllocationProblem:
+    def problem(self, q: ArrayLike, f_q: ArrayLike) -> AllocationProblem:
         """The exact QP the next :meth:`allocate` would solve (copies, for inspection).
 
         Parameters
@@ -314,7 +315,7 @@ class AllocatorState:
         g = -(self.weights * self.f_ref + self.continuity * self.f_prev)
         return AllocationProblem(self._hessian.copy(), g, jat, fq, lo.copy(), hi.copy())
 
-    def least_squares_problem(self, q: Any, f_q: Any) -> AllocationProblem:
+    def least_squares_problem(self, q: ArrayLike, f_q: ArrayLike) -> AllocationProblem:
         """The least-squares mode's QP for the next call (box only, no equality rows).
 
         Parameters
@@ -328,7 +329,7 @@ class AllocatorState:
         h, g = least_squares_qp(p.H, p.g, p.A, p.b, self._ls.rho_p)
         return AllocationProblem(h, g, np.zeros((0, self.n_a)), np.zeros(0), p.lower, p.upper)
 
-    def allocate(self, q: Any, f_q: Any, **overrides: Any) -> AllocationResult:
+    def allocate(self, q: ArrayLike, f_q: ArrayLike, **overrides: Any) -> AllocationResult:
         """The tick: see :meth:`hctctrl.allocation.Allocator.allocate`.
 
         Parameters

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hctctrl._validation import FloatArray, a_type, as_vector, short_repr
 from hctctrl.exceptions import ModelError
@@ -143,7 +144,7 @@ class HCTSystem:
             f"n_e={self.n_e})"
         )
 
-    def check_q(self, q: Any, name: str = "q") -> FloatArray:
+    def check_q(self, q: ArrayLike, name: str = "q") -> FloatArray:
         """Validate a configuration: finite, length n_q; returns a float64 array.
 
         Parameters
@@ -205,7 +206,7 @@ class HCTSystem:
         apart = lo > hi  # the limits do not meet the span
         return np.where(apart, lo_lim, lo), np.where(apart, hi_lim, hi)
 
-    def outside_joint_limits(self, q: Any) -> tuple[str, ...]:
+    def outside_joint_limits(self, q: ArrayLike) -> tuple[str, ...]:
         """Names of the joints whose angle in ``q`` (n_q,) lies outside their limits.
 
         Parameters
@@ -247,7 +248,7 @@ class HCTSystem:
         """J_t^T (n_w, n_t), eq. (5): thruster wrenches in the vehicle frame; read-only."""
         return self._act.thruster_wrench
 
-    def cable_matrix(self, q: Any) -> FloatArray:
+    def cable_matrix(self, q: ArrayLike) -> FloatArray:
         """J_c^T(q) (n_w, n_c), eq. (6): cable wrenches in the vehicle frame per newton.
 
         Parameters
@@ -257,7 +258,7 @@ class HCTSystem:
         """
         return self._act.cable_matrix(self.check_q(q))
 
-    def cable_directions(self, q: Any) -> tuple[FloatArray, FloatArray]:
+    def cable_directions(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Unit vectors B_j -> A_j in the vehicle frame (dim, n_c) and cable lengths [m].
 
         Parameters
@@ -267,7 +268,7 @@ class HCTSystem:
         """
         return self._act.cable_directions(self.check_q(q))
 
-    def actuation_matrix(self, q: Any, out: FloatArray | None = None) -> FloatArray:
+    def actuation_matrix(self, q: ArrayLike, out: FloatArray | None = None) -> FloatArray:
         """J_a^T(q) (n_q, n_a), eqs. (8)/(9): maps f_a (thrusters, cables, joints) to f_q.
 
         Parameters
@@ -297,7 +298,7 @@ class HCTSystem:
         """
         self._act.fill(q, out)
 
-    def vehicle_jacobian(self, q: Any) -> FloatArray:
+    def vehicle_jacobian(self, q: ArrayLike) -> FloatArray:
         """J_v(q) (n_v, n_v), eq. (4): generalized vehicle velocity to body velocity.
 
         Parameters
@@ -308,7 +309,7 @@ class HCTSystem:
         return self.chain.vehicle_jacobian(self.check_q(q))
 
     # ------------------------------------------------------------ kinematics
-    def end_effector_position(self, q: Any) -> FloatArray:
+    def end_effector_position(self, q: ArrayLike) -> FloatArray:
         """World position of the end-effector (n_e,) [m].
 
         Parameters
@@ -318,7 +319,7 @@ class HCTSystem:
         """
         return self.chain.end_effector(self.check_q(q))[0]
 
-    def end_effector_jacobian(self, q: Any) -> FloatArray:
+    def end_effector_jacobian(self, q: ArrayLike) -> FloatArray:
         """J_e(q) (n_e, n_q), eq. (3): maps qd to the end-effector velocity [m/s].
 
         Parameters
@@ -328,7 +329,7 @@ class HCTSystem:
         """
         return self.chain.end_effector(self.check_q(q))[1]
 
-    def end_effector(self, q: Any) -> tuple[FloatArray, FloatArray]:
+    def end_effector(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Position (n_e,) [m] and J_e (n_e, n_q) in one evaluation.
 
         Parameters
@@ -338,7 +339,7 @@ class HCTSystem:
         """
         return self.chain.end_effector(self.check_q(q))
 
-    def body_frames(self, q: Any) -> tuple[FloatArray, FloatArray]:
+    def body_frames(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Frame origins (n_bodies, dim) [m] and link end points (n_bodies, dim) [m].
 
         Body 0 is the vehicle (its "end" is its origin); the others are the arm
@@ -370,7 +371,7 @@ class HCTSystem:
         """
         return self._dynamics
 
-    def mass_matrix(self, q: Any) -> FloatArray:
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) (n_q, n_q): rigid-body inertia plus added mass [kg, kg m, kg m^2].
 
         Parameters
@@ -380,7 +381,7 @@ class HCTSystem:
         """
         return self.dynamics.mass_matrix(self.check_q(q))
 
-    def coriolis_matrix(self, q: Any, qd: Any) -> FloatArray:
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """C(q, qd) (n_q, n_q), Christoffel symbols of M at the absolute qd.
 
         ``dM/dt - 2 C`` is skew-symmetric. Without current ``C(q, qd) qd`` is the
@@ -397,7 +398,7 @@ class HCTSystem:
         """
         return self.dynamics.coriolis(self.check_q(q), as_vector("qd", qd, self.n_q))
 
-    def damping(self, q: Any, qd: Any) -> FloatArray:
+    def damping(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """D(q, qd, zeta) (n_q,) [N, N m]: quadratic drag relative to the current.
 
         Parameters
@@ -409,7 +410,7 @@ class HCTSystem:
         """
         return self.dynamics.damping(self.check_q(q), as_vector("qd", qd, self.n_q))
 
-    def restoring(self, q: Any) -> FloatArray:
+    def restoring(self, q: ArrayLike) -> FloatArray:
         """Q(q) (n_q,) [N, N m]: gravity and buoyancy on the left side of eq. (2).
 
         Parameters
@@ -428,7 +429,7 @@ class HCTSystem:
         """
         return TermsEvaluator(self.dynamics)
 
-    def potential_energy(self, q: Any) -> float:
+    def potential_energy(self, q: ArrayLike) -> float:
         """Gravity-buoyancy potential [J] with Q = dV/dq.
 
         Parameters
@@ -439,7 +440,7 @@ class HCTSystem:
         return self.dynamics.potential_energy(self.check_q(q))
 
     def dynamics_terms(
-        self, q: Any, qd: Any
+        self, q: ArrayLike, qd: ArrayLike
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """``(M, C qd, D, Q)`` in one call (for simulators).
 
@@ -452,7 +453,8 @@ class HCTSystem:
         """
         return self.dynamics.terms(self.check_q(q), as_vector("qd", qd, self.n_q))
 
-    def bias(self, q: Any, qd: Any = None, qdd: Any = None) -> FloatArray:
+    def bias(self, q: ArrayLike, qd: ArrayLike | None = None,
+             qdd: ArrayLike | None = None) -> FloatArray:
         """h(q, qd, qdd, zeta) = M qdd + C qd + D + Q (eq. 10) [N, N m].
 
         ``qd`` and ``qdd`` default to zero: static equilibrium, where h reduces to
