@@ -38,9 +38,12 @@ under ``hctctrl/*/__pycache__``.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba as nb
 
 from hctctrl.allocation import _dualnewton as dn
+from hctctrl.allocation import _tick_model
 from hctctrl.allocation._compiled import (
     clip_and_residual,
     hausdorff_bound,
@@ -51,6 +54,9 @@ from hctctrl.allocation._tick_model import bind_precheck, data_at, model_at
 from hctctrl.allocation.tick import BAD_INPUT, FAILED, INFEASIBLE, OPTIMAL, ZERO_CABLE
 from hctctrl.model._compiled import planar_fill, spatial_fill
 
+#: ``borrow(obj, "field")``: a field of the model or data without a reference count
+borrow: Any = _tick_model.borrow
+
 __all__ = ["BAD_INPUT", "FAILED", "INFEASIBLE", "OPTIMAL", "ZERO_CABLE", "bind_precheck",
            "front", "front_at", "tick", "tick_at", "tick_many"]
 
@@ -58,11 +64,14 @@ __all__ = ["BAD_INPUT", "FAILED", "INFEASIBLE", "OPTIMAL", "ZERO_CABLE", "bind_p
 @nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _fill(model, data, q):  # pragma: no cover - compiled
     """J_a^T(q) into ``data.jat`` (the fill's scratch in ``data``); -1 when done."""
+    tw, anchors, attach = (borrow(model, "thruster_wrench"), borrow(model, "anchors"),
+                           borrow(model, "attach"))
     if model.spatial:
-        return spatial_fill(q, model.thruster_wrench, model.anchors, model.attach, data.jat,
-                            data.rot, data.euler_rate, data.unit, data.moment)
-    return planar_fill(q, model.thruster_wrench, model.anchors, model.attach, data.jat,
-                       data.rot, data.unit)
+        return spatial_fill(q, tw, anchors, attach, borrow(data, "jat"), borrow(data, "rot"),
+                            borrow(data, "euler_rate"), borrow(data, "unit"),
+                            borrow(data, "moment"))
+    return planar_fill(q, tw, anchors, attach, borrow(data, "jat"), borrow(data, "rot"),
+                       borrow(data, "unit"))
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -76,22 +85,22 @@ def tick(model, data, q, f_q, f_prev, f_a, achieved):  # pragma: no cover - comp
     else reset to zero.
     """
     n_a, n_q = model.n_a, model.n_q
-    g = data.g
-    fq2 = linear_term(q, f_q, model.neg_wf, model.r, f_prev, g)
+    g = borrow(data, "g")
+    fq2 = linear_term(q, f_q, borrow(model, "neg_wf"), borrow(model, "r"), f_prev, g)
     if fq2 != fq2:
         return BAD_INPUT, 0
-    jat = data.jat
+    jat = borrow(data, "jat")
     if _fill(model, data, q) != -1:
         return ZERO_CABLE, 0
-    lo, hi = model.lower, model.upper
+    lo, hi = borrow(model, "lower"), borrow(model, "upper")
     if model.has_rate:  # lo = max(lower, f_prev - rate), hi = max(lo, min(upper, ...))
-        lower, upper, rate = lo, hi, model.rate
-        lo, hi = data.lo, data.hi
+        lower, upper, rate = lo, hi, borrow(model, "rate")
+        lo, hi = borrow(data, "lo"), borrow(data, "hi")
         for k in range(n_a):
             a = max(lower[k], f_prev[k] - rate[k])
             lo[k] = a
             hi[k] = max(a, min(upper[k], f_prev[k] + rate[k]))
-    y, info = data.y, data.info
+    y, info = borrow(data, "y"), borrow(data, "info")
     warm = False
     for i in range(n_q):
         if y[i] != 0.0:
@@ -99,7 +108,8 @@ def tick(model, data, q, f_q, f_prev, f_a, achieved):  # pragma: no cover - comp
             break
     iters = 0
     for _ in range(2):  # one call site: the solve is inlined here once
-        status, more = dn.solve(model.d, g, jat, f_q, lo, hi, y, f_a, data.work, info,
+        status, more = dn.solve(borrow(model, "d"), g, jat, f_q, lo, hi, y, f_a,
+                                borrow(data, "work"), info,
                                 model.max_iter)
         iters += more
         if status <= dn.INFEASIBLE or not warm:
@@ -157,13 +167,15 @@ def front(model, data, q, f_q, f_prev, g):  # pragma: no cover - compiled
     :data:`ZERO_CABLE` when a cable has zero length (the steps after the
     failing one are not done).
     """
-    fq2 = linear_term(q, f_q, model.neg_wf, model.r, f_prev, g)
+    fq2 = linear_term(q, f_q, borrow(model, "neg_wf"), borrow(model, "r"), f_prev, g)
     if fq2 != fq2:
         return BAD_INPUT, fq2, 0.0, 0.0
     if _fill(model, data, q) != -1:
         return ZERO_CABLE, fq2, 0.0, 0.0
-    delta = hausdorff_bound(data.jat, data.fq_j_ref, data.fq_bmax)
-    return 0, fq2, delta, min_slack(data.fq_normals, data.fq_offsets, f_q, data.fq_slack)
+    delta = hausdorff_bound(borrow(data, "jat"), borrow(data, "fq_j_ref"),
+                            borrow(data, "fq_bmax"))
+    return 0, fq2, delta, min_slack(borrow(data, "fq_normals"), borrow(data, "fq_offsets"), f_q,
+                                    borrow(data, "fq_slack"))
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")

@@ -309,6 +309,33 @@ def bind_precheck(data, j_ref, bmax, normals, offsets, slack):  # pragma: no cov
 
 
 @intrinsic
+def borrow(typingctx, obj, name):  # pragma: no cover - compiled
+    """``obj.<name>`` (a literal field name) without a reference count: for the tick's loads.
+
+    A structref's field read takes a reference to the array (an atomic
+    increment, and a decrement when the local dies) on every access; the
+    kernels read a dozen fields per tick. This view carries no reference (its
+    ``meminfo`` is null): valid while ``obj`` is, i.e. inside the kernel, never
+    stored or returned. Scalars are returned as they are.
+    """
+    from numba.experimental.structref import _Utils
+
+    if not isinstance(name, types.StringLiteral) or name.literal_value not in obj.field_dict:
+        return None
+    attr = name.literal_value
+    fieldtype = obj.field_dict[attr]
+
+    def codegen(context, builder, sig, args):
+        value = getattr(_Utils(context, builder, sig.args[0]).get_data_struct(args[0]), attr)
+        if not isinstance(fieldtype, types.Array):
+            return value
+        arr = context.make_array(fieldtype)(context, builder, value=value)
+        arr.meminfo = cgutils.get_null_value(arr.meminfo.type)
+        return arr._getvalue()
+    return fieldtype(obj, name), codegen
+
+
+@intrinsic
 def _address(typingctx, ref):  # pragma: no cover - compiled
     """The meminfo address of a structref, as an int64 (no reference taken)."""
     def codegen(context, builder, sig, args):
