@@ -13,6 +13,7 @@ with a note (:func:`parquet_tables`).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -122,6 +123,14 @@ def parquet_tables(tables: Sequence[tuple[str, Callable[[Path], Path]]],
     return list(tables)
 
 
+def _load() -> float | None:
+    """The machine's 1-minute load average (None where there is none)."""
+    try:
+        return os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return None
+
+
 @contextmanager
 def batch_engine(command: str, args: argparse.Namespace, scheduler: str, n_runs: int,
                  simulated_s: float, done: Sequence[dict[str, Any]] = (), *,
@@ -148,7 +157,10 @@ def batch_engine(command: str, args: argparse.Namespace, scheduler: str, n_runs:
     from hctctrl.sim.batch import batch_client, batch_workers
 
     with batch_client(scheduler, args.workers) as client:
-        line = estimate_line(command, n_runs, simulated_s, batch_workers(client), done)
+        local = scheduler in ("processes", "local", "synchronous")  # the runs use this machine
+        load = _load() if local else None
+        line = estimate_line(command, n_runs, simulated_s, batch_workers(client), done,
+                             load=load, cores=os.cpu_count())
         if line:
             print(line.replace(" runs ", " runs at most ", 1) if at_most else line,
                   file=sys.stderr)

@@ -179,17 +179,18 @@ def interrupted_message(command: str, journal: Journal, total: int | None) -> st
             f"--resume {out}")
 
 
-#: A planar run of the honest loop (real actuators, navigation sensors, the filter) runs at
-#: about 10x real time on one core of the 2-core machine the project is measured on (the
-#: real_time_factor column of campaign.csv): the rough figure of an estimate made before
-#: any run has been timed.
-TYPICAL_REAL_TIME_FACTOR = 10.0
+#: A planar run of the honest loop (real actuators, navigation sensors, the filter, the
+#: load-cell monitor) runs at about 5x real time on a core of its own (the closed-loop
+#: benchmark's CPU real-time factor of that loop is about 6.6, before each run's set-up): the
+#: rough figure of an estimate made before any run has been timed.
+TYPICAL_REAL_TIME_FACTOR = 5.0
 #: Batches estimated to take less [s] start without a word.
 LONG_BATCH_S = 30.0
 
 
 def estimate_line(command: str, n_runs: int, simulated_s: float, jobs: int,
-                  done: Sequence[dict[str, Any]] = ()) -> str | None:
+                  done: Sequence[dict[str, Any]] = (), load: float | None = None,
+                  cores: int | None = None) -> str | None:
     """The time a batch will take, said before its first run (None for a short one).
 
     Parameters
@@ -205,15 +206,31 @@ def estimate_line(command: str, n_runs: int, simulated_s: float, jobs: int,
     done : sequence of dict
         Rows already made (a resumed batch): their median ``real_time_factor``
         is the speed of the estimate; without any, :data:`TYPICAL_REAL_TIME_FACTOR`.
+    load : float, optional
+        Load average of the machine that makes the runs (None: unknown, a
+        remote cluster). Without finished runs, a load above what the cores
+        leave to the ``jobs`` workers slows the typical speed by
+        ``cores / (load + jobs)``: each worker gets that share of a core.
+    cores : int, optional
+        Cores of that machine (with ``load``).
     """
     import statistics
 
     rtf = [float(r["real_time_factor"]) for r in done
            if isinstance(r.get("real_time_factor"), (int, float)) and r["real_time_factor"] > 0]
-    speed = statistics.median(rtf) if rtf else TYPICAL_REAL_TIME_FACTOR
-    how = (f"at the {speed:.3g}x real time its {len(rtf)} finished runs had" if rtf
-           else f"at about {speed:g}x real time, a typical run here")
-    seconds = n_runs * simulated_s / speed / max(1, min(jobs, n_runs))
+    workers = max(1, min(jobs, n_runs))
+    if rtf:
+        speed = statistics.median(rtf)
+        how = f"at the {speed:.3g}x real time its {len(rtf)} finished runs had"
+    else:
+        speed = TYPICAL_REAL_TIME_FACTOR
+        how = f"at about {speed:g}x real time, a typical run on a core of its own"
+        share = 1.0 if load is None or not cores else min(1.0, cores / (load + workers))
+        if share < 0.9:
+            speed *= share
+            how += (f", slowed to {speed:.2g}x by the machine's load ({load:.0f} on "
+                    f"{cores} cores)")
+    seconds = n_runs * simulated_s / speed / workers
     if seconds < LONG_BATCH_S:
         return None
     return (f"{command}: {n_runs} runs of {simulated_s:g} s simulated on {jobs} worker"

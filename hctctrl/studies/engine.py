@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import os
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -107,7 +108,10 @@ def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
     if scheduler in ("local", "processes"):
         import dask
 
-        with dask.config.set(QUIET):  # read when the servers start (and by worker processes)
+        # the scheduler's HTTP server (health checks, no dashboard) warns when a cluster
+        # already holds its port 8787 and takes another: nothing for the user to do
+        with dask.config.set(QUIET), warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Port .* is already in use")
             cluster = distributed.LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=scheduler == "processes",
                 dashboard_address=None, silence_logs=40,

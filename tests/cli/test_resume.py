@@ -141,13 +141,16 @@ def test_interrupted_sweep_resumes_to_the_same_rows(tmp_path, capsys, monkeypatc
 
 
 def test_a_long_campaign_says_how_long_before_its_first_run(tmp_path, capsys, monkeypatch):
+    import os
+
     calls = _interrupt_after(monkeypatch, hctctrl.sim.campaign, "run_summary", 0)
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.0, 0.0, 0.0))  # an idle machine
     assert main(["campaign", "--runs", "200", "--out", str(tmp_path),
                  "--no-progress"]) == 130
     err = capsys.readouterr().err.splitlines()
     assert not calls
-    # 400 runs of 50 s at 10x real time on one worker: 2000 s
-    assert err[0].startswith("campaign: 400 runs of 50 s simulated on 1 worker: about 33 min")
+    # 400 runs of 50 s at 5x real time on one worker: 4000 s
+    assert err[0].startswith("campaign: 400 runs of 50 s simulated on 1 worker: about 67 min")
     assert err[-1] == ("hctctrl campaign: error: interrupted before the first run finished; "
                        "nothing was kept, no set was written")
     assert list(tmp_path.iterdir()) == []
@@ -160,3 +163,18 @@ def test_the_estimate_of_a_resumed_batch_is_its_measured_speed():
     line = estimate_line("campaign", 30, 50.0, 1, done)
     assert line is not None and "about 6 min at the 4x real time its 3 finished runs had" in line
     assert estimate_line("campaign", 2, 1.0, 1) is None  # a short batch: no word
+    # finished runs were timed at the machine's load: it is not counted twice
+    assert estimate_line("campaign", 30, 50.0, 1, done, load=20.0, cores=2) == line
+
+
+def test_the_estimate_before_any_run_counts_the_machine_load():
+    from hctctrl.cli._journal import estimate_line
+
+    idle = estimate_line("campaign", 2000, 30.0, 2, load=0.0, cores=2)
+    # 2000 runs of 30 s at 5x on 2 workers: 6000 s
+    assert idle is not None and "about 1.7 h at about 5x real time" in idle
+    assert "slowed" not in idle
+    busy = estimate_line("campaign", 2000, 30.0, 2, load=18.0, cores=2)
+    # each worker gets 2 / (18 + 2) of a core: 0.5x, ten times as long
+    assert busy is not None and "about 16.7 h" in busy
+    assert "slowed to 0.5x by the machine's load (18 on 2 cores)" in busy
