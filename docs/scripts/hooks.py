@@ -20,7 +20,7 @@ DOCS = Path(__file__).resolve().parents[1]
 
 #: The order of the guide's pages (others follow in alphabetical order).
 GUIDE_ORDER = ("index", "describe", "capability", "allocation", "closed_loop", "supervisor",
-               "studies", "import", "bluerov2_heavy", "ros2", "c_allocator")
+               "studies", "campaigns", "import", "bluerov2_heavy", "ros2", "c_allocator")
 
 
 def _title(path: Path) -> str:
