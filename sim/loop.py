@@ -33,6 +33,7 @@ from hctctrl.model.system import HCTSystem
 from hctctrl.sim.actuators.base import ActuatorBank
 from hctctrl.sim.actuators.lag import lag_bank
 from hctctrl.sim.actuators.real import apply_thruster_gains, real_bank
+from hctctrl.sim.clearance import ClearanceMonitor, clearance_summary
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.controller import motion_force_controller
 from hctctrl.sim.controller_base import Controller, ControllerFactory, ReplanningController
@@ -363,6 +364,10 @@ class Loop:
             self.controller_hooks.append(CableMonitor(config.load_cells))  # cable gone slack
         if isinstance(controller, SupervisedController):  # its mode and set-point logged
             self.controller_hooks.append(SupervisorRecorder(controller))
+        if system.n_m:  # the link-hull clearance channels, first: later hooks read them (live
+            # with a supervisor; otherwise written after the ticks, which may then be compiled)
+            self.controller_hooks.insert(0, ClearanceMonitor(
+                live=isinstance(controller, SupervisedController)))
 
     def run(self, hooks: Iterable[TickHook] = (), progress: Callable[[int], Any] | None = None
             ) -> RunResult:
@@ -548,6 +553,9 @@ class Loop:
                 wall: float) -> RunResult:
         """The run's result: the log trimmed to the ticks done, the summary, the fault reports."""
         cfg, sys_, log = self.config, self.system, self.log
+        for h in hooks:
+            if isinstance(h, ClearanceMonitor):  # the samples not written during the ticks
+                h.fill(self, n_done)
         data = log.trim(n_done)
         reason = str(error) if error is not None else ""
         summary = summarize(sys_, data, cfg, wall, n_done, reason, self.alpha0, self.frame)
@@ -558,6 +566,7 @@ class Loop:
         summary["posture"] = self.q0.tolist()
         summary["joint_limits"] = limit_stops(sys_, data["t"], data["q"],
                                               np.arange(sys_.n_q)[self.frame.joints])
+        summary["clearance"] = clearance_summary(data)
         summary["plant"] = getattr(self.plant, "name", type(self.plant).__name__)
         summary["loop"] = {"path": self.loop_path, "reason": self.loop_reason}
         summary["truth"] = self.truth.summary()

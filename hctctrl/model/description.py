@@ -414,15 +414,22 @@ class Link(Body):
 
     ``joint`` is the revolute joint between this link and the previous body;
     ``None`` makes the link a rigid extension of it (e.g. the paper's Link 0,
-    a fixed mount).
+    a fixed mount). ``radius`` [m] is the link's collision radius, ``>= 0``
+    (the link a capsule: its centre line thickened by ``radius``,
+    :mod:`hctctrl.model.collision`); ``None`` takes half its ``width``.
     """
 
     joint: Joint | None = None
+    radius: float | None = None
 
     KIND: ClassVar[str] = "link"
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.radius is not None:
+            _set(self, "radius", as_float(
+                f"{_label('link', self)}.radius", self.radius, low=0.0, unit="m",
+                why="the link's collision radius (a capsule); leave it out for half the width"))
         if self.joint is not None:
             _instance(f"{_label('link', self)}.joint", self.joint, Joint,
                       "give Joint(name, torque_min, torque_max) or None (a rigid link)")

@@ -107,8 +107,9 @@ def test_capability_before_a_fault_is_at_the_posture_of_the_fault(fault_in_a_mov
                  bounds=[*zip(lo, hi), (None, None)], method="highs")
     assert lp.status == 0
     assert rep["alpha_max_before_N"] == pytest.approx(lp.x[-1], rel=1e-6)
-    # the posture had moved: the start posture's alpha_M (what was reported) is far off
-    assert abs(rep["alpha_max_before_N"] - loop.alpha0) > 100.0
+    # the posture had moved: the start posture's alpha_M (what was reported) is off
+    # (500.5 N at the break tick against 550.7 N at the start posture, seed 4)
+    assert abs(rep["alpha_max_before_N"] - loop.alpha0) > 25.0
 
 
 def test_a_lost_joint_motor_is_a_state_not_an_error():
@@ -129,12 +130,13 @@ def test_a_lost_joint_motor_is_a_state_not_an_error():
 
 
 def test_a_slack_start_is_not_taken_for_a_break(fault_in_a_move):
-    """Seed 4's real winches leave cable_2 slack (0 N) for 27 ms at 0.38 s: not a break.
+    """No load-cell detection before the reported break, whatever the cables did at the start.
 
     (cable_1's break at 4.0 s is reported at 4.05 s, before the load cells' 0.1 s hold.)
+    With the arm's posture clear of the hull (capsule check) seed 4's winches no longer
+    leave cable_2 slack at the start (its least tension in the first second is 120 N;
+    seeds 0-7 all stay above 48 N): the run checks only that nothing is detected.
     """
     _, result = fault_in_a_move
     assert result.summary["detections"] == []
     assert result.summary["faults"][0]["told_by"] == "report"
-    slack = result.log["f_a_applied"][:, models.paper_planar().actuator_names.index("cable_2")]
-    assert np.min(slack[result.log["t"] < 1.0]) < 5.0  # it did go slack
