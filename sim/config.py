@@ -17,6 +17,7 @@ from hctctrl.sim.environment import ContactParams, CurrentParams
 from hctctrl.sim.estimator import EstimatorParams
 from hctctrl.sim.fault_detection import LoadCellParams
 from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
+from hctctrl.sim.plants.catenary import CABLE_MODELS
 from hctctrl.sim.posture_replan import ReplanParams
 from hctctrl.sim.sensors.navigation import NavigationParams
 from hctctrl.sim.sensors.planar import SensorParams
@@ -73,6 +74,9 @@ class SimConfig:
     substeps: int = 1  # plant steps per control tick
     integrator: str = DEFAULT_INTEGRATOR  # rk4: passes the energy test (sim/integrator.py)
     plant: str = "lightweight"  # one of PLANTS
+    # the plant's cables: "straight" (the controller's eq. 6) or "catenary" (planar, with the
+    # rope's weight: hctctrl.sim.plants.catenary)
+    cable_model: str = "straight"
     seed: int = 0
     solver: str | None = None  # QP backend of the "qp" allocator
     allocator: str = "qp"  # allocation method: hctctrl.allocation.baselines.METHODS
@@ -122,6 +126,8 @@ class SimConfig:
             raise bad("integrator", self.integrator, f"use one of {sorted(INTEGRATORS)}")
         if self.plant not in PLANTS:
             raise bad("plant", self.plant, f"use one of {list(PLANTS)}")
+        if self.cable_model not in CABLE_MODELS:
+            raise bad("cable_model", self.cable_model, f"use one of {list(CABLE_MODELS)}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral) \
                 or self.seed < 0:
             raise bad("seed", self.seed, "give an integer >= 0")

@@ -327,6 +327,8 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         return "the water current varies (the compiled ticks hold it constant)"
     if plant._stops.active:
         return "a joint has position limits (joint stops)"
+    if plant.cables is not None:
+        return "the plant's cables are catenaries (the compiled ticks' cables are straight)"
     if cfg.substeps != 1:
         return f"substeps = {cfg.substeps} (the compiled ticks step the plant once a tick)"
     if type(plant.contact) is not MovingContact or plant.contact.z_ref != loop.task.z_ref or \

@@ -28,7 +28,7 @@ import numpy as np
 
 from hctctrl.allocation import AllocationStatus
 from hctctrl.allocation.baselines import AnyAllocator, make_allocator
-from hctctrl.exceptions import AllocationError, SimulationError
+from hctctrl.exceptions import AllocationError, ConfigurationError, SimulationError
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.actuators.base import ActuatorBank
 from hctctrl.sim.actuators.lag import lag_bank
@@ -48,6 +48,7 @@ from hctctrl.sim.joint_limits import limit_stops
 from hctctrl.sim.log import TickLog
 from hctctrl.sim.metrics import summarize
 from hctctrl.sim.plants.base import Plant
+from hctctrl.sim.plants.catenary import CatenaryCables, Rope
 from hctctrl.sim.plants.lightweight import LightweightPlant
 from hctctrl.sim.posture_replan import PostureReplanner
 from hctctrl.sim.sensors.base import Sensor, ticks_between_samples
@@ -83,7 +84,8 @@ def configured_plant(system: HCTSystem, config: SimConfig, contact: MovingContac
 
     ``"lightweight"``: :class:`hctctrl.sim.plants.lightweight.LightweightPlant`;
     ``"mujoco"``: :class:`hctctrl.sim.plants.mujoco.MujocoPlant` (imported here: the
-    ``[mujoco]`` extra).
+    ``[mujoco]`` extra). ``config.cable_model = "catenary"`` gives the lightweight
+    plant's cables the rope's weight (:mod:`hctctrl.sim.plants.catenary`).
 
     Parameters
     ----------
@@ -97,10 +99,18 @@ def configured_plant(system: HCTSystem, config: SimConfig, contact: MovingContac
         The frame of the task (its dimension, axes, force direction s).
     """
     if config.plant == "mujoco":
+        if config.cable_model != "straight":
+            raise ConfigurationError(f"cable_model = {config.cable_model!r} is the lightweight "
+                                     "plant's; MuJoCo's cables are straight tendons: use "
+                                     "cable_model='straight' with plant='mujoco'")
         from hctctrl.sim.plants.mujoco import MujocoPlant
+
 
         return MujocoPlant(system, contact, config.current, config.integrator, frame,
                            dt=config.dt / config.substeps)
+    if config.cable_model == "catenary" and config.plant == "lightweight" and system.n_c:
+        return LightweightPlant(system, contact, config.current, config.integrator, frame,
+                                cables=CatenaryCables(system, Rope()))
     return LightweightPlant(system, contact, config.current, config.integrator, frame)
 
 
@@ -612,7 +622,11 @@ class Loop:
         # (the spatial components add a DVL and a gyro to the "ideal" pose sensors)
         summary["models"] = {"actuators": cfg.actuator_model, "sensors": cfg.sensor_model,
                              "sensor_set": [s.name for s in self.sensors],
-                             "integrator": cfg.integrator}
+                             "integrator": cfg.integrator, "cables": cfg.cable_model}
+        ropes = getattr(self.plant, "cables", None)
+        if isinstance(ropes, CatenaryCables):  # evaluations below the least tension (braked)
+            summary["models"]["cables_braked"] = dict(zip(
+                [c.name for c in sys_.description.cables], ropes.held_above))
         record = next((h.record for h in hooks if isinstance(h, ProblemRecorder)), None)
         return RunResult(self.label, data, summary, record, sys_, error, dict(log.constants))
 

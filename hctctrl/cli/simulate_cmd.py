@@ -119,6 +119,7 @@ def _config(args: argparse.Namespace, planar: bool = True) -> Any:
         "actuator_model": models["actuators"], "sensor_model": models["sensors"],
         "perturb": parse_perturbations(args.perturb),
         "supervisor": None if args.no_supervisor else SupervisorParams(),
+        "cable_model": getattr(args, "cable_model", "straight"),
     }
     force = args.force
     if force is None and _is_demo(args):
@@ -441,6 +442,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plant", choices=["lightweight", "mujoco"], default="lightweight",
                    help="plant: lightweight (our equations, default) or mujoco (MuJoCo with "
                    "its fluid model and a real contact; the [mujoco] extra)")
+    p.add_argument("--cable-model", choices=["straight", "catenary"], default="straight",
+                   help="the plant's cables: straight (the controller's model, default) or "
+                   "catenary (a 6 mm steel rope's weight, planar lightweight plant)")
     p.add_argument("--video", type=output_file(".mp4", ".gif"), default=None, metavar="FILE",
                    help="render the first run offscreen to FILE.mp4 or .gif (--plant mujoco; "
                    "needs an OpenGL backend, MUJOCO_GL=egl or osmesa)")

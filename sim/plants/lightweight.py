@@ -20,6 +20,7 @@ from hctctrl.sim.frames import PLANAR, TaskFrame
 from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS, semi_implicit_euler
 from hctctrl.sim.joint_limits import JointStops
 from hctctrl.sim.plants.base import PlantState
+from hctctrl.sim.plants.catenary import CatenaryCables
 
 
 class LightweightPlant:
@@ -44,14 +45,17 @@ class LightweightPlant:
     current_schedule : callable, optional
         ``t -> (x, z)`` water current [m/s] (e.g. :meth:`hctctrl.sim.truth.SlowCurrent.at`);
         replaces ``current``'s variation.
+    cables : CatenaryCables, optional
+        The ropes' catenaries (:mod:`hctctrl.sim.plants.catenary`): their columns
+        replace the straight cables' in the plant's J_a^T; None: straight (eq. 6).
     """
 
     name = "lightweight"
 
     def __init__(self, system: HCTSystem, contact: MovingContact, current: CurrentParams,
                  integrator: str = DEFAULT_INTEGRATOR, frame: TaskFrame = PLANAR,
-                 current_schedule: Callable[[float], tuple[float, float]] | None = None
-                 ) -> None:
+                 current_schedule: Callable[[float], tuple[float, float]] | None = None,
+                 cables: CatenaryCables | None = None) -> None:
         if integrator not in INTEGRATORS:
             raise ConfigurationError(f"integrator = {integrator!r} is unknown; use "
                                      f"{sorted(INTEGRATORS)}")
@@ -64,6 +68,7 @@ class LightweightPlant:
         # RK4 in one compiled call (planar and spatial evaluators)
         self.compiled_rk4 = integrator == "rk4"
         self.current_schedule = current_schedule
+        self.cables = cables
         self._tau = np.zeros(system.n_q)
         # J_a^T: the constant entries once; also compiles the kernel before the loop
         self._actuation = system.actuation  # the public per-tick J_a^T interface
@@ -121,6 +126,8 @@ class LightweightPlant:
             terms = self.ev.evaluate(q, qd)
             f_e = self.frame.force_vector(self.contact.force(self.t, terms[2], terms[3] @ qd))
         self._actuation.fill(q, self._jat)
+        if self.cables is not None:
+            self.cables.patch(q, self.f_applied, self._jat)
         return self.ev.acceleration(terms, self._jat, self.f_applied, f_e)
 
     def step(self, applied: np.ndarray, dt: float) -> None:
@@ -143,6 +150,8 @@ class LightweightPlant:
             st = self.state()  # contact force at the start of the step
             terms = self._cache[2]  # type: ignore[index] # evaluate(q, qd), this step's water
             self.system.actuation_matrix_into(self.q, self._jat)
+            if self.cables is not None:
+                self.cables.patch(self.q, applied, self._jat)
             np.dot(self._jat, applied, out=self._tau)
             self._tau -= terms[3].T @ st.contact  # tau = J_a^T f_a - J_e^T f_e
             # RK4, its first stage from the terms state() evaluated (the same numbers)

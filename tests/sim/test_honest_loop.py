@@ -25,7 +25,8 @@ def test_honest_run_holds_the_task(honest_run):
     assert s["force_rms_error_N"] < 5.0 and s["position_rms_error_m"] < 0.03
     assert s["truth"]["kind"] == "perturbed" and s["truth"]["parameters"]
     sensor_set = s["models"].pop("sensor_set")
-    assert s["models"] == {"actuators": "real", "sensors": "navigation", "integrator": "rk4"}
+    assert s["models"] == {"actuators": "real", "sensors": "navigation", "integrator": "rk4",
+                           "cables": "straight"}
     assert {"usbl", "dvl", "imu", "depth", "encoders", "force"} <= set(sensor_set)
 
 
