@@ -253,6 +253,38 @@ def why() -> None:
           f"{a_rigid:.4f} |")
 
 
+def drag_ratios(speeds: tuple[float, ...] = (0.1, 0.5, 1.0)) -> None:
+    """MuJoCo's fluid force over hctctrl's drag, per coordinate, still water, at :data:`Q`.
+
+    One coordinate moves at a time (surge x, heave z: the flow across the
+    vehicle's 1 m side, pitch, each joint); the force is MuJoCo's passive
+    generalized force without the buoyancy children's gravity compensation,
+    against ``HCTSystem.damping``.
+
+    Parameters
+    ----------
+    speeds : tuple of float
+        Speeds [m/s or rad/s] of the moving coordinate.
+    """
+    import mujoco
+
+    system = _still(models.paper_planar())
+    mm = MujocoModel(system, fluid=True)
+    names = ("surge x [N]", "heave z, across the vehicle [N]", "pitch [N m]",
+             *(f"{j.name} [N m]" for j in system.description.joints))
+    print("| coordinate | speed | hctctrl | MuJoCo (fluid on) | MuJoCo / hctctrl |")
+    print("|---|---|---|---|---|")
+    for axis, name in enumerate(names):
+        for v in speeds:
+            qd = np.zeros(system.n_q)
+            qd[axis] = v
+            mm.set_state(Q, qd)
+            mujoco.mj_forward(mm.model, mm.data)
+            ours = float(system.damping(Q, qd)[axis])
+            theirs = float(-(mm.data.qfrc_passive - mm.data.qfrc_gravcomp)[axis])
+            print(f"| {name} | {v:g} | {ours:.3f} | {theirs:.3f} | {theirs / ours:.2f} |")
+
+
 @results_page("mujoco_plant", "The MuJoCo plant against the lightweight one")
 def main(argv: list[str] | None = None) -> int:
     """Run the three measurements and print Markdown tables."""
@@ -268,6 +300,8 @@ def main(argv: list[str] | None = None) -> int:
     drift()
     print()
     why()
+    print()
+    drag_ratios()
     return 0
 
 
