@@ -79,7 +79,7 @@ def test_readme_is_short_and_gives_the_ci_test_command_verbatim():
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     marker = ci.index("# --- the README's test command, verbatim ---")
     command = ci[marker + 1].split(" || ")[0]
-    assert command == 'pip install -e ".[test]" && python -m pytest'
+    assert command == 'pip install -e ".[test]" && python -m pytest && python -m pytest -m slow'
     assert f"\n{command}\n" in text
 
 
