@@ -46,7 +46,10 @@ def test_interrupted_sweep_leaves_the_previous_set(tmp_path, capsys, monkeypatch
             "--no-progress"]
     assert main([*argv, "--no-figures"]) == 0
     before = _files(tmp_path)
-    assert sorted(before) == ["sweep.csv", "sweep.json"]
+    # the set: the table, the document and (pyarrow is in the test extra) the Parquet tables
+    assert {"sweep.csv", "sweep.json"} <= set(before)
+    assert all(name.endswith(".parquet") for name in set(before) - {"sweep.csv", "sweep.json"})
+    assert any(name.endswith(".parquet") for name in before)
     monkeypatch.setattr(hctctrl.sim.sweep, "sweep_figure", _interrupt)
     assert main(argv) == 130
     assert _files(tmp_path) == before

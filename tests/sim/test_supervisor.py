@@ -25,12 +25,19 @@ S = np.array([0.0, -1.0])
 
 
 def _task_posture():
-    """A posture of the paper system with a positive alpha_M along s (the default search's)."""
-    from hctctrl.sim.task import TaskParams, capable_posture
+    """A posture of the paper system, cable-free, with alpha_M about 200 N along s.
 
-    sys_ = models.paper_planar().without_cables()  # alpha_M about 200 N at its posture
-    q0, alpha = capable_posture(sys_, sys_.default_configuration().copy(), 150.0, TaskParams())
-    return sys_, q0, alpha
+    The scripted cases below are written for that capability (150 N fits, 60 N more
+    weight makes it not fit); the search runs without a collision check, because the
+    capsule check's best posture holds about 140 N only, and what is tested here is the
+    supervisor's state machine, not the posture.
+    """
+    from hctctrl.sim.task import TaskParams, search_posture
+    sys_ = models.paper_planar().without_cables()
+    found = search_posture(sys_, sys_.default_configuration().copy(), 150.0, TaskParams(),
+                           collision_free=lambda system, q: True)
+    assert found.alpha_max > 180.0
+    return sys_, found.q, found.alpha_max
 
 
 class _Inner:
