@@ -28,7 +28,11 @@ def test_interrupted_campaign_leaves_the_previous_set(tmp_path, capsys, monkeypa
                         lambda path, rows: path.write_bytes(b"png") and path)
     assert main(argv) == 0
     before = _files(tmp_path)
-    assert sorted(before) == ["campaign.csv", "campaign.json", "campaign.png"]
+    # the set: table, document, figure and (pyarrow is in the test extra) the Parquet tables
+    named = {"campaign.csv", "campaign.json", "campaign.png"}
+    assert named <= set(before)
+    assert all(name.endswith(".parquet") for name in set(before) - named)
+    assert any(name.endswith(".parquet") for name in before)
     monkeypatch.setattr(hctctrl.sim.campaign, "campaign_figure", _interrupt)
     assert main([*argv[:5], "--seed", "7", *argv[5:]]) == 130
     err = capsys.readouterr().err.strip().splitlines()
