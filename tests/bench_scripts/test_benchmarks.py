@@ -17,7 +17,10 @@ def test_solver_benchmark_on_a_tiny_problem_set(tmp_path):
     names = {r["name"] for r in rows}
     assert "hctctrl daqp (warm)" in names and "solve_qp(proxqp) baseline" in names
     daqp = [r for r in rows if r["name"] == "hctctrl daqp (warm)"]
-    assert all(float(r["success"]) == 1.0 for r in daqp)
+    # success is over a set's feasible problems (NaN for a set with none: at --quick size the
+    # cable-free closed-loop set can be all infeasible, the task does not fit cable-free)
+    assert sum(int(r["feasible"]) for r in daqp) > 0
+    assert all(float(r["success"]) == 1.0 for r in daqp if int(r["feasible"]) > 0)
     assert (tmp_path / "table.md").read_text().count("|") > 50
     assert (tmp_path / "solvers.png").exists()
 
