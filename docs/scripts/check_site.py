@@ -40,6 +40,8 @@ def public_names() -> dict[str, list[str]]:
                 n for n, obj in vars(module).items()
                 if not n.startswith("_") and (inspect.isclass(obj) or inspect.isfunction(obj))
                 and getattr(obj, "__module__", None) == name
+                # an alias (a former name, e.g. PlanarFrame = TaskFrame) is its target's page
+                and getattr(obj, "__name__", n) == n
             )
     return found
 
