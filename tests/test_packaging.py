@@ -28,10 +28,33 @@ def _source_packages() -> set[str]:
     return names
 
 
+def _data_packages() -> set[str]:
+    """Every folder under hctctrl/ that ships data files (no ``__init__.py``), by dotted name."""
+    setuptools = _pyproject()["tool"]["setuptools"]
+    names = set()
+    for name, patterns in setuptools["package-data"].items():
+        folder = ROOT.joinpath(*name.split("."))
+        if not (folder / "__init__.py").exists():
+            assert any(any(folder.glob(p)) for p in patterns), (name, patterns)
+            names.add(name)
+    return names
+
+
 def test_every_package_folder_is_listed():
     """A new subpackage not listed in pyproject would be missing from the wheel."""
     listed = set(_pyproject()["tool"]["setuptools"]["packages"])
-    assert listed == _source_packages()
+    assert listed == _source_packages() | _data_packages()
+
+
+def test_every_data_folder_is_listed():
+    """A folder of data files (TOML, C sources) is listed and has its package-data entry."""
+    data = _data_packages()
+    assert {"hctctrl.data", "hctctrl.data.studies", "hctctrl.deploy.codegen.c"} <= data
+    for top in ("data", "deploy/codegen/c"):
+        for folder in [ROOT / "hctctrl" / top, *(ROOT / "hctctrl" / top).rglob("*")]:
+            if folder.is_dir() and folder.name != "__pycache__":
+                name = ".".join(folder.relative_to(ROOT).parts)
+                assert name in data, f"{name} holds data files but has no package-data entry"
 
 
 def test_sim_is_mapped_not_linked():
@@ -79,3 +102,8 @@ def test_wheel_holds_the_simulator(tmp_path):
     expected |= {f"hctctrl/sim/{p.relative_to(ROOT / 'sim').as_posix()}"
                  for p in (ROOT / "sim").rglob("*.py")}
     assert expected <= names, sorted(expected - names)[:10]
+    data = {f"hctctrl/{p.relative_to(ROOT / 'hctctrl').as_posix()}"
+            for pattern in ("data/**/*.toml", "deploy/codegen/c/*.c", "py.typed")
+            for p in (ROOT / "hctctrl").glob(pattern)}
+    assert len(data) > 5 and data <= names, sorted(data - names)[:10]
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), sorted(names)[-5:]

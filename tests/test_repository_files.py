@@ -53,7 +53,8 @@ def test_citation_names_the_paper_and_the_package_version():
 
 def test_licence_file_is_the_one_pyproject_declares():
     pyproject = (ROOT / "pyproject.toml").read_text()
-    assert 'license = { text = "BSD-3-Clause" }' in pyproject
+    assert 'license = "BSD-3-Clause"' in pyproject
+    assert 'license-files = ["LICENSE"]' in pyproject
     assert _citation()["license"] == "BSD-3-Clause"
     text = (ROOT / "LICENSE").read_text()
     assert text.startswith("BSD 3-Clause License")
