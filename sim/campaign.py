@@ -22,7 +22,11 @@ from hctctrl.model.description import SystemDescription
 from hctctrl.model.system import HCTSystem
 from hctctrl.sim.batch import Task, run_many
 from hctctrl.sim.config import SimConfig
-from hctctrl.sim.verdict import VERDICTS
+from hctctrl.sim.verdict import VERDICTS, VerdictThresholds, safety_columns
+
+#: A run whose roll or pitch left its start by this much turned the vehicle over [rad]
+#: (the verdict's ``max_tilt``, :class:`hctctrl.sim.verdict.VerdictThresholds`).
+TURNED_OVER = VerdictThresholds().max_tilt
 
 #: Metrics of a campaign row (from the run's summary).
 METRICS = ("force_rms_error_N", "position_rms_error_m", "max_force_error_N", "infeasible_ticks")
@@ -57,6 +61,8 @@ def _row(label: str, config: SimConfig, s: dict[str, Any]) -> dict[str, Any]:
     row["status"] = s["status"]
     row["verdict"] = s["verdict"]
     row["verdict_reason"] = s.get("verdict_reason", "")
+    row["supervisor"] = config.supervisor is not None
+    row.update(safety_columns(s))
     row["real_time_factor"] = s["real_time_factor"]
     row.update({f"perturb.{k}": float(v) for k, v in sorted(config.perturb)})
     row.update({f"truth.{k}": v for k, v in s["truth"]["parameters"].items()})
@@ -120,8 +126,29 @@ def _stats(values: list[float]) -> dict[str, float | None]:
     return {"median": float(np.median(x)), "p95": float(np.percentile(x, 95))}
 
 
+def _finite(rows: list[dict[str, Any]], key: str) -> list[float]:
+    return [float(r[key]) for r in rows if r.get(key) is not None and math.isfinite(r[key])]
+
+
+def _safety(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """The worst pitch, depth excursion and clearance of ``rows``; runs turned over, in the hull."""
+    pitch, sink = _finite(rows, "max_pitch_rad"), _finite(rows, "max_depth_excursion_m")
+    gap = _finite(rows, "min_clearance_m")
+    return {"max_pitch_rad": max(pitch) if pitch else None,
+            "turned_over": sum(p >= TURNED_OVER for p in pitch),
+            "max_depth_excursion_m": max(sink) if sink else None,
+            "min_clearance_m": min(gap) if gap else None,
+            "arm_in_hull": sum(g < 0.0 for g in gap)}
+
+
 def summarize_campaign(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """Per system: median and p95 of each metric, runs, divergences and verdict counts.
+    """Per system: median and p95 of each metric, runs, divergences, verdict counts, safety.
+
+    The safety entries: ``max_pitch_rad`` (the largest roll/pitch excursion
+    of any run [rad]), ``turned_over`` (runs with one of at least
+    :data:`TURNED_OVER`), ``max_depth_excursion_m`` [m], ``min_clearance_m``
+    (the smallest link-hull clearance of any run [m]) and ``arm_in_hull``
+    (runs with a negative one).
 
     Parameters
     ----------
@@ -135,6 +162,7 @@ def summarize_campaign(rows: list[dict[str, Any]]) -> dict[str, Any]:
         out[label]["runs"] = len(mine)
         out[label]["diverged"] = int(sum(bool(r["diverged"]) for r in mine))
         out[label]["verdicts"] = {v: sum(r.get("verdict") == v for r in mine) for v in VERDICTS}
+        out[label].update(_safety(mine))
     return out
 
 
@@ -152,6 +180,9 @@ def system_rows(stats: dict[str, Any]) -> list[dict[str, Any]]:
     out = []
     for label, st in stats.items():
         row: dict[str, Any] = {"system": label, "runs": st["runs"], "diverged": st["diverged"]}
+        row.update({k: st.get(k) for k in ("max_pitch_rad", "turned_over",
+                                            "max_depth_excursion_m", "min_clearance_m",
+                                            "arm_in_hull")})
         row.update({f"verdict.{v}": n for v, n in st["verdicts"].items()})
         for m in METRICS:
             row.update({f"{m}.{q}": st[m][q] for q in ("median", "p95")})

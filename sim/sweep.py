@@ -26,7 +26,9 @@ A row that is not sustained names every criterion that failed
 (``criterion_failed``, e.g. ``infeasible_share`` or ``force_band+verdict``)
 and why (``reason``); :func:`largest_sustained` repeats them for the first
 unsustained force of each system. Each row also carries the run's largest
-roll/pitch excursion ``max_pitch_rad`` (the verdict's ``max_tilt_rad``).
+roll/pitch excursion ``max_pitch_rad`` (the verdict's ``max_tilt_rad``), its
+depth excursion, smallest link-hull clearance and the supervisor's last mode
+(:func:`hctctrl.sim.verdict.safety_columns`).
 
 Each run's row carries the alpha_M predictions of
 :mod:`hctctrl.sim.executed_capability` (smallest along its path after the settling
@@ -53,6 +55,7 @@ from hctctrl.model.system import HCTSystem
 from hctctrl.sim.batch import Task, run_many
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.executed_capability import PREDICTIONS, executed_capability
+from hctctrl.sim.verdict import safety_columns
 
 #: The force error bound of :func:`verdict`: ``max(ABSOLUTE_BOUND, RELATIVE_BOUND * F)`` [N, -].
 ABSOLUTE_BOUND = 5.0
@@ -188,9 +191,10 @@ def _row(label: str, config: SimConfig, s: dict[str, Any]) -> dict[str, Any]:
                 s["infeasible_share_after_settling"], s["verdict"], s["verdict_reason"])
     row: dict[str, Any] = {
         "force_N": force, "system": label, "sustained": v.sustained,
+        "supervisor": config.supervisor is not None,
         "verdict": s["verdict"],
         "infeasible_share": s["infeasible_share_after_settling"],
-        "max_pitch_rad": s["verdict_detail"]["max_tilt_rad"],
+        **safety_columns(s),
         "force_rms_error_N": s["force_rms_error_N"],
         "max_force_error_N": s["max_force_error_N"], "force_bound_N": force_bound(force),
         # the issue's column: the capability tools' alpha_M (nominal model) at the executed
@@ -276,6 +280,12 @@ def run_sweep(system: HCTSystem, forces: list[float], base: SimConfig, client: A
     return rows
 
 
+def _extreme(rows: list[dict[str, Any]], key: str, pick: Callable[..., float]) -> float | None:
+    """``pick`` (min or max) of the finite ``key`` of ``rows``; None without any."""
+    values = [r[key] for r in rows if r.get(key) is not None and math.isfinite(r[key])]
+    return float(pick(values)) if values else None
+
+
 def largest_sustained(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
     """Per system: the largest sustained force (below the first failure) against alpha_M.
 
@@ -285,7 +295,8 @@ def largest_sustained(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
     that was not sustained (the limit lies between the two), with the
     criteria that failed there (``first_failure_criterion``) and why
     (``first_failure_reason``); ``max_pitch_rad`` is the largest roll/pitch
-    excursion of any of the system's runs, at ``max_pitch_force_N``.
+    excursion of any of the system's runs, at ``max_pitch_force_N``;
+    ``max_depth_excursion_m`` and ``min_clearance_m`` the worst of its runs.
 
     Parameters
     ----------
@@ -311,7 +322,9 @@ def largest_sustained(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
             "first_failure_criterion": None if fail is None else fail.get("criterion_failed"),
             "first_failure_reason": None if fail is None else fail.get("reason"),
             "max_pitch_rad": None if worst is None else worst["max_pitch_rad"],
-            "max_pitch_force_N": None if worst is None else worst["force_N"]}
+            "max_pitch_force_N": None if worst is None else worst["force_N"],
+            "max_depth_excursion_m": _extreme(mine, "max_depth_excursion_m", max),
+            "min_clearance_m": _extreme(mine, "min_clearance_m", min)}
         for name in PREDICTIONS:
             pred = None if best is None else best[f"alpha_M_{name}_N"]
             ok = pred is not None and math.isfinite(pred) and pred > 0

@@ -79,6 +79,31 @@ class Dispersion:
     turn_period: tuple[float, float] = (120.0, 300.0)
     clip: float = 3.0  # draws are clipped to +- clip sigma
 
+    #: The standard deviations :meth:`scaled` multiplies (not the periods, not the clip).
+    SIGMAS = ("volume", "mass", "com", "cob", "added_mass", "drag", "anchor", "thruster_gain",
+              "current_offset", "current_offset_vertical", "current_swing",
+              "current_turn_deg")
+
+    def scaled(self, factor: float) -> Dispersion:
+        """These dispersions, every standard deviation times ``factor`` (``--dispersion-scale``).
+
+        The periods of the current's variation and the clip (in sigmas) stay.
+
+        Parameters
+        ----------
+        factor : float
+            The multiplier, finite and >= 0 (0: the nominal system) [-].
+
+        Raises
+        ------
+        ConfigurationError
+            For a negative or non-finite factor.
+        """
+        if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor >= 0):
+            raise ConfigurationError(f"dispersion scale {factor!r}: give a finite factor >= 0 "
+                                     "(1: the documented dispersions, 2: twice them)")
+        return dataclasses.replace(self, **{k: getattr(self, k) * factor for k in self.SIGMAS})
+
 
 @dataclass(frozen=True)
 class SlowCurrent:

@@ -104,7 +104,8 @@ def verdict(log: dict[str, np.ndarray], summary: dict[str, Any], force_setpoint:
     dict
         ``verdict`` (one of :data:`VERDICTS`), ``reason`` (one sentence),
         ``force_held_N``, ``contact_lost_share``, ``max_tilt_rad``,
-        ``abandoned_at_s`` and ``thresholds``.
+        ``max_depth_excursion_m`` (the largest ``|z - z(0)|`` of the vehicle over
+        the run [m], recorded, not judged), ``abandoned_at_s`` and ``thresholds``.
     """
     th = thresholds if thresholds is not None else VerdictThresholds()
     t, q = log["t"], log["q"]
@@ -112,12 +113,15 @@ def verdict(log: dict[str, np.ndarray], summary: dict[str, Any], force_setpoint:
     att = q[:, frame.attitude]
     tilt_cols = att[:, : min(2, att.shape[1])]  # roll and pitch (planar: pitch)
     tilt = float(np.max(np.abs(tilt_cols - tilt_cols[:1]))) if len(t) else 0.0
+    depth = q[:, frame.position.start + frame.normal_axis]  # z, down
+    sink = float(np.max(np.abs(depth - depth[0]))) if len(t) else 0.0
     force = log["force"][after]
     in_contact = force > th.contact_share * force_setpoint
     lost = float(np.mean(~in_contact)) if force.size else 0.0
     held = float(np.median(force)) if force.size else float("nan")
     out: dict[str, Any] = {"force_held_N": held, "contact_lost_share": lost,
-                           "max_tilt_rad": tilt, "abandoned_at_s": None,
+                           "max_tilt_rad": tilt, "max_depth_excursion_m": sink,
+                           "abandoned_at_s": None,
                            "thresholds": asdict(th)}
     force_tol = max(th.force_rms, th.force_rel * force_setpoint)
     f_rms, p_rms = summary["force_rms_error_N"], summary["position_rms_error_m"]
@@ -150,3 +154,31 @@ def verdict(log: dict[str, np.ndarray], summary: dict[str, Any], force_setpoint:
         out.update(verdict="task_met", reason=f"force RMS error {f_rms:.3g} N, path RMS error "
                                               f"{100 * p_rms:.3g} cm, contact kept")
     return out
+
+
+#: The columns of :func:`safety_columns` (a batch's rows).
+SAFETY_COLUMNS = ("max_pitch_rad", "max_depth_excursion_m", "min_clearance_m",
+                  "supervisor_mode")
+
+
+def safety_columns(summary: dict[str, Any]) -> dict[str, Any]:
+    """What a batch row records of a run's safety, from its summary (None where unknown).
+
+    ``max_pitch_rad`` the largest roll/pitch excursion from the start (the
+    verdict's ``max_tilt_rad``) [rad], ``max_depth_excursion_m`` the largest
+    ``|z - z(0)|`` of the vehicle [m], ``min_clearance_m`` the smallest
+    link-hull clearance (negative: a link in the hull) [m] and
+    ``supervisor_mode`` the supervisor's mode at the end (None: no supervisor).
+
+    Parameters
+    ----------
+    summary : dict
+        A run's summary (:attr:`hctctrl.sim.loop.RunResult.summary`).
+    """
+    detail = summary.get("verdict_detail") or {}
+    clearance = summary.get("clearance") or {}
+    supervisor = summary.get("supervisor") or {}
+    return {"max_pitch_rad": detail.get("max_tilt_rad"),
+            "max_depth_excursion_m": detail.get("max_depth_excursion_m"),
+            "min_clearance_m": clearance.get("min_m"),
+            "supervisor_mode": supervisor.get("mode")}

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from hctctrl.cli._arg_types import DURATION, SEED, WORKERS, output_dir
-from hctctrl.cli._systems import add_perturb_arg
+from hctctrl.cli._systems import add_perturb_arg, add_supervisor_arg
 from hctctrl.exceptions import ConfigurationError, HCTError
+
+if TYPE_CHECKING:
+    from hctctrl.sim.supervisor import SupervisorParams
 
 
 def add_study_args(p: argparse.ArgumentParser) -> None:
@@ -83,7 +87,10 @@ def require_study_engine(scheduler: str) -> None:
 
 
 def add_batch_args(p: argparse.ArgumentParser) -> None:
-    """``--out DIR | --resume DIR --seed S --duration S --no-progress --no-figures``.
+    """``--out DIR | --resume DIR --seed S --duration S --no-progress --no-figures``, more.
+
+    Also ``--perturb NAME=FACTOR`` and ``--no-supervisor`` (every run of the
+    batch has the supervisor unless it is given, as ``simulate``'s).
 
     The options of a batch of runs (``campaign``, ``sweep-force``); its journal
     and ``--resume`` are :mod:`hctctrl.cli._journal`'s, where its runs are made
@@ -101,6 +108,22 @@ def add_batch_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the figure")
     add_perturb_arg(p, "they multiply each run's random draw of the truth")
+    add_supervisor_arg(p)
+
+
+def batch_supervisor(args: argparse.Namespace) -> SupervisorParams | None:
+    """The supervisor of every run of a batch: ``SupervisorParams()``; None: ``--no-supervisor``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``no_supervisor``.
+    """
+    if args.no_supervisor:
+        return None
+    from hctctrl.sim.supervisor import SupervisorParams
+
+    return SupervisorParams()
 
 
 def batch_defaults(p: argparse.ArgumentParser, settings: Sequence[str]) -> dict[str, object]:

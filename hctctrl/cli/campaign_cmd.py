@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from hctctrl.cli import EXIT_INTERRUPTED
-from hctctrl.cli._arg_types import FORCE, int_in
+from hctctrl.cli._arg_types import FORCE, float_in, int_in
 from hctctrl.cli._batch import (
     add_batch_engine_args,
     batch_engine,
@@ -27,7 +27,12 @@ from hctctrl.cli._batch import (
     parquet_tables,
     require_batch_engine,
 )
-from hctctrl.cli._batch_args import add_batch_args, batch_defaults, study_scheduler
+from hctctrl.cli._batch_args import (
+    add_batch_args,
+    batch_defaults,
+    batch_supervisor,
+    study_scheduler,
+)
 from hctctrl.cli._journal import Journal, interrupted_message, open_journal
 from hctctrl.cli._outputs import (
     EXIT_DIVERGED,
@@ -45,8 +50,12 @@ if TYPE_CHECKING:
 #: cable-free version can hold, to show that it cannot).
 CAMPAIGN_FORCE = 150.0
 
+#: ``--dispersion-scale``: the multiplier of the truth's standard deviations [-].
+DISPERSION_SCALE = float_in(0.0, 10.0)
+
 #: The options that define a campaign's rows (kept in its journal, taken by --resume).
-SETTINGS = ("model", "file", "runs", "seed", "duration", "plant", "force", "perturb")
+SETTINGS = ("model", "file", "runs", "seed", "duration", "plant", "force", "perturb",
+            "no_supervisor", "dispersion_scale")
 
 
 def cmd_campaign(args: argparse.Namespace) -> int:
@@ -90,15 +99,18 @@ def campaign_config(args: argparse.Namespace) -> SimConfig:
     Parameters
     ----------
     args : argparse.Namespace
-        With ``duration``, ``perturb``, ``plant`` and ``force``.
+        With ``duration``, ``perturb``, ``plant``, ``force``, ``no_supervisor`` and
+        ``dispersion_scale``.
     """
     from hctctrl.sim.config import SimConfig
     from hctctrl.sim.environment import ContactParams
-    from hctctrl.sim.truth import parse_perturbations
+    from hctctrl.sim.truth import Dispersion, parse_perturbations
 
-    return SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
+    return SimConfig(dispersion=Dispersion().scaled(args.dispersion_scale),
+                     truth="perturbed", actuator_model="real", sensor_model="navigation",
                      duration=args.duration, perturb=parse_perturbations(args.perturb),
-                     plant=args.plant, contact=ContactParams(force=args.force))
+                     plant=args.plant, contact=ContactParams(force=args.force),
+                     supervisor=batch_supervisor(args))
 
 
 def _run(args: argparse.Namespace, system: HCTSystem, base: SimConfig, scheduler: str,
@@ -131,7 +143,9 @@ def _write(args: argparse.Namespace, rows: list[dict], base: SimConfig,
         {"systems": stats, "runs": args.runs, "first_seed": args.seed,
          "config": {"truth": "perturbed", "actuators": "real", "sensors": "navigation",
                     "plant": args.plant, "duration_s": base.total_time(),
-                    "force_N": base.contact.force, "perturb": dict(base.perturb)},
+                    "force_N": base.contact.force, "perturb": dict(base.perturb),
+                    "supervisor": base.supervisor is not None,
+                    "dispersion_scale": args.dispersion_scale},
          "tables": {"campaign.parquet": "one row per run and system",
                     "campaign_systems.parquet": "one row per system: runs, divergences, "
                     "verdict counts, median and p95 of each metric"}},
@@ -145,7 +159,8 @@ def _report(args: argparse.Namespace, base: SimConfig, rows: list[dict], stats: 
             written: list[Path]) -> int:
     """The console table of the campaign; its exit status."""
     print(f"task: {base.contact.force:g} N on a {base.task.radius:g} m circle, "
-          f"{base.total_time():g} s per run, plant {args.plant}")
+          f"{base.total_time():g} s per run, plant {args.plant}, supervisor "
+          f"{'off' if base.supervisor is None else 'on'}")
     for label, st in stats.items():
         f, x = st["force_rms_error_N"], st["position_rms_error_m"]
 
@@ -156,6 +171,11 @@ def _report(args: argparse.Namespace, base: SimConfig, rows: list[dict], stats: 
               f"{fmt(f['p95'], '.3g')} N; path RMS median {fmt(x['median'], '.3g')} m, p95 "
               f"{fmt(x['p95'], '.3g')} m; diverged {st['diverged']} of {st['runs']}")
         print(f"{'':>10s}  verdicts: " + ", ".join(f"{v} {n}" for v, n in st["verdicts"].items()))
+        print(f"{'':>10s}  largest |pitch| {fmt(st['max_pitch_rad'], '.3g')} rad "
+              f"({st['turned_over']} turned over), largest depth excursion "
+              f"{fmt(st['max_depth_excursion_m'], '.3g')} m, smallest link-hull clearance "
+              f"{fmt(st['min_clearance_m'], '.3g')} m ({st['arm_in_hull']} with the arm in "
+              "the hull)")
     print("wrote " + ", ".join(str(w) for w in written))
     n_div = sum(st["diverged"] for st in stats.values())
     if n_div:
@@ -195,4 +215,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "more than the cable-free version can hold)")
     p.add_argument("--plant", choices=["lightweight", "mujoco"], default="lightweight",
                    help="plant of every run: lightweight (default) or mujoco (the [mujoco] extra)")
+    p.add_argument("--dispersion-scale", type=DISPERSION_SCALE, default=1.0, metavar="K",
+                   help="multiply every standard deviation of the truth's draw by K "
+                   "(hctctrl.sim.truth.Dispersion; default 1, the documented ones; 2: twice "
+                   "them, the clip stays at 3 sigma)")
     p.set_defaults(func=cmd_campaign, batch_defaults=batch_defaults(p, SETTINGS))

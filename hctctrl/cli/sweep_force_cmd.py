@@ -26,13 +26,19 @@ from hctctrl.cli._batch import (
     parquet_tables,
     require_batch_engine,
 )
-from hctctrl.cli._batch_args import add_batch_args, batch_defaults, study_scheduler
+from hctctrl.cli._batch_args import (
+    add_batch_args,
+    batch_defaults,
+    batch_supervisor,
+    study_scheduler,
+)
 from hctctrl.cli._journal import interrupted_message, open_journal
 from hctctrl.cli._outputs import EXIT_DIVERGED, write_result_set
 from hctctrl.cli._systems import add_model_args, run_length, system_with_cables
 
 #: The options that define a sweep's rows (kept in its journal, taken by --resume).
-SETTINGS = ("model", "file", "forces", "refine", "seed", "duration", "perturb")
+SETTINGS = ("model", "file", "forces", "refine", "seed", "duration", "perturb",
+            "no_supervisor")
 
 
 def force_range(text: str) -> list[float]:
@@ -89,7 +95,8 @@ def cmd_sweep_force(args: argparse.Namespace) -> int:
     system = system_with_cables(args, "sweep-force", planar=True)
     require_batch_engine(scheduler, args.workers)
     base = SimConfig(truth="perturbed", actuator_model="real", sensor_model="navigation",
-                     duration=args.duration, perturb=perturb, seed=args.seed)
+                     duration=args.duration, perturb=perturb, seed=args.seed,
+                     supervisor=batch_supervisor(args))
     total, settle, lap = base.total_time(), base.settle_time(), base.task.period
     if total < settle + lap:  # a force is sustained over one lap after settling
         where = (f"ends before the {settle:g} s settling time" if total <= settle else
@@ -110,6 +117,7 @@ def cmd_sweep_force(args: argparse.Namespace) -> int:
             {"systems": best, "forces_N": args.forces, "refine": args.refine, "seed": args.seed,
              "criterion": CRITERION, "match_tolerance": MATCH_TOLERANCE,
              "max_infeasible_share": MAX_INFEASIBLE_SHARE, "perturb": dict(base.perturb),
+             "supervisor": base.supervisor is not None,
              "tables": {"sweep.parquet": "one row per run",
                         "sweep_systems.parquet": "one row per system: largest sustained "
                         "force, first failure, the predictions"}},
@@ -136,7 +144,11 @@ def cmd_sweep_force(args: argparse.Namespace) -> int:
         print(line)
         if b["max_pitch_rad"] is not None:
             print(f"{'':>10s}  largest |pitch| {b['max_pitch_rad']:.3g} rad ({label} at "
-                  f"{b['max_pitch_force_N']:g} N)")
+                  f"{b['max_pitch_force_N']:g} N)"
+                  + ("" if b.get("max_depth_excursion_m") is None else
+                     f", largest depth excursion {b['max_depth_excursion_m']:.3g} m")
+                  + ("" if b.get("min_clearance_m") is None else
+                     f", smallest link-hull clearance {b['min_clearance_m']:.3g} m"))
     print("wrote " + ", ".join(str(w) for w in written))
     bad = unexpected_divergences(rows)
     if bad:
