@@ -42,33 +42,10 @@ class BatchSetup:
 
 
 def _planar_kernel() -> Any:
-    """The compiled loop over configurations (built, or loaded from numba's cache, once)."""
-    global _KERNEL
-    if _KERNEL is None:
-        import numba as nb
+    """The compiled loop over configurations (:mod:`hctctrl.capability._setup_compiled`)."""
+    from hctctrl.capability._setup_compiled import planar_batch
 
-        from hctctrl.model import _compiled, _compiled_dynamics
-
-        fill, terms = _compiled.planar_fill, _compiled_dynamics.terms
-
-        @nb.njit(cache=True, nogil=True)
-        def planar_batch(chain, qs, tw, anchors, attach, jat, je, h):  # pragma: no cover
-            nq = qs.shape[1]
-            zero = np.zeros(nq)
-            mm = np.empty((nq, nq))
-            x_e, jd = np.empty(2), np.empty(2)
-            for i in range(qs.shape[0]):
-                code = fill(qs[i], tw, anchors, attach, jat[i])
-                if code != -1:
-                    return i, code
-                terms(chain, qs[i], zero, True, mm, h[i], x_e, je[i], jd)
-            return -1, -1
-
-        _KERNEL = planar_batch
-    return _KERNEL
-
-
-_KERNEL: Any = None
+    return planar_batch
 
 
 def batch_setup(system: HCTSystem, qs: Any) -> BatchSetup:
