@@ -74,6 +74,7 @@ BENCHMARKS: tuple[Benchmark, ...] = (
     Benchmark("mujoco_plant", readme=(0,)),
     Benchmark("spatial_disturbance"),
     Benchmark("workspace", readme=(0,)),
+    Benchmark("design_study", readme=(0,)),
     Benchmark("campaign"),
     Benchmark("serve_latency"),
     Benchmark("export_c"),

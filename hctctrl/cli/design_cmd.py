@@ -6,10 +6,17 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from hctctrl.cli._arg_types import DURATION, int_in
 from hctctrl.cli._batch_args import add_study_args, require_study_engine, study_scheduler
 from hctctrl.cli._outputs import commit_with_json, progress_bar, staging
 from hctctrl.cli._systems import add_model_args, system_from_args
+
+if TYPE_CHECKING:
+    from hctctrl.sim.design_check import ClosedLoopCheck
+    from hctctrl.studies.design import DesignResult
+    from hctctrl.studies.design_study import DesignStudy
 
 
 def _study_path(text: str) -> Path:
@@ -35,7 +42,7 @@ def cmd_design(args: argparse.Namespace) -> int:
         The parsed command line.
     """
     from hctctrl.model.toml_io import write_description
-    from hctctrl.studies.design import run_design
+    from hctctrl.studies.design import _design_entry, run_design
     from hctctrl.studies.design_report import design_landscape_figure, write_designs_csv
     from hctctrl.studies.design_study import read_study
 
@@ -57,8 +64,14 @@ def cmd_design(args: argparse.Namespace) -> int:
                       enable=not args.no_progress, unit="design") as update:
         result = run_design(study, scheduler, args.workers,
                             on_round=lambda r, n: update(n) if r is None else None)
-    wall = time.perf_counter() - t0
     summary = dict(result.summary)
+    if args.closed_loop:
+        result, check = _closed_loop(args, study, result)
+        summary["closed_loop"] = check.summary()
+        summary["static_best"] = summary["best"]
+        summary["best"] = _design_entry(study, result, result.best)
+        summary["improvement_N"] = None
+    wall = time.perf_counter() - t0
     summary["wall_time_s"] = wall
     # staged, then moved into place with Ctrl-C held back (design.json last): an
     # interrupted or failed write leaves the previous set, never a new best.toml beside
@@ -93,9 +106,52 @@ def cmd_design(args: argparse.Namespace) -> int:
     print(line("best", s))
     if summary["improvement_N"] is not None:
         print(f"  improvement over the base: {summary['improvement_N']:+.1f} N")
+    if "closed_loop" in summary:
+        cl = summary["closed_loop"]
+        print(f"closed-loop check ({len(cl['designs'])} designs, {cl['duration_s']:g} s at "
+              f"{cl['force_N']:g} N each, as hctctrl simulate --file runs them): "
+              "smallest alpha_M along the executed path")
+        for d in cl["designs"]:
+            label = "base" if d["row"] == cl["base_row"] else f"row {d['row']}"
+            static = "none" if d["static_N"] is None else f"{d['static_N']:.1f} N"
+            value = "none" if d["closed_loop_N"] is None else f"{d['closed_loop_N']:.1f} N"
+            print(f"  {label}: {value} (static {static}; {d['status']})")
+        print(f"  {cl['verdict']}")
     print(f"wrote {', '.join(str(out / f) for f in summary['outputs'])}; simulate the best: "
           f"hctctrl simulate --file {best} --out DIR")
     return 0
+
+
+def _closed_loop(args: argparse.Namespace, study: DesignStudy, result: DesignResult,
+                 ) -> tuple[DesignResult, ClosedLoopCheck]:
+    """The closed-loop check (:mod:`hctctrl.sim.design_check`); the result with its best."""
+    import dataclasses
+
+    from hctctrl.cli import build_parser
+    from hctctrl.cli._kernels import COMPILING, kernels_cold
+    from hctctrl.cli.simulate_cmd import _config
+    from hctctrl.model.system import HCTSystem
+    from hctctrl.sim.design_check import candidate_rows, closed_loop_check
+
+    planar = HCTSystem(study.base).planar
+    argv = ["simulate", "--out", str(args.out), "--force", repr(float(study.force))]
+    if args.closed_loop_duration is not None:
+        argv += ["--duration", repr(float(args.closed_loop_duration))]
+    config = _config(build_parser().parse_args(argv), planar)  # simulate's, as --file runs it
+    components = None
+    if not planar:
+        from hctctrl.sim.components import spatial_components
+
+        components = spatial_components()
+    n = len(candidate_rows(result, args.closed_loop))
+    print(f"closed-loop check: simulating {n} designs ({config.total_time():g} s each)",
+          file=sys.stderr, flush=True)
+    if kernels_cold():
+        print(COMPILING, file=sys.stderr, flush=True)
+    with progress_bar(n, "closed-loop check", enable=not args.no_progress, unit="run") as update:
+        check = closed_loop_check(study, result, config, args.closed_loop, update,
+                                  components=components)
+    return dataclasses.replace(result, best=check.best), check
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -112,8 +168,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "TOML (cable anchors and attachments, winch and thruster limits, thruster placement) "
         "for the design with the largest worst-case alpha_M along the simulator's circular task "
         "at its best valid posture (hovers and holds the task force along the whole path), on "
-        "Dask (pip install 'hctctrl[scale]'; --scheduler synchronous runs without it). Writes "
-        "best.toml (hctctrl simulate --file), designs.csv, design.json and "
+        "Dask (pip install 'hctctrl[scale]'; --scheduler synchronous runs without it); then a "
+        "closed-loop check (--closed-loop K): the base and the K best designs run as hctctrl "
+        "simulate --file runs them, and the one with the largest alpha_M along the executed "
+        "path is the best (the loop re-plans its posture, so the static objective is not what "
+        "it holds). Writes best.toml (hctctrl simulate --file), designs.csv, design.json and "
         "design_landscape.png. Study format: hctctrl/studies/design_study.py; shipped: "
         "paper_anchors, bluerov2_tethers.",
     )
@@ -122,4 +181,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "bluerov2_tethers)")
     add_model_args(p, default=None, default_text="the model the study file names")
     add_study_args(p)
+    p.add_argument("--closed-loop", type=int_in(0, 20), default=3, metavar="K",
+                   help="after the search, simulate the base and the K designs of largest "
+                   "objective as hctctrl simulate --file runs them (the loop re-plans its "
+                   "posture, so the static objective is not what it holds) and write the one "
+                   "with the largest alpha_M along the executed path to best.toml; 0: no check, "
+                   "best.toml is the static best (default 3)")
+    p.add_argument("--closed-loop-duration", type=DURATION, default=None, metavar="S",
+                   help="simulated time of each closed-loop run [s] (default: simulate's, one "
+                   "lap)")
     p.set_defaults(func=cmd_design)

@@ -385,6 +385,7 @@ def _design_entry(study: DesignStudy, result: DesignResult, row: int) -> dict[st
     ev = result.evaluations[row]
     post = result.task.postures[ev.posture] if ev.posture >= 0 else None
     return {
+        "row": row,
         "values": {v.name: float(x) for v, x in zip(study.variables, result.values[row])},
         "worst_case_alpha_max_N": ev.objective if math.isfinite(ev.objective) else None,
         "status": ev.status,

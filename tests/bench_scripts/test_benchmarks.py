@@ -63,3 +63,14 @@ def test_spatial_disturbance_benchmark_runs(capsys):
     assert "| lightweight, pose, plain |" in out
     assert "| lightweight, pose+dvl+gyro, disturbance M_RB |" in out
     assert "spatial_example: eig(M_RB^-1 M)" in out and "| pose+dvl+gyro, disturbance M_RB |" in out
+
+
+def test_design_study_benchmark_runs(capsys):
+    pytest.importorskip("distributed", reason="hctctrl design's search runs on Dask")
+    from benchmarks import design_study
+
+    assert design_study.main(["--quick", "--closed-loop", "1", "--duration", "0.3",
+                              "--scheduler", "synchronous", "--no-results"]) == 0
+    out = capsys.readouterr().out
+    assert "| design | values | static objective [N] | min alpha_M along the executed path" in out
+    assert "| base" in out and "verdict: " in out

@@ -34,7 +34,7 @@ def test_tiny_study_end_to_end(tmp_path, capsys):
     study.write_text(TINY)
     out = tmp_path / "d"
     assert main(["design", str(study), "--out", str(out), "--scheduler", "synchronous",
-                 "--no-progress"]) == 0
+                 "--no-progress", "--closed-loop", "0"]) == 0
     text = capsys.readouterr().out
     assert "base: worst-case alpha_M" in text and "best: worst-case alpha_M" in text
     summary = json.loads((out / "design.json").read_text())
@@ -92,7 +92,7 @@ def test_interrupted_design_leaves_the_previous_set(tmp_path, capsys, monkeypatc
     study.write_text(TINY)
     out = tmp_path / "d"
     argv = ["design", str(study), "--out", str(out), "--scheduler", "synchronous",
-            "--no-progress"]
+            "--no-progress", "--closed-loop", "0"]
     assert main(argv) == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     assert sorted(before) == ["best.toml", "design.json", "design_landscape.png", "designs.csv"]
@@ -121,7 +121,7 @@ def test_model_and_file_replace_the_study_model(tmp_path, capsys):
                                 ("--model", "paper_planar", "paper_planar")):
         out = tmp_path / option.strip("-")
         assert main(["design", str(study), option, value, "--out", str(out),
-                     "--scheduler", "synchronous", "--no-progress"]) == 0
+                     "--scheduler", "synchronous", "--no-progress", "--closed-loop", "0"]) == 0
         assert json.loads((out / "design.json").read_text())["model"] == name
         assert load_system(out / "best.toml").name == f"{name}_tiny"
     assert main(["design", str(study), "--out", str(tmp_path / "x"),
@@ -139,3 +139,48 @@ def test_bad_model_or_file_is_one_line(tmp_path, capsys, extra, match):
                  "--scheduler", "synchronous"]) == 2
     err = capsys.readouterr().err.strip()
     assert match in err and len(err.splitlines()) == 1, err
+
+
+def test_the_closed_loop_check_picks_best_toml_by_the_executed_path(tmp_path, capsys):
+    """best.toml is the checked design with the largest alpha_M along the executed path."""
+    study = tmp_path / "tiny.toml"
+    study.write_text(TINY)
+    out = tmp_path / "d"
+    assert main(["design", str(study), "--out", str(out), "--scheduler", "synchronous",
+                 "--no-progress", "--closed-loop", "1", "--closed-loop-duration", "0.3"]) == 0
+    text = capsys.readouterr().out
+    assert "closed-loop check (2 designs, 0.3 s at 150 N each" in text
+    summary = json.loads((out / "design.json").read_text())
+    check = summary["closed_loop"]
+    rows = [d["row"] for d in check["designs"]]
+    assert rows[0] == check["base_row"] == 0 and len(rows) == 2
+    values = {d["row"]: d["closed_loop_N"] for d in check["designs"]}
+    assert all(v is not None and v > 0 for v in values.values())
+    assert check["best_row"] == max(values, key=values.__getitem__)
+    assert summary["static_best"]["worst_case_alpha_max_N"] == pytest.approx(
+        check["designs"][1]["static_N"])
+    assert check["verdict"] in text
+    anchor = load_system(out / "best.toml").description.cables[1].anchor[0]
+    csv_rows = list(csv.DictReader((out / "designs.csv").open()))
+    assert anchor == float(csv_rows[check["best_row"]]["anchor_2_x"])
+
+
+def test_the_check_says_why_not_when_the_base_holds_the_most():
+    """When no candidate beats the base in closed loop the verdict says so, and why."""
+    from hctctrl.sim.design_check import CheckedDesign, _verdict
+
+    posture = (0.1, 1.0, -1.0)
+    base = CheckedDesign(0, 600.0, 367.0, "completed", 0.3, ((0.0, 1.0, -1.0), posture))
+    cand = CheckedDesign(5, 900.0, 366.9, "completed", 0.3, ((0.2, 1.0, -1.0), posture))
+    text = _verdict([base, cand], 0, 0)
+    assert text.startswith("no candidate holds more alpha_M along the executed path than the "
+                           "base (367.0 N; candidates row 5: 366.9 N; their static objective "
+                           "was up to +300.0 N over the base)")
+    assert "re-plans every checked design to the same posture" in text
+    assert text.endswith("best.toml is the base")
+    moved = CheckedDesign(5, 900.0, 300.0, "completed", 0.3, ((0.2, 1.0, -1.0),))
+    assert "it re-plans for the largest margin" in _verdict([base, moved], 0, 0)
+    better = CheckedDesign(5, 900.0, 400.0, "completed", 0.3, ((0.2, 1.0, -1.0),))
+    assert _verdict([base, better], 5, 0) == ("row 5 holds 400.0 N of alpha_M along the "
+                                              "executed path against 367.0 N for the base "
+                                              "(+33.0 N)")
