@@ -21,8 +21,6 @@ The rows of a batch are written as Parquet (:func:`write_parquet`, the
 from __future__ import annotations
 
 import contextlib
-import signal
-import threading
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -41,23 +39,6 @@ OnDone = Callable[[str, SimConfig, dict[str, Any]], Any]
 #: The schedulers of a batch: the studies' (:data:`hctctrl.studies.engine.SCHEDULERS`).
 #: ``processes`` is the default: a run is mostly Python, so worker threads share one core.
 DEFAULT_SCHEDULER = "processes"
-
-
-@contextlib.contextmanager
-def _sigint_blocked() -> Iterator[None]:
-    """SIGINT blocked in this thread (and the threads and processes started meanwhile).
-
-    A Ctrl-C pressed meanwhile is delivered when the block ends (not lost).
-    """
-    if threading.current_thread() is not threading.main_thread() or \
-            not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def uses_engine(scheduler: str, workers: int | None) -> bool:
@@ -104,14 +85,8 @@ def batch_client(scheduler: str = DEFAULT_SCHEDULER, workers: int | None = 1,
         return
     from hctctrl.studies.engine import client_for
 
-    with contextlib.ExitStack() as stack:
-        with _sigint_blocked():
-            client = stack.enter_context(client_for(scheduler, workers))
-        try:
-            yield client
-        finally:
-            with _sigint_blocked():
-                stack.close()
+    with client_for(scheduler, workers) as client:  # started and closed with SIGINT blocked
+        yield client
 
 
 def batch_workers(client: Any) -> int:

@@ -70,6 +70,24 @@ def replace_set(moves: list[tuple[Path, Path]], trash: Path,
             os.replace(src, dst)
         for k, p in enumerate(stale):
             os.replace(p, trash / f"{k}.{p.name}.stale")
+        _COMMITTED[:] = [dst for _, dst in moves]  # before a held Ctrl-C is delivered
+
+
+#: The files of the set :func:`replace_set` put in place last (a Ctrl-C after it: complete).
+_COMMITTED: list[Path] = []
+
+
+def committed_set() -> list[Path]:
+    """The files of the set :func:`replace_set` put in place last (empty: none).
+
+    In this process, since the last :func:`forget_committed_set`.
+    """
+    return list(_COMMITTED)
+
+
+def forget_committed_set() -> None:
+    """Forget the last committed set (a new command starts)."""
+    _COMMITTED.clear()
 
 
 def simulate_set(out: Path) -> list[Path]:
@@ -124,7 +142,8 @@ def sigint_held() -> Iterator[None]:
     """Hold SIGINT back (main thread, POSIX) for the few renames of a commit.
 
     A Ctrl-C pressed meanwhile is delivered when the block ends, after the
-    renames: the new set is then complete.
+    renames (a KeyboardInterrupt from the end of the block): the new set is
+    then complete, and the command says so and exits with 130.
     """
     if threading.current_thread() is not threading.main_thread() or \
             not hasattr(signal, "pthread_sigmask"):
@@ -134,10 +153,7 @@ def sigint_held() -> Iterator[None]:
     try:
         yield
     finally:
-        try:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)
-        except KeyboardInterrupt:  # pressed during the commit: the new set is complete
-            pass
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def write_outputs(out: Path, results: list[RunResult], config: SimConfig, figures: bool,

@@ -61,6 +61,7 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     "tests/bench_scripts/test_benchmarks.py": (
         "test_allocation_benchmark_runs",
         "test_closed_loop_benchmark_runs",
+        "test_design_study_benchmark_runs",
         "test_solver_benchmark_on_a_tiny_problem_set",
         "test_spatial_disturbance_benchmark_runs",
     ),
@@ -103,6 +104,9 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_chain_model_capability_simulate",
         "test_imported_urdf_is_the_builtin_system",
         "test_public_bluerov2_heavy_xacro_chain",
+    ),
+    "tests/cli/test_design_cmd.py": (
+        "test_the_closed_loop_check_picks_best_toml_by_the_executed_path",
     ),
     "tests/cli/test_interrupt.py": (
         "test_ctrl_c_during_simulate_keeps_the_previous_set_readable",

@@ -175,6 +175,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return status
 
     try:
+        from hctctrl.cli._outputs import forget_commits
+
+        forget_commits()  # an earlier main() in this process (tests) committed its own set
         if not (sys.argv[1:] if argv is None else list(argv)):  # bare hctctrl: the help
             build_parser().print_help()
             return EXIT_INPUT  # a command is missing: a usage error, as argparse's
@@ -193,6 +196,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail("out of memory; try a smaller problem (fewer actuators or points)",
                     EXIT_OS)
     except KeyboardInterrupt:
+        from hctctrl.cli._outputs import interrupted_after_commit
+
+        after = interrupted_after_commit(where.removeprefix("hctctrl").strip() or "hctctrl")
+        if after is not None:  # the new set is in place: say so, not "interrupted" alone
+            print(after, file=sys.stderr)
+            return EXIT_INTERRUPTED
         return fail("interrupted", EXIT_INTERRUPTED)
     except Exception as exc:  # a bug: one line, the traceback on request
         return fail(

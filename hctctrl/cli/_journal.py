@@ -165,7 +165,26 @@ def _shown(value: Any) -> str:
 
 
 def interrupted_message(command: str, journal: Journal, total: int | None) -> str:
-    """The line of an interrupted batch: runs kept, where, and the command that resumes it."""
+    """The line of an interrupted batch: runs kept, where, and the command that resumes it.
+
+    After the batch's set was committed (the interrupt came later) the set is
+    complete: the journal is removed and the line says so.
+
+    Parameters
+    ----------
+    command : str
+        The subcommand (``campaign``, ``sweep-force``).
+    journal : Journal
+        The batch's journal.
+    total : int or None
+        Runs of the whole batch (None: not known, a sweep).
+    """
+    from hctctrl.cli._outputs import interrupted_after_commit
+
+    after = interrupted_after_commit(command)
+    if after is not None:
+        journal.remove()
+        return after
     out = journal.path.parent
     of = "" if total is None else f" of {total}"
     stem = journal.path.name.split(".", 1)[0]

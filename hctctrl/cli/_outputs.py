@@ -103,6 +103,40 @@ def commit(stage: Path, out: Path, names: Sequence[str], earlier: Sequence[str] 
     return [out / name for name in names]
 
 
+def committed() -> list[Path]:
+    """The files of the set put in place last in this command (empty: none).
+
+    Every set is committed by :func:`hctctrl.sim.outputs.replace_set`, which
+    records it; a command that never imported that module committed nothing
+    (so a Ctrl-C during the imports does not import it).
+    """
+    outputs = sys.modules.get("hctctrl.sim.outputs")
+    return [] if outputs is None else outputs.committed_set()
+
+
+def forget_commits() -> None:
+    """Forget the commits of an earlier command (:func:`hctctrl.cli.main` starts with it)."""
+    outputs = sys.modules.get("hctctrl.sim.outputs")
+    if outputs is not None:
+        outputs.forget_committed_set()
+
+
+def interrupted_after_commit(command: str) -> str | None:
+    """The line of a Ctrl-C after the new set was committed (None: nothing was committed).
+
+    Parameters
+    ----------
+    command : str
+        The subcommand, e.g. ``"campaign"``.
+    """
+    paths = committed()
+    if not paths:
+        return None
+    return (f"hctctrl {command}: error: interrupted after the new set was written; it is "
+            f"complete in {str(paths[-1].parent)!r} ({paths[-1].name} and "
+            f"{len(paths) - 1} other file{'s' if len(paths) != 2 else ''})")
+
+
 def write_result_set(out: Path, stem: str, write_csv: Callable[[Path], Path],
                      figure: Callable[[Path], Path] | None, doc: dict,
                      tables: Sequence[tuple[str, Callable[[Path], Path]]] = ()) -> list[Path]:

@@ -247,7 +247,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     Ctrl-C before the outputs are in place (during the imports, the checks,
     the runs or the staged writing) ends with one line saying that the
     previous outputs are as they were; after, with the generic
-    ``interrupted`` of :func:`hctctrl.cli.main` (the new set is complete).
+    line of :func:`hctctrl.cli.main` saying that the new set is complete.
 
     Parameters
     ----------
@@ -259,7 +259,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     try:
         return _simulate(args, written, video)
     except KeyboardInterrupt:
-        if written:
+        from hctctrl.cli._outputs import committed
+
+        if written or committed():  # the new set is in place: main() says so
             raise
         what = (f"only the video {str(video[0])!r} was written" if video
                 else "nothing was written")

@@ -86,12 +86,37 @@ def check_scheduler(text: str) -> str:
 
 
 @contextmanager
+def sigint_blocked() -> Iterator[None]:
+    """SIGINT blocked in this thread (and the threads and processes started meanwhile).
+
+    A Ctrl-C pressed meanwhile is delivered when the block ends (not lost):
+    a local cluster is started and closed inside it, so its worker processes
+    never see the terminal's Ctrl-C and a Ctrl-C during the close arrives
+    after the cluster is down (a KeyboardInterrupt then, exit 130), instead
+    of breaking Dask's shutdown half way. Only in the main thread, on POSIX.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread() or \
+            not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextmanager
 def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
     """A Dask client for ``scheduler`` (None for ``synchronous``), closed on exit.
 
     ``local``: a LocalCluster of ``workers`` threads in this process
     (``processes=False``); ``processes``: ``workers`` worker processes with one
-    thread each; otherwise the address of a running scheduler.
+    thread each; otherwise the address of a running scheduler. A local cluster
+    is started and closed with SIGINT blocked (:func:`sigint_blocked`).
 
     Parameters
     ----------
@@ -110,7 +135,7 @@ def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
 
         # the scheduler's HTTP server (health checks, no dashboard) warns when a cluster
         # already holds its port 8787 and takes another: nothing for the user to do
-        with dask.config.set(QUIET), warnings.catch_warnings():
+        with dask.config.set(QUIET), warnings.catch_warnings(), sigint_blocked():
             warnings.filterwarnings("ignore", message="Port .* is already in use")
             cluster = distributed.LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=scheduler == "processes",
@@ -120,8 +145,9 @@ def client_for(scheduler: str, workers: int | None = None) -> Iterator[Any]:
         try:
             yield client
         finally:
-            client.close()
-            cluster.close()
+            with sigint_blocked():  # a Ctrl-C meanwhile arrives once the cluster is down
+                client.close()
+                cluster.close()
     else:
         client = _connect(distributed, scheduler)
         try:

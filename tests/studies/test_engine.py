@@ -65,3 +65,31 @@ def test_map_accounts_the_cpu_of_each_process():
     assert t.worker_cpu_s == () and t.client_cpu_s >= sum(t.cpu_s) >= 0.2
     t = map_chunks(None, _spin, chunks, done=lambda i, r: None)
     assert t.worker_cpu_s == () and t.client_cpu_s >= sum(t.cpu_s) >= 0.2
+
+
+def test_ctrl_c_during_a_local_clusters_close_arrives_after_it(monkeypatch):
+    """The close runs to its end, then the KeyboardInterrupt (exit 130), not half way.
+
+    A Ctrl-C during Dask's shutdown used to break it half way: the cluster was
+    left to Dask's exit handler (a traceback), or the interrupt was swallowed.
+    """
+    distributed = pytest.importorskip("distributed",
+                                      reason="needs the scale extra: pip install 'hctctrl[scale]'")
+    import signal
+
+    real = distributed.LocalCluster.close
+    state = {"calls": 0, "finished": 0}
+
+    def close(self, *args, **kwargs):
+        state["calls"] += 1
+        if state["calls"] == 1:
+            signal.raise_signal(signal.SIGINT)
+        out = real(self, *args, **kwargs)
+        state["finished"] += 1
+        return out
+
+    monkeypatch.setattr(distributed.LocalCluster, "close", close)
+    with pytest.raises(KeyboardInterrupt):
+        with client_for("local", 1) as client:
+            assert worker_threads(client) == 1
+    assert state == {"calls": 1, "finished": 1}
