@@ -44,12 +44,8 @@ def _n(value: float | None) -> str:
     return "-" if value is None else f"{value:.1f}"
 
 
-def _values(summary: dict[str, Any], row: int) -> str:
-    for key in ("base", "static_best", "best"):
-        entry = summary.get(key)
-        if entry is not None and entry.get("row") == row:
-            return ", ".join(f"{k} = {v:.4g}" for k, v in entry["values"].items())
-    return ""
+def _values(entry: dict[str, Any]) -> str:
+    return ", ".join(f"{k} = {v:.4g}" for k, v in entry.get("values", {}).items())
 
 
 @results_page("design_study", "Design study: static objective against the closed loop")
@@ -99,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
         if d["row"] == check["best_row"]:
             label += " (best.toml)"
         held = "; ".join("(" + ", ".join(f"{v:.2f}" for v in p) + ")" for p in d["postures_rad"])
-        print(f"| {label} | {_values(summary, d['row'])} | {_n(d['static_N'])} | "
+        print(f"| {label} | {_values(d)} | {_n(d['static_N'])} | "
               f"{_n(d['closed_loop_N'])} | {d['status']} | {_n(d['force_rms_error_N'])} | "
               f"{held} |")
     print(f"\nverdict: {check['verdict']}")

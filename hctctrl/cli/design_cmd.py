@@ -68,6 +68,9 @@ def cmd_design(args: argparse.Namespace) -> int:
     if args.closed_loop:
         result, check = _closed_loop(args, study, result)
         summary["closed_loop"] = check.summary()
+        for d in summary["closed_loop"]["designs"]:  # each design's values, by name
+            d["values"] = {v.name: float(x) for v, x in zip(study.variables,
+                                                            result.values[d["row"]])}
         summary["static_best"] = summary["best"]
         summary["best"] = _design_entry(study, result, result.best)
         summary["improvement_N"] = None

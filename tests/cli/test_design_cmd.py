@@ -163,6 +163,8 @@ def test_the_closed_loop_check_picks_best_toml_by_the_executed_path(tmp_path, ca
     anchor = load_system(out / "best.toml").description.cables[1].anchor[0]
     csv_rows = list(csv.DictReader((out / "designs.csv").open()))
     assert anchor == float(csv_rows[check["best_row"]]["anchor_2_x"])
+    assert [d["values"]["anchor_2_x"] for d in check["designs"]] == [
+        float(csv_rows[r]["anchor_2_x"]) for r in rows]
 
 
 def test_the_check_says_why_not_when_the_base_holds_the_most():
