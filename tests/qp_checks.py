@@ -45,14 +45,26 @@ def kkt_residual(hessian, g, a, b, lower, upper, x, active_tol=1e-7):
 
 
 def slsqp_optimum(prob):
-    """The same QP solved by scipy's SLSQP from the box centre (a general NLP solver)."""
-    h, g = prob.H, prob.g
-    x0 = 0.5 * (prob.lower + prob.upper)
-    cons = [{"type": "eq", "fun": lambda x: prob.A @ x - prob.b, "jac": lambda x: prob.A}]
-    res = minimize(lambda x: 0.5 * x @ h @ x + g @ x, x0, jac=lambda x: h @ x + g,
-                   bounds=list(zip(prob.lower, prob.upper)), constraints=cons,
-                   method="SLSQP", options={"ftol": 1e-15, "maxiter": 1000})
-    return res.x
+    """The same QP solved by scipy's SLSQP from the box centre (a general NLP solver).
+
+    SLSQP works on the box scaled to ``[-1, 1]`` (``f = c + s u``): thrust in
+    hundreds and tension in thousands of newtons left it at its iteration
+    limit, unconverged, after about 1,000 iterations; scaled, it converges
+    (asserted) in tens.
+    """
+    c = 0.5 * (prob.lower + prob.upper)
+    s = 0.5 * (prob.upper - prob.lower)
+    s = np.where(s > 0.0, s, 1.0)  # a failed actuator (lower == upper) stays at u = 0
+    h = s[:, None] * prob.H * s[None, :]
+    g = s * (prob.H @ c + prob.g)
+    a, b = prob.A * s[None, :], prob.b - prob.A @ c
+    lo, hi = (prob.lower - c) / s, (prob.upper - c) / s
+    cons = [{"type": "eq", "fun": lambda u: a @ u - b, "jac": lambda u: a}]
+    res = minimize(lambda u: 0.5 * u @ h @ u + g @ u, np.zeros_like(c), jac=lambda u: h @ u + g,
+                   bounds=list(zip(lo, hi)), constraints=cons,
+                   method="SLSQP", options={"ftol": 1e-12, "maxiter": 1000})
+    assert res.success, f"SLSQP's reference did not converge: {res.message}"
+    return c + s * res.x
 
 
 def least_squares_optimum(hessian, g, jat, f_q, lower, upper, priority, rho):
