@@ -21,6 +21,26 @@ if os.environ.get("CI"):
     settings.load_profile("ci")
 
 
+def pytest_cmdline_main(config: pytest.Config) -> None:
+    """Two worker processes by default when pytest-xdist (the ``test`` extra) is installed.
+
+    ``-n N`` chooses N (``-n 0``: one process), ``-p no:xdist`` switches it off; where
+    xdist is missing the suite runs in one process as before. ``--dist worksteal``: each
+    worker starts on its own half of the tests in file order (a module's fixtures are
+    built once) and takes tests from the other's end when it runs dry.
+    """
+    if (os.environ.get("PYTEST_XDIST_WORKER") or not config.pluginmanager.hasplugin("xdist")
+            or config.option.numprocesses is not None or config.getoption("usepdb")
+            or config.getoption("collectonly")):
+        return
+    config.option.numprocesses = 2
+    if config.option.dist == "no":
+        config.option.dist = "worksteal"
+
+
+pytest_cmdline_main = pytest.hookimpl(tryfirst=True)(pytest_cmdline_main)
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20151001)

@@ -36,9 +36,16 @@ HEADER, TIME = ros_class("std_msgs/msg/Header"), ros_class("builtin_interfaces/m
 LAYOUT = ros_class("std_msgs/msg/MultiArrayLayout")
 
 
-def domain_id() -> int:
-    """A domain id of this test process (two test runs do not hear each other)."""
-    return 150 + os.getpid() % 80
+def domain_id(k: int = 0) -> int:
+    """Domain id ``k`` (0, 1 or 2) of this test process: two test runs do not hear each other.
+
+    Under pytest-xdist each worker's ids are its own residue modulo the number of
+    workers, so two workers of one run never share a domain (their process ids may
+    agree modulo 80); ids stay within 150-229.
+    """
+    count = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:] or 0)
+    return 150 + worker + count * (k + 3 * (os.getpid() % max(1, 80 // (3 * count))))
 
 
 @dataclass

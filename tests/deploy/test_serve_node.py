@@ -102,7 +102,7 @@ def test_ten_thousand_requests_at_1_khz_answered_as_allocate_does(paper):
 
 @pytest.fixture(scope="module")
 def spatial_node():
-    domain, ns = domain_id() + 1, "/faults"
+    domain, ns = domain_id(1), "/faults"
     node = start_node("--model", "spatial_example", "--domain", str(domain), "--namespace", ns,
                       "--max-age", "30")
     spatial = models.spatial_example()
@@ -198,7 +198,7 @@ def test_cmd_wrench_of_a_vehicle_without_arm(tmp_path):
     d = models.spatial_example().description
     rov = HCTSystem(dataclasses.replace(d, name="rov", arm=None, default_configuration=None))
     path = rov.to_toml(tmp_path / "rov.toml")
-    domain, ns = domain_id() + 2, "/rov"
+    domain, ns = domain_id(2), "/rov"
     node = start_node("--file", str(path), "--domain", str(domain), "--namespace", ns,
                       "--max-age", "30")
     try:
