@@ -84,7 +84,9 @@ class CableMonitor:
         system = loop.system
         self._cables = np.arange(system.n_a)[system.cables]
         self._names = [system.actuator_names[i] for i in self._cables]
+        self._cable_list = [int(c) for c in self._cables]
         self._low = np.zeros(len(self._cables), dtype=int)
+        self._reading = np.zeros(len(self._cables))
         self._ticks = max(1, int(round(self.p.hold / loop.config.dt)))
         self._rng = np.random.default_rng([loop.config.seed, 0x10AD])  # own stream
         self.detections = []
@@ -101,15 +103,27 @@ class CableMonitor:
         t : float
             Its time [s].
         """
-        if not len(self._cables):
+        cables = self._cable_list
+        if not cables:
             return
+        # reading = applied + noise * N(0, 1), one draw per cable; a cable is low when it
+        # reads below the threshold while commanded above it and still available (entry by
+        # entry: the numbers of the array expressions, without their per-tick arrays)
+        noise = self._rng.standard_normal(len(cables))
+        applied, f_a = loop.actuators.applied, loop.allocation.f_a
         available = loop.allocator.available
-        reading = (loop.actuators.applied[self._cables]
-                   + self.p.noise * self._rng.standard_normal(len(self._cables)))
-        commanded = loop.allocation.f_a[self._cables] > self.p.threshold
-        low = (reading < self.p.threshold) & commanded & available[self._cables]
-        self._low = np.where(low, self._low + 1, 0)
-        self.declare(loop, t, reading)
+        sd, threshold, low, reading = self.p.noise, self.p.threshold, self._low, self._reading
+        found = False
+        for j, c in enumerate(cables):
+            r = applied[c] + sd * noise[j]
+            reading[j] = r
+            if r < threshold and f_a[c] > threshold and available[c]:
+                low[j] += 1
+                found = found or low[j] >= self._ticks
+            else:
+                low[j] = 0
+        if found:
+            self.declare(loop, t, reading)
 
     def declare(self, loop: Loop, t: float, reading: np.ndarray) -> None:
         """Declare lost, and tell, every cable read below the threshold for ``hold``.

@@ -374,10 +374,11 @@ class Loop:
             self.controller_hooks.append(CableMonitor(config.load_cells))  # cable gone slack
         if isinstance(controller, SupervisedController):  # its mode and set-point logged
             self.controller_hooks.append(SupervisorRecorder(controller))
-        if system.n_m:  # the link-hull clearance channels, first: later hooks read them (live
-            # with a supervisor; otherwise written after the ticks, which may then be compiled)
-            self.controller_hooks.insert(0, ClearanceMonitor(
-                live=isinstance(controller, SupervisedController)))
+        if system.n_m:  # the link-hull clearance channels, first; no built-in component reads
+            # them during the ticks, so they are written after them (the same samples, at a
+            # millisecond a check outside the tick loop); a hook that reads them live puts a
+            # ClearanceMonitor(live=True) in its place before the run
+            self.controller_hooks.insert(0, ClearanceMonitor(live=False))
 
     def run(self, hooks: Iterable[TickHook] = (), progress: Callable[[int], Any] | None = None
             ) -> RunResult:

@@ -55,3 +55,19 @@ def test_clearance_summary_counts_the_time_in_the_hull():
     assert out["in_hull_s"] == pytest.approx(0.03)
     assert out["min_est_m"] == pytest.approx(-0.07)
     assert clearance_summary({"t": t}) is None
+
+
+def test_with_the_supervisor_the_channels_are_written_after_the_ticks_as_live(paper):
+    """The supervised loop's monitor sleeps too; written live it gives the same channels."""
+    from hctctrl.sim.supervisor import SupervisorParams
+
+    config = SimConfig(duration=0.1, seed=5, supervisor=SupervisorParams())
+    asleep = build(paper, config)
+    assert not asleep.controller_hooks[0].live
+    a = asleep.run()
+    live = build(paper, config)
+    live.controller_hooks[0] = ClearanceMonitor(live=True)
+    b = live.run()
+    for name in ("q", "q_est", "force", "clearance", "clearance_est"):
+        np.testing.assert_array_equal(a.log[name], b.log[name], err_msg=name)
+    assert np.all(np.isfinite(a.log["clearance"]))
