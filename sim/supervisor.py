@@ -40,7 +40,14 @@ position, then force, are the allocator's: the supervisor's
 :func:`supervisor_priorities` are the least-squares priorities P of the
 run's allocator (:class:`hctctrl.allocation.Allocator`), which decide what
 an infeasible request gives up, and the force is what the set-point gives
-up before any request is infeasible. Joint limits are the controller's and
+up before any request is infeasible. Where attitude and depth compete (the
+vertical thrusters at their limits make both the heave force and the pitch
+moment), attitude wins: its weight is 100 times the depth's, so that a
+shortfall in depth moves the attitude's by about 1 % of it (per unit of
+coupling): a vehicle that sinks a little is recovered when the set-point
+comes down, one that turns over is not. With equal weights the
+least-squares answer gave the whole pitch moment up for a few newtons of
+heave. Joint limits are the controller's and
 the plant's (postures clipped into them; the plant stops a joint there).
 
 Every mode change is a *transition*, logged with its time, the modes, the
@@ -132,7 +139,8 @@ class SupervisorParams:
     retreat_stiffness : float
         Stiffness of the virtual spring the force loop reads in a retreat [N/m].
     priorities : tuple of float
-        The allocator's least-squares priorities: attitude, depth, joints, position [-].
+        The allocator's least-squares priorities: attitude, depth, joints, position [-];
+        attitude 100 times depth (module notes).
     """
 
     every: float = 0.05
@@ -152,7 +160,7 @@ class SupervisorParams:
     retreat_distance: float = 0.3
     retreat_time: float = 2.0
     retreat_stiffness: float = 2000.0
-    priorities: tuple[float, float, float, float] = (100.0, 100.0, 10.0, 1.0)
+    priorities: tuple[float, float, float, float] = (1.0e4, 100.0, 10.0, 1.0)
 
     def __post_init__(self) -> None:
         for name in ("every", "tau", "rate_down", "rate_up", "window", "retreat_time",

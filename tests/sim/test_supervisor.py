@@ -226,11 +226,12 @@ def test_a_fault_re_plan_caps_the_set_point_and_the_layer_is_a_replanning_contro
     assert inner.force == 30.0  # not raised above what was asked
 
 
-def test_priorities_put_attitude_and_depth_first():
+def test_priorities_put_attitude_then_depth_first():
     sys_ = models.paper_planar()
     p = supervisor_priorities(sys_, PLANAR, SupervisorParams())
     names = dict(zip(sys_.coordinate_names, p))
-    assert names["pitch"] == names["z"] > names["joint_1"] == names["joint_2"] > names["x"]
+    assert names["pitch"] == 100.0 * names["z"]
+    assert names["z"] > names["joint_1"] == names["joint_2"] > names["x"]
 
 
 @pytest.mark.parametrize("kw, match", [({"every": 0.0}, "every"), ({"margin": 1.0}, "margin"),
@@ -312,3 +313,23 @@ def test_a_retreat_stops_a_posture_move_where_it_is_not_at_its_goal():
     assert sup.mode == "retreat"
     np.testing.assert_array_equal(inner.posture, held)
     np.testing.assert_array_equal(inner.posture_goal, held)  # the move cancelled
+
+
+def test_the_supervisor_priorities_keep_the_pitch_moment_when_heave_does_not_fit():
+    """Attitude before depth: a request the vertical thrusters cannot meet gives up heave.
+
+    The request is one the cable-free volume run made at its start posture: 239 N of heave
+    (192 N is all there is with no pitch moment) and 30 N m of pitch. With attitude and
+    depth weighted alike the least-squares answer gave the whole pitch moment up.
+    """
+    from hctctrl.allocation import Allocator
+
+    sys_ = models.paper_planar().without_cables()
+    q = np.array([25.0, 10.0, -0.35, 1.0, -2.0])
+    alloc = Allocator(sys_, priority=supervisor_priorities(sys_, PLANAR, SupervisorParams()))
+    f_q = np.array([-32.0, -239.0, 30.0, -24.0, -67.0])
+    res = alloc.allocate(q, f_q)
+    assert not res.feasible
+    pitch, z = sys_.coordinate_names.index("pitch"), sys_.coordinate_names.index("z")
+    assert res.achieved[pitch] == pytest.approx(f_q[pitch], rel=0.05)
+    assert abs(res.achieved[z]) < abs(f_q[z]) - 50.0  # the heave is what gives
