@@ -178,6 +178,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         from hctctrl.cli._outputs import forget_commits
 
         forget_commits()  # an earlier main() in this process (tests) committed its own set
+        from hctctrl.cli._kernels import say_first_run
+
+        say_first_run(sys.argv[1:] if argv is None else list(argv))  # before numpy is imported
         if not (sys.argv[1:] if argv is None else list(argv)):  # bare hctctrl: the help
             build_parser().print_help()
             return EXIT_INPUT  # a command is missing: a usage error, as argparse's

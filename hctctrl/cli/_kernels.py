@@ -63,3 +63,51 @@ def kernel_cached(relative: str, name: str) -> bool:
 def kernels_cold(dynamics: Sequence[tuple[str, str]] = DYNAMICS) -> bool:
     """True when a first ``simulate`` will compile: the tick or every dynamics kernel not cached."""
     return not kernel_cached(*ALLOCATOR_TICK) or not any(kernel_cached(*k) for k in dynamics)
+
+
+#: The line of a cold first run said before the imports and the option checks
+#: (:func:`say_first_run`): the compile comes after the checks, if they pass.
+COMPILING_FIRST = ("first run: the control kernels are compiled after the option checks, "
+                   "about a minute (numba caches them for the next runs)")
+
+#: Whether this command has said :data:`COMPILING_FIRST` (the later check says nothing then).
+_SAID: list[bool] = []
+
+
+def say_first_run(argv: Sequence[str]) -> bool:
+    """Print :data:`COMPILING_FIRST` for a ``simulate`` on a cold cache, before any heavy import.
+
+    Called by :func:`hctctrl.cli.main` before it builds the parser (which imports
+    numpy and the model: a second or more on a loaded machine, more in a fresh
+    clone that has no bytecode yet). Only the cheap check of the index files
+    beside the sources is made here (no numba import); where numba keeps its
+    cache elsewhere nothing is said here and :func:`said_or_cold` asks numba
+    later. Not for ``--help`` or ``--version``.
+
+    Parameters
+    ----------
+    argv : sequence of str
+        The command line without the program name.
+
+    Returns
+    -------
+    bool
+        Whether the line was printed.
+    """
+    _SAID.clear()
+    words = [a for a in argv if not a.startswith("-")]
+    if not words or words[0] != "simulate" or any(
+            a in ("-h", "--help", "--version") for a in argv):
+        return False
+    root = Path(__file__).resolve().parents[1]
+    known = [_cached_in_tree(root / rel, name) for rel, name in (ALLOCATOR_TICK, *DYNAMICS)]
+    if any(k is None for k in known) or not kernels_cold():
+        return False
+    print(COMPILING_FIRST, file=sys.stderr, flush=True)
+    _SAID.append(True)
+    return True
+
+
+def said_or_cold() -> bool | None:
+    """None when :func:`say_first_run` has said the compile; else :func:`kernels_cold`."""
+    return None if _SAID else kernels_cold()

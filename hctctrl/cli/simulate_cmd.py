@@ -277,9 +277,9 @@ def _simulate(args: argparse.Namespace, written: list[Path], video_written: list
     the clip once it is (it is written at the end of the first run).
     """
     faults = _check_options(args)  # everything that needs no system, before it is built
-    from hctctrl.cli._kernels import COMPILING, kernels_cold
+    from hctctrl.cli._kernels import COMPILING, said_or_cold
 
-    if kernels_cold():  # a minute of silence otherwise (numba compiles, nothing is printed)
+    if said_or_cold():  # a minute of silence otherwise (numba compiles, nothing is printed)
         print(COMPILING, file=sys.stderr, flush=True)
     from hctctrl.allocation.baselines import make_allocator
     from hctctrl.sim.runner import run, write_outputs

@@ -21,7 +21,8 @@ def test_a_cold_cache_is_said_before_the_system_is_built(tmp_path, capsys, monke
     said_before = []
 
     def build(args):
-        said_before.append(kernels.COMPILING in capsys.readouterr().err)
+        err = capsys.readouterr().err
+        said_before.append(kernels.COMPILING in err or kernels.COMPILING_FIRST in err)
         raise KeyboardInterrupt
 
     monkeypatch.setattr(kernels, "kernel_cached", lambda *a: False)
@@ -99,3 +100,38 @@ def test_the_checks_before_the_compile_line_do_not_import_filterpy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "[]"
+
+
+#: Runs ``hctctrl ARGS`` on a cache said to be cold; says on stderr when numpy is first imported.
+_COLD = r"""
+import sys
+import hctctrl.cli._kernels as kernels
+kernels.kernel_cached = lambda *a: False
+class Watch:
+    def find_spec(self, name, path=None, target=None):
+        if name == "numpy":
+            sys.meta_path.remove(self)
+            print("IMPORT numpy", file=sys.stderr, flush=True)
+        return None
+sys.meta_path.insert(0, Watch())
+from hctctrl.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_a_cold_first_simulate_speaks_before_numpy_is_imported(tmp_path):
+    """The first line came after the parser and the option checks (1-3 s under load)."""
+    res = subprocess.run([sys.executable, "-c", _COLD, "simulate", "--out", str(tmp_path),
+                          "--duration", "-1"], capture_output=True, text=True, timeout=300)
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2, res.stderr
+    assert lines[0] == kernels.COMPILING_FIRST and lines[1] == "IMPORT numpy", lines
+    assert lines[-1].startswith("hctctrl simulate: error: argument --duration: ")
+    assert kernels.COMPILING not in res.stderr  # said once, not again before the compile
+
+
+@pytest.mark.parametrize("argv", [["simulate", "--help"], ["--version"], ["model"]])
+def test_the_first_run_line_is_for_a_simulate_only(argv):
+    res = subprocess.run([sys.executable, "-c", _COLD, *argv], capture_output=True,
+                         text=True, timeout=300)
+    assert kernels.COMPILING_FIRST not in res.stderr + res.stdout
