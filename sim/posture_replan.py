@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import pickle
 import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -50,12 +51,18 @@ import numpy as np
 from hctctrl.capability.batch import capability_batch
 from hctctrl.capability.batch_setup import batch_setup
 from hctctrl.model.collision import check_collisions
+from hctctrl.model.system import HCTSystem
 from hctctrl.sim.controller_base import ReplanningController
 from hctctrl.sim.disturbance_estimator import DisturbanceEstimator
 from hctctrl.sim.task import joint_grid
 
 if TYPE_CHECKING:  # pragma: no cover
     from hctctrl.sim.loop import Loop
+
+
+#: How many re-planning grids (:meth:`PostureReplanner.on_start`) a process keeps.
+GRID_MEMORY = 16
+_GRIDS: dict[tuple[object, ...], tuple[np.ndarray, ...]] = {}
 
 
 @dataclass(frozen=True)
@@ -153,17 +160,32 @@ class PostureReplanner:
         self._set_next_tick(loop.config.dt)
         if not active:
             return
-        pitches = np.linspace(-tp.pitch_limit, tp.pitch_limit, self.p.steps)
-        joints = joint_grid(sys_, tp.joint_limit, self.p.steps)  # within the joint limits
-        self._grid = np.array(list(itertools.product(pitches, *joints)))
         q = np.array(loop.q0, dtype=float)
-        qs = np.tile(q, (len(self._grid), 1))
-        qs[:, frame.searched_attitude] = self._grid[:, 0]
-        qs[:, frame.joints] = self._grid[:, 1:]
-        pos = frame.position
-        # tip - vehicle position: independent of where the vehicle is
-        self._offsets = np.array([sys_.end_effector_position(x) for x in qs]) - qs[:, pos]
-        self._free = np.array([check_collisions(sys_, x).free for x in qs])
+        # the grid depends on these only: a campaign's runs (one nominal system, one start
+        # posture) build it once per process, not once per run
+        key = ((sys_.description, q.tobytes(), tp.pitch_limit, tp.joint_limit, self.p.steps,
+                pickle.dumps(frame)) if type(sys_) is HCTSystem else None)
+        known = _GRIDS.get(key) if key is not None else None
+        if known is None:
+            pitches = np.linspace(-tp.pitch_limit, tp.pitch_limit, self.p.steps)
+            joints = joint_grid(sys_, tp.joint_limit, self.p.steps)  # within the joint limits
+            grid = np.array(list(itertools.product(pitches, *joints)))
+            qs = np.tile(q, (len(grid), 1))
+            qs[:, frame.searched_attitude] = grid[:, 0]
+            qs[:, frame.joints] = grid[:, 1:]
+            pos = frame.position
+            # tip - vehicle position: independent of where the vehicle is
+            offsets = np.array([sys_.end_effector_position(x) for x in qs]) - qs[:, pos]
+            free = np.array([check_collisions(sys_, x).free for x in qs])
+            known = (grid, offsets, free, qs[:1].copy())
+            for a in known:
+                a.setflags(write=False)
+            if key is not None:
+                if len(_GRIDS) >= GRID_MEMORY:
+                    del _GRIDS[next(iter(_GRIDS))]  # the oldest
+                _GRIDS[key] = known
+        self._grid, self._offsets, self._free = (a.copy() for a in known[:3])
+        qs = known[3].copy()
         # load the compiled capability kernels now, not in the first re-plan (1.3 s of a
         # 50 s run's ~10 s of wall time otherwise)
         self._margins(loop, qs[:1], np.zeros(sys_.n_q), frame.force_vector(0.0))

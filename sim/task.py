@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import pickle
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -377,5 +378,29 @@ def capable_posture(system: HCTSystem, q_start: np.ndarray, force: float,
     frame : TaskFrame, optional
         The frame of the task: axes, force direction s, the searched attitude.
     """
-    found = search_posture(system, q_start, force, params, steps, frame)
-    return found.q, found.alpha_max
+    # the search depends on these inputs only: a campaign's runs (one nominal system, one
+    # task) search once per process, not once per run
+    key = (_posture_key(system, q_start, force, params, steps, frame)
+           if type(system) is HCTSystem else None)
+    known = _POSTURES.get(key) if key is not None else None
+    if known is None:
+        found = search_posture(system, q_start, force, params, steps, frame)
+        known = (np.array(found.q, dtype=float), float(found.alpha_max))
+        if key is not None:
+            if len(_POSTURES) >= POSTURE_MEMORY:
+                del _POSTURES[next(iter(_POSTURES))]  # the oldest
+            _POSTURES[key] = known
+    return known[0].copy(), known[1]
+
+
+#: How many answers of :func:`capable_posture` a process keeps (the oldest goes first).
+POSTURE_MEMORY = 16
+_POSTURES: dict[tuple[object, ...], tuple[np.ndarray, float]] = {}
+
+
+def _posture_key(system: HCTSystem, q_start: np.ndarray, force: float, params: TaskParams,
+                 steps: int | None, frame: TaskFrame) -> tuple[object, ...]:
+    """What :func:`capable_posture`'s answer depends on (the system by its description)."""
+    q = np.asarray(q_start, dtype=float)
+    return (system.description, q.shape, q.tobytes(), float(force), params, steps,
+            pickle.dumps(frame))

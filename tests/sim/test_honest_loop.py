@@ -44,3 +44,33 @@ def test_unknown_model_names_are_refused():
         SimConfig(truth="exact")
     with pytest.raises(ConfigurationError, match="actuator_model"):
         SimConfig(actuator_model="ideal")
+
+
+def test_the_replanning_grid_is_built_once_per_system_and_start_posture(monkeypatch):
+    """Two runs of one nominal system share the re-planner's grid, built once.
+
+    Other seeds, the same grid, offsets and collision mask as those built
+    afresh; each run has its own copies.
+    """
+    from hctctrl.sim import posture_replan
+    from hctctrl.sim.loop import build
+    from hctctrl.sim.posture_replan import PostureReplanner
+
+    def replanner(seed):
+        loop = build(models.paper_planar(), SimConfig(duration=0.01, seed=seed, **HONEST))
+        (hook,) = [h for h in loop.controller_hooks if isinstance(h, PostureReplanner)]
+        hook.on_start(loop)
+        return hook
+
+    monkeypatch.setattr(posture_replan, "_GRIDS", {})
+    fresh = replanner(1)
+    assert len(posture_replan._GRIDS) == 1
+    again = replanner(2)
+    monkeypatch.setattr(posture_replan, "_GRIDS", {})
+    other = replanner(2)
+    for name in ("_grid", "_offsets", "_free"):
+        a, b, c = getattr(fresh, name), getattr(again, name), getattr(other, name)
+        np.testing.assert_array_equal(a, b, err_msg=name)
+        np.testing.assert_array_equal(a, c, err_msg=name)
+        assert a is not b and a.flags.writeable
+    assert fresh._free.dtype == bool and len(fresh._grid) == len(fresh._offsets) > 1

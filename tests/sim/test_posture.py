@@ -108,3 +108,31 @@ def test_no_hovering_posture_is_reported():
                            TaskParams(pitch_limit=0.0), steps=7)
     assert not found.hovers and found.status == "none"
     assert not _hover_lp(system, found.q)
+
+
+def test_capable_posture_is_searched_once_per_inputs_and_answers_a_copy(monkeypatch):
+    """A second call with equal inputs reuses the search and answers a copy.
+
+    A new system from the same description hits; the answer is the search's,
+    and changing it does not change the next answer.
+    """
+    from hctctrl.sim import task
+
+    monkeypatch.setattr(task, "_POSTURES", {})
+    calls = []
+    search = task.search_posture
+    monkeypatch.setattr(task, "search_posture", lambda *a, **k: calls.append(1) or search(*a, **k))
+    params = TaskParams()
+    system = models.paper_planar()
+    q_start = system.default_configuration()
+    q1, a1 = capable_posture(system, q_start, 150.0, params)
+    found = search(system, q_start, 150.0, params)
+    np.testing.assert_array_equal(q1, found.q)
+    assert a1 == found.alpha_max
+    q1[:] = 0.0
+    q2, a2 = capable_posture(models.paper_planar(), q_start.copy(), 150.0, params)
+    np.testing.assert_array_equal(q2, found.q)
+    assert a2 == a1 and len(calls) == 1
+    capable_posture(system, q_start, 120.0, params)  # another force: searched again
+    capable_posture(system.without_cables(), q_start, 150.0, params)  # another system
+    assert len(calls) == 3
