@@ -39,8 +39,8 @@ def requests(ticks: int, lap: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
     """Configurations along the circle (one lap in ``lap`` s) and feasible requests."""
     paper = models.paper_planar()
     per_lap = max(ticks, int(round(lap * 1000)))
-    path = circle_path(paper, n_points=per_lap, substeps=1)
-    path_q = path.q[:ticks]
+    path = circle_path(paper, n_points=per_lap, substeps=1, first=min(ticks, per_lap))
+    path_q = path.q
     lo, hi = paper.actuator_bounds()
     mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
     t = np.arange(ticks) * 1e-3

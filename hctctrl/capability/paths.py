@@ -103,6 +103,7 @@ def circle_path(
     tol: float = 1e-9,
     plane: tuple[int, int] | None = None,
     progress: Callable[[int], object] | None = None,
+    first: int | None = None,
 ) -> CirclePath:
     """The paper's circular end-effector path turned into configurations (Section V).
 
@@ -136,8 +137,19 @@ def circle_path(
     progress : callable, optional
         Called with the number of points done since its last call (a progress
         bar's ``update``), as the points are integrated one after the other.
+    first : int, optional
+        Integrate only the first ``first`` of the ``n_points`` points (an arc at the
+        lap's spacing; the same points as the whole lap's first ones); None: all.
+
+    Returns
+    -------
+    CirclePath
+        The ``n_points`` (or ``first``) configurations and their targets.
     """
     q, r, angles = _circle_args(system, q0, radius, n_points)
+    if first is not None:
+        first = as_int("first", first, CapabilityError, low=1, high=angles.size)
+        angles = angles[:first]
     substeps = as_int("substeps", substeps, CapabilityError, low=1)
     tol = as_float("tol", tol, CapabilityError, low=0.0, low_open=True, unit="m")
     start = system.end_effector_position(q)

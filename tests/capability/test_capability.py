@@ -252,6 +252,18 @@ def test_circle_path_stays_on_circle(paper):
     assert np.allclose(np.linalg.norm(path.x_e - path.centre, axis=1), 1.0)
 
 
+def test_first_points_of_a_circle_path_are_the_laps_first_points(paper):
+    """``first=k``: the arc of the lap's k first points, bit for bit, not a coarser lap."""
+    lap = circle_path(paper, n_points=72)
+    arc = circle_path(paper, n_points=72, first=9)
+    assert arc.q.shape == (9, paper.n_q)
+    assert np.array_equal(arc.q, lap.q[:9]) and np.array_equal(arc.x_e, lap.x_e[:9])
+    assert np.array_equal(arc.angle, lap.angle[:9])
+    for bad in (0, 73):
+        with pytest.raises(CapabilityError, match=rf"first = {bad} "):
+            circle_path(paper, n_points=72, first=bad)
+
+
 def test_circle_path_is_minimum_norm(paper):
     """Each step's dq has no component in the null space of J_e (min-norm solution)."""
     path = circle_path(paper, n_points=360)
