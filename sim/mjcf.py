@@ -239,7 +239,8 @@ def _add_arm(system: HCTSystem, veh: ET.Element, arm: Arm, rho: float, fluid: bo
     if system.planar:
         mount_rot = axis_angle(np.array([0.0, 1.0, 0.0]), float(arm.mount_orientation[0]))
     else:
-        mount_rot = rpy_matrix(*arm.mount_orientation)
+        roll, pitch, yaw = (float(a) for a in arm.mount_orientation)
+        mount_rot = rpy_matrix(roll, pitch, yaw)
     parent, pos, rot = veh, to_world(system, arm.mount_position), FLIP @ mount_rot @ FLIP
     prev_len = 0.0
     for i, link in enumerate(arm.links):

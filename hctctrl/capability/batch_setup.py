@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hctctrl._validation import FloatArray
 from hctctrl.exceptions import CapabilityError
@@ -48,7 +49,7 @@ def _planar_kernel() -> Any:
     return planar_batch
 
 
-def batch_setup(system: HCTSystem, qs: Any) -> BatchSetup:
+def batch_setup(system: HCTSystem, qs: ArrayLike) -> BatchSetup:
     """J_a^T, J_e and the static bias at every row of ``qs`` (k, n_q).
 
     Parameters

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hctctrl._validation import FloatArray, as_float, as_int, as_vector
 from hctctrl.exceptions import CapabilityError
@@ -53,7 +54,7 @@ class CirclePath:
     max_error: float
 
 
-def circle_point(centre: FloatArray, radius: float, angle: Any) -> FloatArray:
+def circle_point(centre: FloatArray, radius: float, angle: ArrayLike) -> FloatArray:
     """Points of the circle ``centre + radius (cos a, sin a)`` in the x-z plane [m].
 
     Parameters
@@ -96,7 +97,7 @@ def _circle_args(
 
 def circle_path(
     system: HCTSystem,
-    q0: Any = None,
+    q0: ArrayLike | None = None,
     radius: float = 1.0,
     n_points: int = 360,
     substeps: int = 10,
@@ -187,7 +188,8 @@ def _vehicle_indices(system: HCTSystem) -> tuple[int, int]:
 
 
 def posture(
-    system: HCTSystem, depth: Any = None, pitch: Any = None, arm: Any = None, base: Any = None
+    system: HCTSystem, depth: float | None = None, pitch: float | None = None,
+    arm: ArrayLike | None = None, base: ArrayLike | None = None,
 ) -> FloatArray:
     """A configuration with the given vehicle depth, pitch and joint angles.
 
@@ -220,7 +222,7 @@ def posture(
 
 
 def vehicle_circle_path(
-    system: HCTSystem, q0: Any = None, radius: float = 1.0, n_points: int = 360
+    system: HCTSystem, q0: ArrayLike | None = None, radius: float = 1.0, n_points: int = 360
 ) -> CirclePath:
     """The circle traced by translating the vehicle, arm and attitude fixed at ``q0``.
 

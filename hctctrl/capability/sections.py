@@ -12,12 +12,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hctctrl._validation import FloatArray
 from hctctrl.capability.polytope import HPolytope
 
 
-def section_polygon(poly: HPolytope, origin: Any, u: Any, v: Any,
+def section_polygon(poly: HPolytope, origin: ArrayLike, u: ArrayLike, v: ArrayLike,
                     tol: float = 1e-9) -> FloatArray:
     """Vertices (k, 2) in plane coordinates ``(a, b)`` of ``poly`` cut by a plane [N].
 

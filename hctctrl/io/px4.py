@@ -29,13 +29,16 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from hctctrl.exceptions import ModelError
 from hctctrl.io.found import Found, missing_body, standard_environment
 from hctctrl.io.source import fail, read_text
+
+if TYPE_CHECKING:
+    from hctctrl.model.description import SystemDescription
 
 #: PX4's defaults of the per-rotor parameters (PX4 module control_allocator).
 DEFAULTS = {"PX": 0.0, "PY": 0.0, "PZ": 0.0, "AX": 0.0, "AY": 0.0, "AZ": -1.0, "KM": 0.05,
@@ -175,7 +178,7 @@ def _rotor(t: Any) -> tuple[Any, Any, float]:
     return np.cross(a, m + km * a).tolist(), a.tolist(), km + 0.0
 
 
-def to_params(desc: Any) -> str:
+def to_params(desc: SystemDescription) -> str:
     """``param set-default`` lines (a PX4 airframe-script fragment) of a description's thrusters.
 
     ``CA_R_REV`` marks the thrusters with ``f_min < 0`` reversible; the limits

@@ -23,13 +23,16 @@ Both files carry an ``hctctrl:`` section naming the frame (``frd`` or
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from hctctrl._validation import FloatArray
 from hctctrl.exceptions import ModelError
 from hctctrl.io import frames
+
+if TYPE_CHECKING:
+    from hctctrl.model.system import HCTSystem
 
 #: The formats :func:`to_yaml` writes.
 FORMATS = ("auv_controllers", "thruster_manager")
@@ -39,7 +42,7 @@ def _list(values: Any) -> str:
     return "[" + ", ".join(repr(float(v)) for v in values) + "]"
 
 
-def actuator_columns(system: Any, q: FloatArray) -> tuple[list[str], FloatArray, FloatArray,
+def actuator_columns(system: HCTSystem, q: FloatArray) -> tuple[list[str], FloatArray, FloatArray,
                                                           FloatArray]:
     """Names, wrench columns (6, n) in the vehicle frame (z down), lower and upper limits.
 
@@ -62,7 +65,7 @@ def actuator_columns(system: Any, q: FloatArray) -> tuple[list[str], FloatArray,
     return names, np.hstack(cols), np.asarray(lo[:n]), np.asarray(hi[:n])
 
 
-def to_yaml(system: Any, fmt: str, q: FloatArray) -> str:
+def to_yaml(system: HCTSystem, fmt: str, q: FloatArray) -> str:
     """The YAML text of ``system``'s thrusters (and cables at ``q``) in format ``fmt``.
 
     Parameters

@@ -15,14 +15,13 @@ with ``eta = (roll, pitch, yaw)``.
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
 from hctctrl._validation import FloatArray
 
 
-def rot2(phi: float, out: Any = None) -> FloatArray:
+def rot2(phi: float, out: FloatArray | None = None) -> FloatArray:
     """Planar rotation about y (z down, x forward): ``[[c, s], [-s, c]]`` [-].
 
     ``out`` (2, 2), when given, receives it and is returned (no allocation:
@@ -43,7 +42,8 @@ def rot2(phi: float, out: Any = None) -> FloatArray:
     return out
 
 
-def rpy_matrix(roll: float, pitch: float, yaw: float, out: Any = None) -> FloatArray:
+def rpy_matrix(roll: float, pitch: float, yaw: float, out: FloatArray | None = None
+               ) -> FloatArray:
     """Rotation ``Rz(yaw) Ry(pitch) Rx(roll)`` (body to world, marine zyx convention) [-].
 
     ``out`` (3, 3), when given, receives it and is returned (no allocation).
@@ -70,7 +70,8 @@ def rpy_matrix(roll: float, pitch: float, yaw: float, out: Any = None) -> FloatA
     return out
 
 
-def euler_rate_matrix(roll: float, pitch: float, out: Any = None) -> FloatArray:
+def euler_rate_matrix(roll: float, pitch: float, out: FloatArray | None = None
+                      ) -> FloatArray:
     """``T`` (3, 3) with the body angular velocity ``omega_b = T @ (roll, pitch, yaw)_dot``.
 
     ``out`` (3, 3), when given, receives it (every entry) and is returned (no allocation).

@@ -53,6 +53,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hctctrl._validation import FloatArray
 from hctctrl.model.description import Body, SystemDescription
@@ -64,7 +65,7 @@ def _skew(v: FloatArray) -> FloatArray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def inertia_at_origin(point: Any, diagonal: Any) -> FloatArray:
+def inertia_at_origin(point: ArrayLike, diagonal: ArrayLike) -> FloatArray:
     """6x6 inertia at the body origin of a diagonal one given at ``point`` [kg, kg m, kg m^2].
 
     ``diagonal`` is ``(m_x, m_y, m_z, I_x, I_y, I_z)`` in body axes at the body-frame

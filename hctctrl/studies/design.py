@@ -25,6 +25,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -303,7 +304,7 @@ class DesignResult:
 
 def run_design(
     study: DesignStudy, scheduler: str = "local", workers: int | None = None,
-    on_round: Any = None,
+    on_round: Callable[[int | None, int], Any] | None = None,
 ) -> DesignResult:
     """Evaluate the base design and the grid rounds of ``study`` on the engine.
 

@@ -49,6 +49,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hctctrl._validation import MAX_TASK_FORCE, MAX_TASK_RADIUS, FloatArray
 from hctctrl.exceptions import HCTError, ModelError
@@ -150,7 +151,7 @@ class DesignStudy:
     shrink: float
     source: str
 
-    def apply(self, values: Any) -> SystemDescription:
+    def apply(self, values: ArrayLike) -> SystemDescription:
         """The base description with the variables at ``values`` (one per variable).
 
         Parameters

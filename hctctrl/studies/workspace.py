@@ -18,11 +18,13 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hctctrl._validation import FloatArray
 from hctctrl.exceptions import HCTError
@@ -480,10 +482,11 @@ def _status_note(name: str, counts: np.ndarray, points: int) -> str:
 
 
 def run_workspace(
-    system: HCTSystem, grid: WorkspaceGrid, direction: Any = (0.0, -1.0), task: float = 150.0,
+    system: HCTSystem, grid: WorkspaceGrid, direction: ArrayLike = (0.0, -1.0), task: float = 150.0,
     scheduler: str = "local", workers: int | None = None, chunk_size: int = CHUNK_TARGET,
-    on_chunk: Any = None, balance: int | None = None, per_worker: int = CHUNKS_PER_WORKER,
-    on_plan: Any = None,
+    on_chunk: Callable[[Chunk, dict[str, np.ndarray]], Any] | None = None,
+    balance: int | None = None, per_worker: int = CHUNKS_PER_WORKER,
+    on_plan: Callable[[list[Chunk]], Any] | None = None,
 ) -> WorkspaceResult:
     """Evaluate the grid on ``system`` and its cable-free version with the engine.
 

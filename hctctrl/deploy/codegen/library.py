@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hctctrl._validation import FloatArray
 from hctctrl.allocation import Allocator
@@ -104,7 +105,7 @@ class CAllocator:
         """Least-squares active-set changes of the last call (0 when it was not needed)."""
         return int(self.lib.hct_alloc_ls_steps(self._ws))
 
-    def set_available(self, mask: Any) -> None:
+    def set_available(self, mask: ArrayLike) -> None:
         """``hct_set_available`` with ``mask`` (n_a,) truthy = available.
 
         Parameters
