@@ -32,6 +32,9 @@ from hctctrl.exceptions import ModelError
 from hctctrl.io import frames
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
+    from hctctrl.io.found import Found, ImportOptions
     from hctctrl.model.system import HCTSystem
 
 #: The formats :func:`to_yaml` writes.
@@ -144,7 +147,7 @@ def _matrix(path: Any, where: str, rows: Any, n: int | None) -> FloatArray:
     return m
 
 
-def found_from_yaml(path: Any, opts: Any) -> Any:
+def found_from_yaml(path: str | Path, opts: ImportOptions) -> Found:
     """The thrusters of an ``auv_controllers`` or ``thruster_manager`` TAM, by wrench column.
 
     Positions are not recoverable from a matrix and are not invented: every
