@@ -1,6 +1,8 @@
 """Thruster model: thrust map with forward/reverse asymmetry, dead band, slew limit, motor lag.
 
-Per thruster, each control tick (``hctctrl.sim.actuators._kernels.thruster_step``):
+Per thruster, each control tick (``hctctrl.sim.actuators._kernels.thruster_step``; the
+constants in :attr:`ThrusterModel.model`, what a step writes in :attr:`ThrusterModel.data`,
+one record per thruster each):
 
 1. the commanded thrust ``T_d`` is clipped to the description's limits (the
    allocator's bounds, which it knows);
@@ -50,37 +52,44 @@ class ThrusterModel:
 
     def __init__(self, lower: np.ndarray, upper: np.ndarray,
                  dynamics: Sequence[ThrusterDynamics], gain: np.ndarray | None = None) -> None:
-        self.lower = np.array(lower, dtype=float)
-        self.upper = np.array(upper, dtype=float)
-        n = self.lower.shape[0]
+        from hctctrl.sim.actuators import _kernels  # lazy: numba only when a loop runs
+
+        lower, upper = np.array(lower, dtype=float), np.array(upper, dtype=float)
+        n = lower.shape[0]
         if len(dynamics) != n:
             raise ValueError(f"dynamics has {len(dynamics)} entries for {n} thrusters; give "
                              "one ThrusterDynamics per thruster")
         r = np.array([d.reverse_ratio for d in dynamics], dtype=float)
-        self.dead_band = np.array([d.dead_band for d in dynamics], dtype=float)
-        self.slew = np.array([d.slew_rate for d in dynamics], dtype=float)
-        self.tau = np.array([d.time_constant for d in dynamics], dtype=float)
+        #: The thrusters' constants, one :data:`~hctctrl.sim.actuators._kernels.THRUSTER_MODEL`
+        #: record per thruster (built here, only read by the steps).
+        self.model = np.zeros(n, dtype=_kernels.THRUSTER_MODEL)
+        m = self.model
+        m["lower"], m["upper"] = lower, upper
+        m["dead_band"] = [d.dead_band for d in dynamics]
+        m["slew"] = [d.slew_rate for d in dynamics]
         # full forward K_f, full reverse K_r = r K_f; both allowed limits reachable
-        self.k_fwd = np.maximum(np.maximum(self.upper, 0.0), np.maximum(-self.lower, 0.0) / r)
-        self.k_fwd = np.maximum(self.k_fwd, 1e-9)
-        self.k_rev = r * self.k_fwd
-        self.gain = np.ones(n) if gain is None else np.array(gain, dtype=float)
-        self.u_slew = np.zeros(n)
-        self.speed = np.zeros(n)
+        k_fwd = np.maximum(np.maximum(upper, 0.0), np.maximum(-lower, 0.0) / r)
+        m["k_fwd"] = np.maximum(k_fwd, 1e-9)
+        m["k_rev"] = r * m["k_fwd"]
+        m["gain"] = 1.0 if gain is None else np.array(gain, dtype=float)
+        #: Motor and propeller lag per thruster [s] (``alpha`` in :attr:`data` follows it).
+        self.tau = np.array([d.time_constant for d in dynamics], dtype=float)
+        #: What a step writes, one :data:`~hctctrl.sim.actuators._kernels.THRUSTER_DATA`
+        #: record per thruster: the slew-limited speed command, the speed, the lag's alpha.
+        self.data = np.zeros(n, dtype=_kernels.THRUSTER_DATA)
+        # named views of the fields (writing one writes the record)
+        self.lower, self.upper = m["lower"], m["upper"]
+        self.k_fwd, self.k_rev, self.gain = m["k_fwd"], m["k_rev"], m["gain"]
+        self.dead_band, self.slew = m["dead_band"], m["slew"]
+        self.u_slew, self.speed = self.data["u_slew"], self.data["speed"]
         self.f = np.zeros(n)
-        self._dt = -1.0
-        self._alpha = np.zeros(n)
-        from hctctrl.sim.actuators._kernels import (
-            thruster_step,  # lazy: numba only when a loop runs
-        )
-
-        self._kernel = thruster_step
+        self._dt = -1.0  # the step whose alpha the data holds
+        self._kernel = _kernels.thruster_step
         ro = np.zeros(n)
         ro.setflags(write=False)
         for cmd in (np.zeros(n), ro):  # compile now for both kinds of command arrays
-            self._kernel(cmd, 1e-3, self.lower, self.upper, self.k_fwd, self.k_rev,
-                         self.dead_band, self.slew, np.zeros(n), self.gain, np.zeros(n),
-                         np.zeros(n), np.zeros(n))
+            self._kernel(self.model, np.zeros(n, dtype=_kernels.THRUSTER_DATA), cmd, 1e-3,
+                         np.zeros(n))
 
     def speed_for(self, thrust: np.ndarray) -> np.ndarray:
         """Normalised propeller speed that gives ``thrust`` on the nominal map [-].
@@ -122,9 +131,7 @@ class ThrusterModel:
             The plant's true state.
         """
         if dt != self._dt:
-            self._alpha = 1.0 - np.exp(-dt / self.tau)
+            self.data["alpha"] = 1.0 - np.exp(-dt / self.tau)
             self._dt = dt
-        self._kernel(command, dt, self.lower, self.upper, self.k_fwd, self.k_rev,
-                     self.dead_band, self.slew, self._alpha, self.gain, self.u_slew,
-                     self.speed, self.f)
+        self._kernel(self.model, self.data, command, dt, self.f)
         return self.f

@@ -1,7 +1,8 @@
 """Winch model: a tension loop of finite bandwidth on a winch with inertia and an elastic cable.
 
-Per cable (``hctctrl.sim.actuators._kernels.winch_step``, ``substeps`` semi-implicit
-Euler steps per control tick):
+Per cable (``hctctrl.sim.actuators._kernels.winch_tick``, ``substeps`` semi-implicit
+Euler steps per control tick; the constants in :attr:`WinchModel.model`, what a step
+writes in :attr:`WinchModel.data`, one record per cable each):
 
 * **cable**: a linear spring of axial stiffness ``EA / L0`` on the unstretched
   free length ``L0`` paid out; tension ``T = EA (L - L0) / L0`` when taut,
@@ -64,24 +65,33 @@ class WinchModel:
         self.p = params
         cables = system.description.cables
         n = len(cables)
-        self.anchor = np.array([c.anchor for c in cables], dtype=float).reshape(n, 2)
-        self.attach = np.array([c.attachment for c in cables], dtype=float).reshape(n, 2)
-        upper = np.array([c.f_max for c in cables], dtype=float)
         w = [c.winch for c in cables]  # the description's winch dynamics, per cable
 
         def row(name: str) -> np.ndarray:
             return np.array([getattr(x, name) for x in w], dtype=float)
 
-        radius = row("drum_radius")
-        # the per-cable constants and the state, one row each (the kernels' layout,
-        # _kernels.WINCH_CONST and WINCH_STATE); the named attributes are views of the rows
-        self.const = np.array([upper, row("axial_stiffness"), radius, row("inertia"),
-                               row("friction"), row("kp"), row("ki"), row("kd"),
-                               row("torque_factor") * radius * upper])
-        (self.upper, self.ea, self.radius, self.inertia, self.friction, self.kp, self.ki,
-         self.kd, self.torque_max) = self.const
-        self.dyn = np.zeros((len(_kernels.WINCH_STATE), n))
-        self.free, self.omega, self.integ, self.tension = self.dyn
+        #: The winches' constants, one :data:`~hctctrl.sim.actuators._kernels.WINCH_MODEL`
+        #: record per cable (built here, only read by the steps).
+        self.model = np.zeros(n, dtype=_kernels.WINCH_MODEL)
+        m = self.model
+        m["upper"] = [c.f_max for c in cables]
+        m["ea"], m["radius"], m["inertia"] = (row("axial_stiffness"), row("drum_radius"),
+                                              row("inertia"))
+        m["friction"], m["kp"], m["ki"], m["kd"] = (row("friction"), row("kp"), row("ki"),
+                                                    row("kd"))
+        m["torque_max"] = row("torque_factor") * m["radius"] * m["upper"]
+        m["anchor"] = np.array([c.anchor for c in cables], dtype=float).reshape(n, 2)
+        m["attach"] = np.array([c.attachment for c in cables], dtype=float).reshape(n, 2)
+        #: What a step writes, one :data:`~hctctrl.sim.actuators._kernels.WINCH_DATA` record
+        #: per cable: free length, drum rate, tension-loop integral, tension, geometric length
+        #: and its rate.
+        self.data = np.zeros(n, dtype=_kernels.WINCH_DATA)
+        # named views of the fields (writing one writes the record)
+        self.anchor, self.attach = (np.ascontiguousarray(m["anchor"]),
+                                    np.ascontiguousarray(m["attach"]))
+        self.upper, self.ea, self.radius = m["upper"], m["ea"], m["radius"]
+        self.free, self.omega = self.data["free"], self.data["omega"]
+        self.integ, self.tension = self.data["integ"], self.data["tension"]
         self.f = np.zeros(n)
         self._lengths = _kernels.cable_lengths
         self._kernel = _kernels.winch_tick
@@ -89,12 +99,13 @@ class WinchModel:
         ro_q, ro_cmd = np.zeros(system.n_q), np.zeros(n)
         ro_q.setflags(write=False)
         ro_cmd.setflags(write=False)
-        scratch = np.array([np.ones(n), np.zeros(n), np.zeros(n), np.zeros(n)])
+        scratch = np.zeros(n, dtype=_kernels.WINCH_DATA)
+        scratch["free"] = 1.0
         # compile now for writable and read-only state and command arrays
         for v in (np.zeros(system.n_q), ro_q):
             for cmd in (np.zeros(n), ro_cmd):
-                self._kernel(v, v, self.anchor, self.attach, cmd, 1e-3, params.substeps,
-                             self.const, scratch.copy(), np.zeros(n))
+                self._kernel(self.model, scratch.copy(), v, v, cmd, 1e-3, params.substeps,
+                             np.zeros(n))
             self.lengths(v, np.zeros(system.n_q))
 
     def lengths(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -152,6 +163,6 @@ class WinchModel:
         if self._pending:
             self._settle(state.q)
         # the lengths at (q, qd), then the substeps: one compiled call
-        self._kernel(state.q, state.qd, self.anchor, self.attach, command, dt, self.p.substeps,
-                     self.const, self.dyn, self.f)
+        self._kernel(self.model, self.data, state.q, state.qd, command, dt, self.p.substeps,
+                     self.f)
         return self.f

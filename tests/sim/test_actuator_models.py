@@ -186,3 +186,25 @@ def test_winch_stiffness_sets_the_stretch():
         stretch.append(length[0] - w.free[0])
         assert length[0] - w.free[0] == pytest.approx(length[0] * 500.0 / (ea + 500.0), rel=1e-3)
     assert stretch[0] == pytest.approx(4.0 * stretch[1], rel=0.01)
+
+
+def test_actuator_models_keep_constants_in_model_and_what_a_step_writes_in_data():
+    """A step writes only ``data`` (and the output); the same model and data give the same step."""
+    system, w = _winch()
+    th = ThrusterModel(np.full(3, -75.0), np.full(3, 75.0), [ThrusterDynamics()] * 3)
+    rng = np.random.default_rng(4)
+    state = _state(system.default_configuration(), rng.normal(0.0, 0.05, system.n_q))
+    for act, n in ((w, system.n_c), (th, 3)):
+        act.reset(np.full(n, 200.0 if act is w else 20.0))
+        act.step(np.full(n, 300.0 if act is w else 30.0), 1e-3, state)
+        model, data = act.model.copy(), act.data.copy()
+        cmd = rng.uniform(0.0, 400.0, n) if act is w else rng.uniform(-80.0, 80.0, n)
+        first = act.step(cmd, 1e-3, state).copy()
+        assert act.model.tobytes() == model.tobytes()  # constants: never written by a step
+        assert act.data.tobytes() != data.tobytes()  # the step's state moved
+        act.data[:] = data  # back to the data before the step: the same step again
+        assert act.step(cmd, 1e-3, state).tobytes() == first.tobytes()
+    assert w.model["ea"] == pytest.approx([1.4e6] * system.n_c)
+    assert list(w.data.dtype.names) == ["free", "omega", "integ", "tension", "length", "rate"]
+    assert th.model["k_fwd"] == pytest.approx([93.75] * 3)
+    assert list(th.data.dtype.names) == ["u_slew", "speed", "alpha"]
