@@ -156,6 +156,36 @@ def _os_message(exc: OSError) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``hctctrl`` console script; returns the exit status.
 
+    As the console script (``argv`` None), Ctrl-C is ignored once the command
+    has ended: its outputs and its last line are out and its status is
+    decided, and a Ctrl-C during the interpreter's teardown (joining threads,
+    exit handlers) ended it silently with 130 or with a traceback. Called with
+    ``argv`` (tests, embedding), SIGINT is left as it is.
+
+    Parameters
+    ----------
+    argv : Sequence[str] | None, optional
+        Arguments (without the program name); None: ``sys.argv[1:]``.
+    """
+    try:
+        return _main(argv)
+    finally:
+        if argv is None:
+            _ignore_sigint()
+
+
+def _ignore_sigint() -> None:
+    """SIGINT ignored from now on (main thread only; elsewhere Python refuses)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    """The body of :func:`main`.
+
     Everything, the imports of the subcommands and the parsing included, runs
     inside the error handling, so Ctrl-C at any moment after the interpreter
     has started ``hctctrl`` ends in one line and status 130 (``import hctctrl``

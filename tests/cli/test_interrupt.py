@@ -147,3 +147,27 @@ def test_interrupts_arrive_under_nohup(tmp_path):
         capture_output=True, text=True, timeout=300)
     assert res.returncode == 130, res.stderr
     assert res.stderr.strip().splitlines() == ["hctctrl: error: interrupted"]
+
+
+#: The console script, with a Ctrl-C that arrives in the interpreter's teardown (an exit handler).
+_LATE = r"""
+import atexit, signal, sys, time
+def late():
+    signal.raise_signal(signal.SIGINT)
+    time.sleep(0.05)
+atexit.register(late)
+signal.signal(signal.SIGINT, signal.default_int_handler)
+sys.argv = ["hctctrl", *sys.argv[1:]]
+from hctctrl.cli import main
+sys.exit(main())
+"""
+
+
+def test_ctrl_c_after_the_command_has_ended_changes_nothing(tmp_path):
+    """The output and the status stand; it gave a traceback (or a silent 130) before."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    res = subprocess.run([sys.executable, "-c", _LATE, "model"], cwd=ROOT, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert "paper_planar" in res.stdout
+    assert "Traceback" not in res.stderr and "KeyboardInterrupt" not in res.stderr, res.stderr
