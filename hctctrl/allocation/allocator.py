@@ -131,7 +131,7 @@ class Allocator(AllocatorState):
             fq = opt.vector("f_q", f_q, self.n_q)
         fast = self._fast_tick
         if fast is not None and not overrides:  # (1)-(6) in one compiled call (_tick.tick)
-            call, pair, n_a, n_q, solver, verdict, layout = fast  # a _FastTick
+            call, pair, n_a, n_q, solver, verdict, layout = fast  # _FastTick's fields
             x = _empty(n_a)
             achieved = _empty(n_q)
             code, iters = call(pair, q, fq, self._f_prev, x, achieved)

@@ -28,7 +28,12 @@ from hctctrl.model.system import HCTSystem
 
 
 class _FastTick(NamedTuple):
-    """What ``allocate()`` reads for its compiled call (unpacked at once, as a tuple)."""
+    """What ``allocate()`` reads for its compiled call, by name (stored as an exact tuple).
+
+    ``allocate()`` unpacks it into these names at once. It keeps ``tuple(_FastTick(...))``:
+    CPython unpacks only an exact tuple on its fast path (a NamedTuple's unpack goes
+    through its iterator, about 1 % of an ``allocate()`` call).
+    """
 
     entry: Any  #: the entry point of ``_tick.tick_at``'s overload (no dispatch)
     pair: np.ndarray  #: the addresses of the tick's model and data (int64, 2)
@@ -131,8 +136,8 @@ class AllocatorState:
         self._pre_version = -1
         self.f_prev = np.clip(o.f_ref, self._lower, self._upper)
         self.ticks = 0
-        #: What allocate() needs for the compiled tick (:class:`_FastTick`), or None.
-        self._fast_tick: _FastTick | None = None
+        #: What allocate() needs for the compiled tick (a :class:`_FastTick` as a tuple), or None.
+        self._fast_tick: tuple[Any, ...] | None = None
         self.warm_up()
 
     # option views (read-only arrays)
@@ -222,8 +227,8 @@ class AllocatorState:
         args = (pair, q, f_q.copy(), self._f_prev, np.empty(self.n_a), np.empty(self.n_q))
         tick(*args)  # compile or load this overload
         self._y[:] = 0.0
-        self._fast_tick = _FastTick(direct_entry(tick, *args), pair, self.n_a, self.n_q,
-                                    self.solver, verdict, self._layout)
+        self._fast_tick = tuple(_FastTick(direct_entry(tick, *args), pair, self.n_a, self.n_q,
+                                          self.solver, verdict, self._layout))
 
     def diagnostics(self) -> AllocatorDiagnostics:
         """Ticks, pre-check state and refreshes, backend chain."""
