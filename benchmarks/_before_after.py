@@ -328,17 +328,18 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(f"round {k + 1}/{args.rounds} done, load {os.getloadavg()[0]:.1f}", file=sys.stderr)
     load1 = os.getloadavg()
-    digests = {side: {r[side]["digest"] for r in rows} for side in sides}
-    print(f"{args.rounds} rounds (ABBA), {args.repeat} repetitions per worker, {args.ticks} "
-          f"requests per sequence; load average {load0[0]:.1f} / {load0[1]:.1f} at the start, "
-          f"{load1[0]:.1f} / {load1[1]:.1f} at the end; {os.cpu_count()} cores\n")
-    same = digests["before"] == digests["after"] and len(digests["after"]) == 1
-    print(f"answers: {'byte-identical' if same else 'DIFFERENT'} "
-          f"(before {sorted(digests['before'])}, after {sorted(digests['after'])})\n")
-    print("medians over rounds of each worker's median of its repetitions\n")
-    print("\n".join(_table(rows, "median")))
-    print("\nthe same with each worker's minimum of its repetitions\n")
-    print("\n".join(_table(rows, "min")))
+    if rows:
+        digests = {side: {r[side]["digest"] for r in rows} for side in sides}
+        print(f"{args.rounds} rounds (ABBA), {args.repeat} repetitions per worker, {args.ticks} "
+              f"requests per sequence; load average {load0[0]:.1f} / {load0[1]:.1f} at the start, "
+              f"{load1[0]:.1f} / {load1[1]:.1f} at the end; {os.cpu_count()} cores\n")
+        same = digests["before"] == digests["after"] and len(digests["after"]) == 1
+        print(f"answers: {'byte-identical' if same else 'DIFFERENT'} "
+              f"(before {sorted(digests['before'])}, after {sorted(digests['after'])})\n")
+        print("medians over rounds of each worker's median of its repetitions\n")
+        print("\n".join(_table(rows, "median")))
+        print("\nthe same with each worker's minimum of its repetitions\n")
+        print("\n".join(_table(rows, "min")))
     if args.loop_rounds:
         with tempfile.TemporaryDirectory() as tmp:
             rtf: dict[str, list[dict[str, float]]] = {"before": [], "after": []}
