@@ -613,6 +613,11 @@ class Loop:
             if retreat is not None:
                 summary["verdict_reason"] += (f"; the supervisor gave up contact at "
                                               f"{retreat['t_s']:.3g} s: {retreat['reason']}")
+                back = [tr["t_s"] for tr in ctrl.transitions if tr["from"] == "retreat"]
+                if back:  # the rule to leave a retreat held (hctctrl.sim.supervisor)
+                    summary["verdict_reason"] += (
+                        "; contact resumed at " + ", ".join(f"{b:.3g} s" for b in back)
+                        + f", mode at the end {ctrl.mode}")
             elif ctrl.transitions:
                 summary["verdict_reason"] += (f"; the supervisor held the set-point at "
                                               f"{float(ctrl.state[0]['setpoint']):.4g} N at "

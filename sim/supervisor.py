@@ -13,27 +13,53 @@ seconds with ``a_d`` low-passed over ``tau``. Its modes:
 ``nominal``
     the task force fits with the margin: ``F_task <= (1 - margin) alpha_M``;
 ``lowered``
-    it does not: the force set-point is lowered to ``(1 - margin) alpha_M``
-    (at ``rate_down`` N/s; raised again at ``rate_up`` N/s, up to the task
-    force, as the estimate grows; back to ``nominal`` once the task force fits
-    with ``hysteresis`` to spare). When the allocator still finds the requests
+    it does not: the force set-point is lowered to what fits, ``(1 - margin)
+    alpha_M``, at once (at ``rate_down`` N/s), and raised only on what has
+    fitted for ``hold`` seconds: the target is the *least* of the estimates of
+    the last ``hold`` seconds (raised at ``rate_up`` N/s, up to the task force;
+    back to ``nominal`` once that least estimate fits the task force with
+    ``hysteresis`` to spare). Down at once, up on evidence: the filter's
+    disturbance swings while it learns a model error (on the MuJoCo plant the
+    estimate went from 140 N to 25 N and back to 148 N within 2 s), and a
+    set-point that follows every rise asks the thrusters for what the next
+    fall takes away. When the allocator still finds the requests
     infeasible on more than ``infeasible_share`` of the ticks of a
     ``window`` at the lowered set-point, the estimate was optimistic (a model
-    error the filter does not see): ``learn`` of the task force more is taken
-    off, each time;
+    error the filter does not see): the set-point comes down by what the
+    force can give back of the allocator's miss, the mean over those ticks of
+    the miss's least-squares share along the force's direction,
+    ``max(0, v^T (f_q - f_q,achieved)) / v^T v`` with ``v = J_e^T s``, at most
+    ``learn`` of the task force each time (a miss in a direction the force
+    does not reach, the vehicle's position across s, takes nothing off);
 ``retreat``
-    even that fails: what fits is below ``min_share`` of the task force, no
-    force fits at all (the line of eq. 18 misses F_q), or the estimated
-    roll/pitch is more than ``tilt_limit`` off the attitude of the posture
-    target (the one the controller is told to hold). Contact is given up in a
-    controlled way: the force set-point goes to zero and the tip's reference
-    moves ``retreat_distance`` away from the surface along its normal
-    (``-s``) over ``retreat_time``, a smoothstep, then holds there,
-    following the task's surface; the tip is held on it by a virtual spring
-    of stiffness ``retreat_stiffness`` read by the force loop (the surface
-    pad's own stiffness by default, so the law's gains are those it was tuned
-    with). The vehicle's attitude is held by the posture of the null space, its depth
-    by the tip's reference; the retreat is for the rest of the run.
+    even that fails: what fits stays below ``min_share`` of the task force, or
+    no force fits at all (the line of eq. 18 misses F_q), for ``dwell``
+    seconds (at once when a lost actuator is reported: that is a step, not a
+    swing of the estimate), or the estimated roll/pitch is more than
+    ``tilt_limit`` off the attitude of the posture target (the one the
+    controller is told to hold; at once). Contact is given up in a controlled
+    way: the force set-point goes to zero and the tip's reference moves
+    ``retreat_distance`` away from the surface along its normal (``-s``) over
+    ``retreat_time``, a smoothstep, then holds there: along the surface at
+    the task's reference when the retreat began (the task's path is not
+    followed, so the arm is not swung after it), along the normal following
+    the surface (it moves with the task: a tip held still there is hit by
+    it). The tip is held by a virtual spring of stiffness
+    ``retreat_stiffness`` read by the force loop (the surface pad's own
+    stiffness by default, so the law's gains are those it was tuned with).
+    The vehicle's attitude is held by the posture of the null space, its
+    depth by the tip's reference.
+
+Leaving a retreat, a stated rule with hysteresis: once the back-away is done,
+when for ``recover`` seconds on end the estimated attitude stays within half
+of ``tilt_limit`` of the commanded one and what fits (the least estimate of
+the last ``hold`` seconds) stays at least twice ``min_share`` of the task
+force, the supervisor goes back to ``lowered``: the tip's reference returns
+to the task's (the back-away reversed, and along the surface from where it
+held to the task's reference, over ``retreat_time`` or longer at
+``return_speed``; read by the same virtual spring), and the set-point then
+rises from zero at ``rate_up``. Each return doubles ``recover`` for the next, so that a task the
+vehicle cannot hold is given up for good after a few tries.
 
 The priorities, attitude and depth first, joint limits and the arm next,
 position, then force, are the allocator's: the supervisor's
@@ -85,11 +111,17 @@ NOMINAL, LOWERED, RETREAT = 0, 1, 2
 #: The per-tick state of :class:`SupervisedController`, one record: mode, the task force
 #: asked [N], the set-point commanded and its target [N], the estimate [N], the learnt
 #: extra margin [N], the low-passed M a_d [N, N m] is kept beside it (an array of its own),
-#: the infeasible ticks of the window, when the retreat began [s] and the tick count.
+#: the infeasible ticks of the window, when the retreat began [s] and the tick count; the
+#: least of the recent estimates of what fits [N], since when what fits has been too little
+#: [s], since when a retreat's conditions to return have held [s], the dwell they need [s]
+#: and when the return to the surface began [s] (nan: none); the window's summed miss along
+#: the force's direction [N].
 SUPERVISOR_STATE = np.dtype([
     ("mode", "i1"), ("requested", "f8"), ("setpoint", "f8"), ("target", "f8"),
     ("alpha_min", "f8"), ("alpha_max", "f8"), ("learnt", "f8"), ("window_ticks", "i8"),
     ("window_infeasible", "i8"), ("retreat_t0", "f8"), ("tick", "i8"), ("rank", "i8"),
+    ("fits_held", "f8"), ("low_since", "f8"), ("good_since", "f8"), ("recover", "f8"),
+    ("return_t0", "f8"), ("window_miss", "f8"),
 ])
 
 
@@ -129,6 +161,17 @@ class SupervisorParams:
     min_share : float
         Below this share of the task force a set-point is not worth holding:
         retreat [-].
+    hold : float
+        A rise of the estimate counts once it has lasted this long: the target
+        is the least estimate of the last ``hold`` seconds [s].
+    dwell : float
+        How long what fits must stay too little before a retreat [s].
+    recover : float
+        How long the conditions to leave a retreat must hold (doubled after
+        each return) [s].
+    return_speed : float
+        Largest mean speed of the tip's reference along the surface on the
+        return to the task [m/s].
     tilt_limit : float
         Largest estimated roll or pitch excursion from the posture target's before a
         retreat [rad].
@@ -156,6 +199,10 @@ class SupervisorParams:
     unlearn: float = 0.2
     grace: float = 1.0
     min_share: float = 0.1
+    hold: float = 2.0
+    dwell: float = 1.0
+    recover: float = 5.0
+    return_speed: float = 0.1
     tilt_limit: float = 0.3
     retreat_distance: float = 0.3
     retreat_time: float = 2.0
@@ -164,7 +211,7 @@ class SupervisorParams:
 
     def __post_init__(self) -> None:
         for name in ("every", "tau", "rate_down", "rate_up", "window", "retreat_time",
-                     "retreat_stiffness"):
+                     "retreat_stiffness", "recover", "return_speed"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ConfigurationError(f"SupervisorParams.{name} = {v!r}: give a finite "
@@ -175,7 +222,7 @@ class SupervisorParams:
             if not (isinstance(v, (int, float)) and 0.0 <= v < 1.0):
                 raise ConfigurationError(f"SupervisorParams.{name} = {v!r}: give a share in "
                                          "[0, 1)")
-        for name in ("tilt_limit", "retreat_distance", "grace"):
+        for name in ("tilt_limit", "retreat_distance", "grace", "hold", "dwell"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigurationError(f"SupervisorParams.{name} = {v!r}: give a finite "
@@ -246,7 +293,9 @@ class SupervisedController:
         st["mode"] = NOMINAL
         st["requested"] = st["setpoint"] = st["target"] = float(force)
         st["alpha_min"] = st["alpha_max"] = math.nan
-        st["retreat_t0"] = math.nan
+        st["retreat_t0"] = st["low_since"] = st["good_since"] = st["return_t0"] = math.nan
+        st["fits_held"] = math.nan
+        st["recover"] = params.recover
         st["rank"] = system.n_q
         self.task_force = float(force)
         self.disturbance_force = np.zeros(system.n_q)  # low-passed M a_d [N, N m]
@@ -254,6 +303,13 @@ class SupervisedController:
         self._window = max(1, int(round(params.window / dt)))
         self._s = np.asarray(frame.s, dtype=float)
         self._basis: np.ndarray | None = None  # the span of a degenerate F_q (its face)
+        # what fits at each of the last ``hold`` seconds' estimates (a ring) [N]
+        self._fits = np.full(max(1, int(round(params.hold / params.every)) + 1), math.inf)
+        self._n_fits = 0
+        self._along = np.eye(self._s.size) - np.outer(self._s, self._s)  # onto the surface
+        self._hold: np.ndarray | None = None  # where a retreat holds the tip along it [m]
+        self._return_time = params.retreat_time  # the return's duration [s]
+        self._v = np.zeros(system.n_q)  # J_e^T s at the last estimate [m/m, m]
         #: the transitions: t [s], from, to, reason, and the numbers they were decided on
         self.transitions: list[dict[str, Any]] = []
 
@@ -365,6 +421,8 @@ class SupervisedController:
         self._transition(t, RETREAT, reason)
         st["retreat_t0"] = t
         st["target"] = st["setpoint"] = 0.0
+        st["low_since"] = st["good_since"] = st["return_t0"] = math.nan
+        self._hold = None
         self.inner.set_force(0.0)
         self.inner.set_posture(self.inner.posture)  # stop a posture move where it is
 
@@ -397,11 +455,15 @@ class SupervisedController:
             self.inner.set_force(float(st["setpoint"]))
         return 0.0 if st["mode"] == RETREAT else float(st["target"])
 
+    def _held(self, fits: float) -> float:
+        """Remember ``fits`` [N]; the least of the last ``hold`` seconds' (this one's too)."""
+        self._fits[self._n_fits % self._fits.size] = fits
+        self._n_fits += 1
+        return float(np.min(self._fits))
+
     def _assess(self, q: np.ndarray, t: float, cause: str = "") -> None:
         """The capability estimate and the mode it calls for (``cause``: why now, if told)."""
         st, p = self.state[0], self.p
-        if st["mode"] == RETREAT:
-            return
         n_att = q[self.frame.attitude]
         # the roll/pitch the controller is told to hold: its null-space posture target (the
         # re-planner and a fault's re-plan move it on purpose; the start's is no reference)
@@ -413,29 +475,37 @@ class SupervisedController:
         self._basis = est.basis
         face = (f" (on the face of the degenerate F_q, rank {est.rank} < {self.system.n_q})"
                 if est.on_face else "")
+        self._v = self.system.end_effector_jacobian(q).T @ self._s
         requested = float(st["requested"])
+        fits = ((1.0 - p.margin) * est.alpha_max - float(st["learnt"])
+                if math.isfinite(est.alpha_max) else -math.inf)
+        if st["mode"] == RETREAT:
+            st["fits_held"] = held = self._held(fits)
+            self._recovery(t, tilt, held, face)
+            return
         if tilt > p.tilt_limit:
             self._retreat(t, cause + f"the estimated attitude is {tilt:.3g} rad off the "
                              f"commanded one (limit {p.tilt_limit:g} rad): contact given up, "
                              "attitude first")
             return
-        if not math.isfinite(est.alpha_max):
-            self._retreat(t, cause + "no force along s fits at the estimated configuration "
-                          f"with the estimated disturbance{face}: contact given up")
-            return
-        fits = (1.0 - p.margin) * est.alpha_max - float(st["learnt"])
         # the allocator's word: infeasible on most of the window at the set-point held
         if st["window_ticks"] >= self._window:
             share = st["window_infeasible"] / st["window_ticks"]
-            if share > p.infeasible_share and st["setpoint"] > 0 and t >= p.grace:
-                st["learnt"] += p.learn * self.task_force
-                fits -= p.learn * self.task_force
+            # what the force can give back of the miss: its mean share along v [N]
+            give = (min(p.learn * self.task_force,
+                        float(st["window_miss"]) / max(1, int(st["window_infeasible"])))
+                    if st["window_infeasible"] else 0.0)
+            if (share > p.infeasible_share and st["setpoint"] > 0 and t >= p.grace
+                    and give > 0.0):
+                st["learnt"] += give
+                fits -= give
                 self.transitions.append({
                     "t_s": round(t, 6), "from": MODES[int(st["mode"])], "to": "lowered",
                     "reason": f"the allocator found {100 * share:.0f} % of the requests "
                               f"infeasible over {p.window:g} s at the set-point "
                               f"{float(st['setpoint']):.4g} N: the estimate is optimistic, "
-                              f"{p.learn * self.task_force:.3g} N more taken off",
+                              f"{give:.3g} N more taken off (the miss along the force's "
+                              "direction)",
                     "alpha_max_estimate_N": est.alpha_max, "setpoint_N": max(0.0, fits),
                     "rank": est.rank})
                 if st["mode"] == NOMINAL:
@@ -444,12 +514,29 @@ class SupervisedController:
                 st["learnt"] = max(0.0, float(st["learnt"]) - p.unlearn * p.learn
                                    * self.task_force)
             st["window_ticks"] = st["window_infeasible"] = 0
+            st["window_miss"] = 0.0
+        st["fits_held"] = held = self._held(fits)
         if fits < p.min_share * self.task_force or fits < est.alpha_min:
-            self._retreat(t, cause + f"what fits, {max(fits, 0.0):.4g} N ((1 - {p.margin:g}) x "
-                          f"alpha_M {est.alpha_max:.4g} N{face}), is below "
-                          f"{100 * p.min_share:g} % of the task force "
-                          f"{self.task_force:g} N: contact given up")
+            # too little fits: given up when it lasts (or at once on a reported loss)
+            if math.isnan(st["low_since"]):
+                st["low_since"] = t
+            if cause or t - float(st["low_since"]) >= p.dwell - 1e-9:
+                what = (f"what fits, {max(fits, 0.0):.4g} N ((1 - {p.margin:g}) x alpha_M "
+                        f"{est.alpha_max:.4g} N{face}), is below {100 * p.min_share:g} % of "
+                        f"the task force {self.task_force:g} N"
+                        if math.isfinite(est.alpha_max) else
+                        "no force along s fits at the estimated configuration with the "
+                        f"estimated disturbance{face}")
+                since = "" if cause else f" for {p.dwell:g} s"
+                self._retreat(t, cause + what + since + ": contact given up")
+                return
+            st["target"] = min(requested, max(0.0, fits))
+            if st["mode"] == NOMINAL:
+                self._transition(t, LOWERED, cause + f"the task force {requested:.4g} N does "
+                                 f"not fit: alpha_M {est.alpha_max:.4g} N{face}; set-point "
+                                 f"lowered to {float(st['target']):.4g} N")
             return
+        st["low_since"] = math.nan
         if st["mode"] == NOMINAL and requested > fits:
             st["target"] = fits
             self._transition(t, LOWERED, cause + f"the task force {requested:.4g} N does not fit: "
@@ -458,18 +545,43 @@ class SupervisedController:
                                          f"set-point lowered to {fits:.4g} N "
                                          f"(margin {100 * p.margin:g} %)")
         elif st["mode"] == LOWERED:
-            if fits >= requested * (1.0 + p.hysteresis) and st["learnt"] == 0:
+            if held >= requested * (1.0 + p.hysteresis) and st["learnt"] == 0:
                 st["target"] = requested
                 self._transition(t, NOMINAL, f"the task force {requested:.4g} N fits again: "
-                                             f"alpha_M {est.alpha_max:.4g} N{face}")
+                                             f"alpha_M {est.alpha_max:.4g} N{face}, and has "
+                                             f"for {p.hold:g} s")
             else:
-                st["target"] = min(requested, fits)
+                st["target"] = max(0.0, min(requested, fits, held))
                 if cause:
                     self._transition(t, LOWERED, cause + f"alpha_M {est.alpha_max:.4g} N on the "
                                                  f"reduced set{face}; set-point "
                                                  f"{float(st['target']):.4g} N")
         else:
             st["target"] = requested
+
+    def _recovery(self, t: float, tilt: float, held: float, face: str) -> None:
+        """In a retreat: back to ``lowered`` when the rule to leave it has held (module notes)."""
+        st, p = self.state[0], self.p
+        ok = (t - float(st["retreat_t0"]) >= p.retreat_time and tilt <= 0.5 * p.tilt_limit
+              and held >= 2.0 * p.min_share * self.task_force)
+        if not ok:
+            st["good_since"] = math.nan
+            return
+        if math.isnan(st["good_since"]):
+            st["good_since"] = t
+        if t - float(st["good_since"]) < float(st["recover"]) - 1e-9:
+            return
+        target = min(float(st["requested"]), held)
+        self._transition(t, LOWERED, f"for {float(st['recover']):g} s the estimated attitude "
+                         f"has stayed within {0.5 * p.tilt_limit:g} rad of the commanded one "
+                         f"and {held:.4g} N fits{face} (at least "
+                         f"{200 * p.min_share:g} % of the task force): contact resumed, "
+                         f"set-point {target:.4g} N from 0 at {p.rate_up:g} N/s")
+        st["target"], st["setpoint"] = target, 0.0
+        st["return_t0"] = t
+        st["good_since"] = st["low_since"] = math.nan
+        st["recover"] = 2.0 * float(st["recover"])  # the next retreat waits twice as long
+        self._return_time = -1.0  # set at the return's first tick
 
     def step(self, q: np.ndarray, qd: np.ndarray, force: float, ref: np.ndarray, dt: float,
              disturbance: np.ndarray | None) -> np.ndarray:
@@ -502,18 +614,49 @@ class SupervisedController:
             self.disturbance_force += a * (self.inner.mm @ disturbance - self.disturbance_force)
         if k % self._every == 0:
             self._assess(q, t)
-        if st["mode"] != RETREAT:
-            target, sp = float(st["target"]), float(st["setpoint"])
-            if target != sp:
-                step = (min(target - sp, p.rate_up * dt) if target > sp
-                        else max(target - sp, -p.rate_down * dt))
-                st["setpoint"] = sp + step
-                self.inner.set_force(float(st["setpoint"]))
-            return self.inner.step(q, qd, force, ref, dt, disturbance)
-        # the retreat: the tip's reference backs away along -s, the force loop reads the
-        # virtual spring that holds it there
-        x, xd = _smoothstep((t - float(st["retreat_t0"])) / p.retreat_time)
-        back = ref.copy()
+        if st["mode"] == RETREAT:
+            # the retreat: the tip's reference backs away along -s, the force loop reads the
+            # virtual spring that holds it there
+            x, xd = _smoothstep((t - float(st["retreat_t0"])) / p.retreat_time)
+            held = np.array(ref, dtype=float)
+            if self._hold is None:
+                self._hold = held[0].copy()
+            # along the surface: where the task's reference was when the retreat began
+            held[0] += self._along @ (self._hold - held[0])
+            held[1] -= self._along @ held[1]
+            held[2] -= self._along @ held[2]
+            return self._backed(q, qd, held, x, xd, dt, disturbance)
+        if not math.isnan(st["return_t0"]):
+            # the return: the back-away reversed, and along the surface from where the
+            # retreat held to the task's reference, on the same spring
+            hold = self._hold if self._hold is not None else np.asarray(ref[0], dtype=float)
+            if self._return_time < 0:  # the return's first tick: how far it goes
+                gap = float(np.linalg.norm(self._along @ (np.asarray(ref[0]) - hold)))
+                self._return_time = max(p.retreat_time, gap / p.return_speed)
+            x, xd = _smoothstep((t - float(st["return_t0"])) / self._return_time)
+            if x < 1.0:
+                blend = np.array(ref, dtype=float)
+                off = self._along @ (hold - blend[0])  # [m], along the surface
+                blend[0] += off * (1.0 - x)  # hold (1 - x) + ref x along the surface
+                blend[1] -= off * (xd / self._return_time) + (1.0 - x) * (self._along
+                                                                          @ blend[1])
+                blend[2] -= (1.0 - x) * (self._along @ blend[2])
+                return self._backed(q, qd, blend, 1.0 - x,
+                                    -xd * p.retreat_time / self._return_time, dt, disturbance)
+            st["return_t0"] = math.nan  # on the surface: the force loop reads the sensor again
+        target, sp = float(st["target"]), float(st["setpoint"])
+        if target != sp:
+            step = (min(target - sp, p.rate_up * dt) if target > sp
+                    else max(target - sp, -p.rate_down * dt))
+            st["setpoint"] = sp + step
+            self.inner.set_force(float(st["setpoint"]))
+        return self.inner.step(q, qd, force, ref, dt, disturbance)
+
+    def _backed(self, q: np.ndarray, qd: np.ndarray, ref: np.ndarray, x: float, xd: float,
+                dt: float, disturbance: np.ndarray | None) -> np.ndarray:
+        """The inner step with the reference ``x`` of the way backed off, on the spring."""
+        p = self.p
+        back = np.array(ref, dtype=float)
         away = -self._s
         back[0] += away * (p.retreat_distance * x)
         back[1] += away * (p.retreat_distance * xd / p.retreat_time)
@@ -538,6 +681,11 @@ class SupervisedController:
         st["window_ticks"] += 1
         if not allocation.feasible and self._missed_on_face(allocation):
             st["window_infeasible"] += 1
+            miss = np.asarray(allocation.f_q, dtype=float) - np.asarray(allocation.achieved,
+                                                                        dtype=float)
+            vv = float(self._v @ self._v)
+            if vv > 0.0:  # the least-squares share of the miss along v = J_e^T s
+                st["window_miss"] += max(0.0, float(self._v @ miss)) / vv
         self.inner.observe(allocation)
 
     def _missed_on_face(self, allocation: AllocationResult) -> bool:

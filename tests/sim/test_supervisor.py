@@ -87,6 +87,15 @@ class _Answer:
         self.achieved = self.f_q if achieved is None else achieved
 
 
+def _short_along_force(sys_, q, by: float) -> _Answer:
+    """An infeasible answer that misses the request by ``by`` N of force along s.
+
+    The miss is ``by J_e^T s``: lowering the force by ``by`` would take it back.
+    """
+    f_q = np.array([10.0, 50.0, 5.0, 3.0, 2.0])
+    return _Answer(False, f_q, f_q - by * (sys_.end_effector_jacobian(q).T @ S))
+
+
 def _supervisor(force: float, **kw):
     sys_, q0, alpha = _task_posture()
     inner = _Inner(sys_.n_q)
@@ -96,10 +105,12 @@ def _supervisor(force: float, **kw):
     return sys_, q0, alpha, inner, sup
 
 
-def _ticks(sup, q, n, dist=None, feasible=True, answer=None):
+def _ticks(sup, q, n, dist=None, feasible=True, answer=None, ref_at=None):
     ref = np.zeros((3, 2))
     ref[0] = sup.system.end_effector_position(q)
     for _ in range(n):
+        if ref_at is not None:  # a moving task reference: position, velocity at t
+            ref = ref_at(int(sup.state[0]["tick"]) * 1e-3)
         sup.step(q, np.zeros(len(q)), 0.0, ref, 1e-3, dist)
         sup.observe(answer if answer is not None else _Answer(feasible))
 
@@ -161,35 +172,58 @@ def test_nominal_to_lowered_lowers_the_set_point_to_what_fits_with_the_margin():
     assert sup.state[0]["mode"] == LOWERED
 
 
-def test_lowered_back_to_nominal_when_the_capability_returns():
+def test_lowered_back_to_nominal_when_the_capability_has_returned_for_the_hold():
+    """Down at once, up on evidence: the task force back only once it has fitted for hold."""
     sys_, q0, _, inner, sup = _supervisor(150.0, tau=0.01)
     dist = np.zeros(sys_.n_q)
     dist[1] = 80.0
     _ticks(sup, q0, 500, dist)
     assert sup.mode == "lowered"
-    _ticks(sup, q0, 500, np.zeros(sys_.n_q))
+    low = float(sup.state[0]["target"])
+    assert low < 0.9 * 150.0
+    _ticks(sup, q0, 1500, np.zeros(sys_.n_q))  # fits again, but for less than hold (2 s)
+    assert sup.mode == "lowered" and inner.force == pytest.approx(low, rel=1e-9)
+    _ticks(sup, q0, 600, np.zeros(sys_.n_q))
     assert sup.mode == "nominal"
     assert [tr["to"] for tr in sup.transitions] == ["lowered", "nominal"]
     assert "fits again" in sup.transitions[-1]["reason"]
+    assert 2.0 <= sup.transitions[-1]["t_s"] - 0.5 <= 2.1
     _ticks(sup, q0, 20000)  # raised again at rate_up, to the task force
     assert inner.force == pytest.approx(150.0) and sup.state[0]["mode"] == NOMINAL
 
 
 def test_an_infeasible_allocator_lowers_the_set_point_further():
-    _, q0, _, inner, sup = _supervisor(60.0, grace=0.0)
-    _ticks(sup, q0, 700, feasible=False)  # fits by the estimate, yet never allocated
+    sys_, q0, _, inner, sup = _supervisor(60.0, grace=0.0)
+    # fits by the estimate, yet never allocated: 20 N along s missed, at most 5 % (3 N) a time
+    _ticks(sup, q0, 700, answer=_short_along_force(sys_, q0, 20.0))
     assert sup.mode == "lowered"
     assert "infeasible" in sup.transitions[0]["reason"]
     assert sup.state[0]["learnt"] == pytest.approx(0.05 * 60.0)
+
+
+def test_a_miss_the_force_does_not_reach_takes_nothing_off():
+    """Infeasible across s (the vehicle's x): lowering the force would not help."""
+    sys_, q0, _, inner, sup = _supervisor(60.0, grace=0.0)
+    f_q = np.array([10.0, 50.0, 5.0, 3.0, 2.0])
+    across = f_q.copy()
+    across[0] -= 15.0  # 15 N of surge missed; J_e^T s has no x part (s is vertical)
+    assert (sys_.end_effector_jacobian(q0).T @ S)[0] == pytest.approx(0.0, abs=1e-12)
+    _ticks(sup, q0, 1000, answer=_Answer(False, f_q, across))  # two windows
+    assert sup.mode == "nominal" and sup.transitions == [] and sup.state[0]["learnt"] == 0.0
+    _ticks(sup, q0, 600, answer=_short_along_force(sys_, q0, 2.0))  # 2 N along s is
+    assert sup.mode == "lowered" and sup.state[0]["learnt"] == pytest.approx(2.0)
 
 
 def test_retreat_when_what_fits_is_too_little_backs_the_tip_away_along_the_normal():
     sys_, q0, _, inner, sup = _supervisor(150.0, tau=0.01)
     dist = np.zeros(sys_.n_q)
     dist[1] = 400.0  # far more weight than the thrusters can lift with a task
-    _ticks(sup, q0, 100, dist)
+    _ticks(sup, q0, 900, dist)  # too little fits, for less than dwell (1 s): lowered
+    assert sup.mode == "lowered" and sup.state[0]["target"] < 0.1 * 150.0
+    _ticks(sup, q0, 200, dist)
     assert sup.mode == "retreat" and sup.state[0]["mode"] == RETREAT
     assert "contact given up" in sup.transitions[-1]["reason"]
+    assert "for 1 s" in sup.transitions[-1]["reason"]
     assert inner.force == 0.0
     n0 = len(inner.calls)
     _ticks(sup, q0, 2500, dist)  # the retreat's 2 s and a little more
@@ -254,8 +288,8 @@ def test_on_a_degenerate_fq_only_a_miss_inside_its_span_lowers_the_set_point():
     _ticks(sup, q0, 700, answer=_Answer(False, f_q, outside))
     assert sup.state[0]["rank"] == sys_.n_q - 1
     assert sup.mode == "nominal" and sup.transitions == []
-    inside = outside.copy()
-    inside[1] -= 5.0  # and 5 N of the vertical force too: the set-point asks too much
+    inside = outside - 5.0 * (sys_.end_effector_jacobian(q0).T @ S)  # and 5 N along s
+    inside[row] = 0.0
     _ticks(sup, q0, 700, answer=_Answer(False, f_q, inside))
     assert sup.mode == "lowered" and "infeasible" in sup.transitions[0]["reason"]
 
@@ -309,7 +343,7 @@ def test_a_retreat_stops_a_posture_move_where_it_is_not_at_its_goal():
     held = inner.posture.copy()
     dist = np.zeros(sys_.n_q)
     dist[1] = 400.0
-    _ticks(sup, q0, 100, dist)
+    _ticks(sup, q0, 1100, dist)
     assert sup.mode == "retreat"
     np.testing.assert_array_equal(inner.posture, held)
     np.testing.assert_array_equal(inner.posture_goal, held)  # the move cancelled
@@ -333,3 +367,102 @@ def test_the_supervisor_priorities_keep_the_pitch_moment_when_heave_does_not_fit
     pitch, z = sys_.coordinate_names.index("pitch"), sys_.coordinate_names.index("z")
     assert res.achieved[pitch] == pytest.approx(f_q[pitch], rel=0.05)
     assert abs(res.achieved[z]) < abs(f_q[z]) - 50.0  # the heave is what gives
+
+
+def _retreated(**kw):
+    """A supervisor that has given up contact: 400 N more weight than the model for dwell."""
+    sys_, q0, alpha, inner, sup = _supervisor(150.0, tau=0.01, **kw)
+    dist = np.zeros(sys_.n_q)
+    dist[1] = 400.0
+    _ticks(sup, q0, 1100, dist)
+    assert sup.mode == "retreat"
+    return sys_, q0, inner, sup
+
+
+def test_lowered_then_retreat_when_what_fits_falls_further():
+    sys_, q0, _, inner, sup = _supervisor(150.0, tau=0.01)
+    dist = np.zeros(sys_.n_q)
+    dist[1] = 80.0
+    _ticks(sup, q0, 500, dist)
+    assert sup.mode == "lowered" and 0.0 < inner.force < 150.0
+    dist[1] = 400.0
+    _ticks(sup, q0, 1200, dist)
+    assert [tr["to"] for tr in sup.transitions] == ["lowered", "retreat"]
+    assert sup.transitions[-1]["from"] == "lowered" and inner.force == 0.0
+
+
+def test_lowered_further_when_the_allocator_stays_infeasible_at_the_lowered_set_point():
+    sys_, q0, _, inner, sup = _supervisor(150.0, tau=0.01, grace=0.0)
+    dist = np.zeros(sys_.n_q)
+    dist[1] = 80.0
+    _ticks(sup, q0, 500, dist)
+    assert sup.mode == "lowered"
+    first = float(sup.state[0]["target"])
+    # two windows infeasible at that set-point, 20 N along s missed: 7.5 N off each
+    _ticks(sup, q0, 1100, dist, answer=_short_along_force(sys_, q0, 20.0))
+    learnt = [tr for tr in sup.transitions if "infeasible" in tr["reason"]]
+    assert len(learnt) == 2 and all(tr["from"] == "lowered" for tr in learnt)
+    assert float(sup.state[0]["target"]) == pytest.approx(first - 2 * 0.05 * 150.0, abs=0.5)
+
+
+def test_a_retreat_ends_when_its_rule_has_held_and_contact_resumes_from_zero():
+    """Back to lowered after retreat_time + recover with the attitude held and enough fitting."""
+    sys_, q0, inner, sup = _retreated()
+    t_retreat = sup.transitions[-1]["t_s"]
+    calm = np.zeros(sys_.n_q)
+    _ticks(sup, q0, 6500, calm)  # the back-away's 2 s, then 4.5 s of the 5 s rule
+    assert sup.mode == "retreat"
+    _ticks(sup, q0, 800, calm)
+    (back,) = [tr for tr in sup.transitions if tr["from"] == "retreat"]
+    assert back["to"] == "lowered" and "contact resumed" in back["reason"]
+    # the back-away's 2 s (and the hold's 2 s of estimates to forget the retreat's), then 5 s
+    assert 7.0 <= back["t_s"] - t_retreat <= 7.2
+    assert sup.state[0]["recover"] == pytest.approx(10.0)  # the next retreat waits twice
+    # the return: the reference goes back to the task's (here the start) on the spring,
+    # the back-away reversed over retreat_time (2 s)
+    def until(t_s):  # tick up to t_s [s]
+        _ticks(sup, q0, int(round(t_s / 1e-3)) - int(sup.state[0]["tick"]), calm)
+
+    until(back["t_s"] + 1.9)
+    f_read, ref = inner.calls[-1]
+    tip = sys_.end_effector_position(q0)
+    assert 0.0 < ref[0, 1] - tip[1] < 0.01 and f_read > 0.0  # nearly back, on the spring
+    assert inner.force == 0.0
+    until(back["t_s"] + 2.0 + 3.0)  # back on the surface: the set-point rises at rate_up
+    f_read, ref = inner.calls[-1]
+    np.testing.assert_allclose(ref[0], tip, atol=1e-12)
+    assert f_read == 0.0  # the force loop reads the sensor again (0 in this script)
+    assert inner.force == pytest.approx(10.0 * 3.0, abs=1.0)
+
+
+def test_no_return_while_the_attitude_is_off():
+    sys_, q0, inner, sup = _retreated()
+    off = q0.copy()
+    off[2] += 0.2  # more than half the tilt limit off the commanded pitch
+    _ticks(sup, off, 12000, np.zeros(sys_.n_q))
+    assert sup.mode == "retreat" and inner.force == 0.0
+
+
+def test_a_retreat_holds_along_the_surface_and_follows_it_along_the_normal():
+    """The task's path is not chased (the arm is not swung after it); the moving surface is."""
+    sys_, q0, _, inner, sup = _supervisor(150.0, tau=0.01)
+    tip = sys_.end_effector_position(q0)
+
+    def moving(t):  # the task goes on: 0.1 m/s along the surface, 0.05 m/s along z
+        ref = np.zeros((3, 2))
+        ref[0] = tip + np.array([0.1 * t, 0.05 * t])
+        ref[1] = [0.1, 0.05]
+        return ref
+
+    dist = np.zeros(sys_.n_q)
+    dist[1] = 400.0
+    _ticks(sup, q0, 1100, dist, ref_at=moving)
+    assert sup.mode == "retreat"
+    t0 = float(sup.state[0]["retreat_t0"])
+    _ticks(sup, q0, 3000, dist, ref_at=moving)
+    t = int(sup.state[0]["tick"] - 1) * 1e-3
+    _, ref = inner.calls[-1]
+    # x held where the task's reference was at the retreat; z 0.3 m off the moving surface
+    np.testing.assert_allclose(ref[0], [tip[0] + 0.1 * t0, tip[1] + 0.05 * t + 0.3],
+                               atol=1e-9)
+    np.testing.assert_allclose(ref[1], [0.0, 0.05], atol=1e-9)
