@@ -41,6 +41,63 @@ def pytest_cmdline_main(config: pytest.Config) -> None:
 pytest_cmdline_main = pytest.hookimpl(tryfirst=True)(pytest_cmdline_main)
 
 
+def _share_numba_compiles_between_workers() -> None:
+    """Under pytest-xdist, one worker compiles a cached numba kernel while the other waits.
+
+    On a cold cache both workers otherwise compile the same kernels at once (the
+    allocator's tick: about 40 s of CPU each) and the second throws its work away.
+    A kernel with ``cache=True`` is compiled under a file lock of its own, shared by
+    the workers of the run; the worker that waited then loads it from numba's disk
+    cache. Nested compiles take their own kernel's lock; a kernel this process is
+    already compiling (another thread, a recursion) is not locked again, and a lock
+    not had within two minutes is given up (the worker compiles, as without it).
+    """
+    import fcntl
+    import tempfile
+    import threading
+    import time
+    from pathlib import Path
+
+    from numba.core import dispatcher
+
+    folder = Path(tempfile.gettempdir()) / f"hctctrl-numba-{os.environ['PYTEST_XDIST_TESTRUNUID']}"
+    folder.mkdir(exist_ok=True)
+    held: set[str] = set()
+    guard = threading.Lock()
+    original = dispatcher.Dispatcher.compile
+
+    def compile(self, sig):  # type: ignore[no-untyped-def]
+        func = self.py_func
+        name = f"{func.__module__}.{func.__qualname__}"
+        with guard:
+            skip = type(self._cache).__name__ == "NullCache" or name in held
+            if not skip:
+                held.add(name)
+        if skip:
+            return original(self, sig)
+        try:
+            with open(folder / f"{name.replace('<', '_').replace('>', '_')}.lock", "w") as f:
+                deadline = time.monotonic() + 120.0
+                while True:
+                    try:
+                        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                        break
+                    except BlockingIOError:
+                        if time.monotonic() > deadline:
+                            break
+                        time.sleep(0.2)
+                return original(self, sig)  # the lock goes with the file's closing
+        finally:
+            with guard:
+                held.discard(name)
+
+    dispatcher.Dispatcher.compile = compile
+
+
+if os.environ.get("PYTEST_XDIST_TESTRUNUID") and os.name == "posix":
+    _share_numba_compiles_between_workers()
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20151001)
