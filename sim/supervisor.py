@@ -48,7 +48,11 @@ seconds with ``a_d`` low-passed over ``tau``. Its modes:
     ``retreat_stiffness`` read by the force loop (the surface pad's own
     stiffness by default, so the law's gains are those it was tuned with).
     The vehicle's attitude is held by the posture of the null space, its
-    depth by the tip's reference.
+    depth by the tip's reference. A vehicle that *leans on the surface*
+    (alpha_min > 0 at the estimated state: no smaller force, none included,
+    holds it) is not retreated, which would drop it: the set-point is held at
+    least at ``alpha_min + margin alpha_M`` (the middle of ``[alpha_min,
+    alpha_M]`` when that leaves no margin above), reached at ``rate_down``.
 
 Leaving a retreat, a stated rule with hysteresis: once the back-away is done,
 when for ``recover`` seconds on end the estimated attitude stays within half
@@ -115,13 +119,14 @@ NOMINAL, LOWERED, RETREAT = 0, 1, 2
 #: least of the recent estimates of what fits [N], since when what fits has been too little
 #: [s], since when a retreat's conditions to return have held [s], the dwell they need [s]
 #: and when the return to the surface began [s] (nan: none); the window's summed miss along
-#: the force's direction [N].
+#: the force's direction [N]; the least force that holds a vehicle leaning on the surface
+#: [N] (0: none).
 SUPERVISOR_STATE = np.dtype([
     ("mode", "i1"), ("requested", "f8"), ("setpoint", "f8"), ("target", "f8"),
     ("alpha_min", "f8"), ("alpha_max", "f8"), ("learnt", "f8"), ("window_ticks", "i8"),
     ("window_infeasible", "i8"), ("retreat_t0", "f8"), ("tick", "i8"), ("rank", "i8"),
     ("fits_held", "f8"), ("low_since", "f8"), ("good_since", "f8"), ("recover", "f8"),
-    ("return_t0", "f8"), ("window_miss", "f8"),
+    ("return_t0", "f8"), ("window_miss", "f8"), ("floor", "f8"),
 ])
 
 
@@ -515,8 +520,28 @@ class SupervisedController:
                                    * self.task_force)
             st["window_ticks"] = st["window_infeasible"] = 0
             st["window_miss"] = 0.0
+        # alpha_min > 0: no smaller force, none included, holds the vehicle (it leans on the
+        # surface), so giving up contact would drop it: the set-point is kept above it
+        floor = 0.0
+        if math.isfinite(est.alpha_max) and est.alpha_min > 0.0:
+            floor = est.alpha_min + p.margin * est.alpha_max
+            if fits < floor:  # no margin on both sides: the middle of what fits
+                fits = floor = 0.5 * (est.alpha_min + est.alpha_max)
+        st["floor"] = floor
         st["fits_held"] = held = self._held(fits)
-        if fits < p.min_share * self.task_force or fits < est.alpha_min:
+        if floor > 0.0:
+            st["low_since"] = math.nan
+            target = max(floor, min(requested, fits))
+            if st["mode"] == NOMINAL and target != requested or cause:
+                self._transition(t, LOWERED, cause + f"the vehicle leans on the surface "
+                                 f"(alpha_m {est.alpha_min:.4g} N > 0, alpha_M "
+                                 f"{est.alpha_max:.4g} N{face}): set-point held at "
+                                 f"{target:.4g} N, at least {floor:.4g} N")
+            elif st["mode"] == NOMINAL:
+                return
+            st["target"] = target
+            return
+        if fits < p.min_share * self.task_force:
             # too little fits: given up when it lasts (or at once on a reported loss)
             if math.isnan(st["low_since"]):
                 st["low_since"] = t
@@ -646,7 +671,10 @@ class SupervisedController:
             st["return_t0"] = math.nan  # on the surface: the force loop reads the sensor again
         target, sp = float(st["target"]), float(st["setpoint"])
         if target != sp:
-            step = (min(target - sp, p.rate_up * dt) if target > sp
+            # up to the force that holds a leaning vehicle at rate_down: that is safety,
+            # not the task coming back
+            up = p.rate_down if sp < float(st["floor"]) else p.rate_up
+            step = (min(target - sp, up * dt) if target > sp
                     else max(target - sp, -p.rate_down * dt))
             st["setpoint"] = sp + step
             self.inner.set_force(float(st["setpoint"]))

@@ -466,3 +466,36 @@ def test_a_retreat_holds_along_the_surface_and_follows_it_along_the_normal():
     np.testing.assert_allclose(ref[0], [tip[0] + 0.1 * t0, tip[1] + 0.05 * t + 0.3],
                                atol=1e-9)
     np.testing.assert_allclose(ref[1], [0.0, 0.05], atol=1e-9)
+
+
+def test_a_vehicle_that_leans_on_the_surface_keeps_the_force_that_holds_it():
+    """alpha_m > 0: no smaller force holds the vehicle; the set-point stays above it."""
+    sys_, q0, _, inner, sup = _supervisor(30.0, tau=0.01)
+    inner.mm = sys_.mass_matrix(q0)  # the disturbance's generalized force is M a_d
+    dist = np.zeros(sys_.n_q)
+    dist[1] = -0.5  # buoyant: the surface must push the vehicle down (alpha_m about 47 N)
+    _ticks(sup, q0, 800, dist)  # up to the floor at rate_down (100 N/s), not rate_up
+    est = estimate_capability(sys_, q0, np.ones(sys_.n_a, dtype=bool),
+                              sup.disturbance_force, S)
+    assert est.alpha_min > 30.0
+    assert sup.mode == "lowered"
+    assert sup.state[0]["target"] == pytest.approx(est.alpha_min + 0.1 * est.alpha_max,
+                                                   rel=1e-3)
+    assert inner.force > est.alpha_min
+    assert "leans on the surface" in sup.transitions[-1]["reason"]
+
+
+def test_a_leaning_vehicle_is_not_retreated_when_little_fits_above_its_floor():
+    """(1 - margin) alpha_M below alpha_m: the middle of the range, not a retreat."""
+    sys_, q0, _, inner, sup = _supervisor(150.0, tau=0.01)
+    inner.mm = sys_.mass_matrix(q0)
+    sup.state[0]["learnt"] = 250.0  # what fits, less what the allocator took off, < alpha_m
+    dist = np.zeros(sys_.n_q)
+    dist[1] = -0.5
+    _ticks(sup, q0, 2500, dist)  # past the grace time and the dwell
+    est = estimate_capability(sys_, q0, np.ones(sys_.n_a, dtype=bool),
+                              sup.disturbance_force, S)
+    assert (1 - 0.1) * est.alpha_max - 250.0 < est.alpha_min
+    assert sup.mode == "lowered"
+    assert sup.state[0]["target"] == pytest.approx(0.5 * (est.alpha_min + est.alpha_max),
+                                                   rel=1e-3)
