@@ -13,7 +13,7 @@ Seams (each a protocol in a ``base.py`` and today's implementation beside it):
 * :mod:`hctctrl.sim.actuators` -- ``ActuatorModel`` per kind, grouped by an
   ``ActuatorBank``; :mod:`hctctrl.sim.actuators.lag` (first-order lags).
 * :mod:`hctctrl.sim.sensors` -- ``Sensor`` (``name``, ``rate``, ``measure(state, rng)``);
-  :mod:`hctctrl.sim.sensors.planar` (pose, encoders, force).
+  :mod:`hctctrl.sim.sensors.ideal` (pose, encoders, force).
 * :mod:`hctctrl.sim.hooks` -- ``TickHook`` (faults, recorders, the divergence guard).
 * :mod:`hctctrl.sim.log` -- ``TickLog``, channels any component adds.
 * :mod:`hctctrl.sim.frames` -- ``TaskFrame``: the task dimension (planar, spatial) as data.

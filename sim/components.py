@@ -16,7 +16,7 @@ from hctctrl.model.system import HCTSystem
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.frames import SPATIAL, TaskFrame
 from hctctrl.sim.sensors.base import Sensor
-from hctctrl.sim.sensors.spatial import spatial_sensors
+from hctctrl.sim.sensors.ideal import ideal_sensors
 
 if TYPE_CHECKING:
     from hctctrl.sim.loop import Components
@@ -47,8 +47,9 @@ def spatial_components(disturbance: bool = True, velocity: bool = True) -> Compo
         MuJoCo run away (the model's inertia is up to 4.2 times MuJoCo's):
         there the rigid bodies' M_RB is the observer inertia that holds.
     velocity : bool
-        Add the velocity sensors, a DVL and a gyro (:mod:`hctctrl.sim.sensors.spatial`),
-        to the pose, encoders and force sensor; the filter fuses them.
+        Add the velocity sensors, a DVL and a gyro
+        (:func:`hctctrl.sim.sensors.ideal.ideal_sensors`), to the pose, encoders
+        and force sensor; the filter fuses them.
     """
     from hctctrl.sim.loop import (
         Components,
@@ -88,4 +89,4 @@ def velocity_sensors(system: HCTSystem, config: SimConfig, frame: TaskFrame
     frame : TaskFrame
         The frame of the task.
     """
-    return spatial_sensors(config.sensors, config.navigation, system.n_m, frame, velocity=True)
+    return ideal_sensors(config.sensors, system.n_m, frame, config.navigation)

@@ -19,8 +19,8 @@ from hctctrl.sim.fault_detection import LoadCellParams
 from hctctrl.sim.integrator import DEFAULT_INTEGRATOR, INTEGRATORS
 from hctctrl.sim.plants.catenary import CABLE_MODELS
 from hctctrl.sim.posture_replan import ReplanParams
+from hctctrl.sim.sensors.ideal import SensorParams
 from hctctrl.sim.sensors.navigation import NavigationParams
-from hctctrl.sim.sensors.planar import SensorParams
 from hctctrl.sim.supervisor import SupervisorParams
 from hctctrl.sim.task import TaskParams
 from hctctrl.sim.truth import Dispersion, check_perturbations

@@ -14,7 +14,7 @@ one tick are fused in one update. Built in: ``"pose"`` (x, z, theta),
 ``"encoders"`` (joint angles), ``"force"`` (force along s), and the velocity
 sensors ``"dvl"`` (the rates of the position entries) and ``"gyro"`` (the
 rates of the attitude entries) of the spatial set
-(:mod:`hctctrl.sim.sensors.spatial`), fused when such a sensor is in the run;
+(:func:`hctctrl.sim.sensors.ideal.ideal_sensors`), fused when such a sensor is in the run;
 :meth:`StateEstimator.register` adds others.
 
 With ``disturbance=True`` the state is ``x = (q, qd, F, a_d)``: a lumped
@@ -61,7 +61,7 @@ class EstimatorParams:
     Process: acceleration [m/s^2, rad/s^2] and force rate [N/s^0.5]. Assumed
     measurement standard deviations: pose position [m] and pitch [rad],
     encoders [rad], force [N] (by default equal to the true ones of
-    :class:`hctctrl.sim.sensors.planar.SensorParams`, a well-tuned filter).
+    :class:`hctctrl.sim.sensors.ideal.SensorParams`, a well-tuned filter).
 
     ``sigma_dist`` [m/s^2/s^0.5] is the rate noise of the disturbance state,
     used when the filter has one. It follows the rule of the planar honest

@@ -254,8 +254,8 @@ class FastLog(NamedTuple):
 
 def _sensor_layout(loop: Any) -> str | tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The planar sensors' rates and noise, or why the sensors are not those."""
-    from hctctrl.sim.sensors.base import ticks_between_samples
-    from hctctrl.sim.sensors.planar import CoordinateSensor, ForceSensor
+    from hctctrl.sim.sensors.base import CoordinateSensor, ticks_between_samples
+    from hctctrl.sim.sensors.ideal import ForceSensor
 
     sensors, frame, est = loop.sensors, loop.frame, loop.estimator
     kinds = [type(s) for s in sensors]

@@ -52,8 +52,8 @@ from hctctrl.sim.plants.catenary import CatenaryCables, Rope
 from hctctrl.sim.plants.lightweight import LightweightPlant
 from hctctrl.sim.posture_replan import PostureReplanner
 from hctctrl.sim.sensors.base import Sensor, ticks_between_samples
+from hctctrl.sim.sensors.ideal import ideal_sensors
 from hctctrl.sim.sensors.navigation import navigation_sensors
-from hctctrl.sim.sensors.planar import planar_sensors
 from hctctrl.sim.sensors.schedule import SampleSchedule
 from hctctrl.sim.supervisor import SupervisedController, SupervisorRecorder, supervisor_priorities
 from hctctrl.sim.task import CircleTask, TaskParams, capable_posture
@@ -137,7 +137,7 @@ def default_sensors(system: HCTSystem, config: SimConfig, frame: TaskFrame
                     ) -> Sequence[Sensor]:
     """The default sensors (``config.sensor_model``).
 
-    ``"ideal"``: pose, encoders, force (:func:`hctctrl.sim.sensors.planar.planar_sensors`);
+    ``"ideal"``: pose, encoders, force (:func:`hctctrl.sim.sensors.ideal.ideal_sensors`);
     ``"navigation"``: USBL, DVL, IMU, depth, encoders, biased force sensor
     (:func:`hctctrl.sim.sensors.navigation.navigation_sensors`).
 
@@ -153,7 +153,7 @@ def default_sensors(system: HCTSystem, config: SimConfig, frame: TaskFrame
     if config.sensor_model == "navigation":
         bias_rng = np.random.default_rng(np.random.SeedSequence(config.seed, spawn_key=(11,)))
         return navigation_sensors(config.navigation, system.n_m, frame, bias_rng)
-    return planar_sensors(config.sensors, system.n_m, frame)
+    return ideal_sensors(config.sensors, system.n_m, frame)
 
 
 def default_estimator(system: HCTSystem, config: SimConfig, q0: np.ndarray, force: float,

@@ -9,6 +9,10 @@ sensor's own generator (spawned from the run's seed, one per sensor in order,
 so adding a sensor leaves the others' noise unchanged); a run is reproducible
 from its seed. The estimator never reads a sensor's true noise: it has its own
 noise model (:class:`hctctrl.sim.estimator.EstimatorParams`).
+
+:class:`CoordinateSensor` (entries of ``q`` plus white noise) is the building
+block of the ideal and the navigation sets (:mod:`hctctrl.sim.sensors.ideal`,
+:mod:`hctctrl.sim.sensors.navigation`).
 """
 
 from __future__ import annotations
@@ -73,3 +77,38 @@ def ticks_between_samples(rate: float, dt: float) -> int:
         Control period [s].
     """
     return max(1, int(round(1.0 / (rate * dt))))
+
+
+class CoordinateSensor:
+    """Some entries of ``q`` plus noise (the vehicle pose, the joint encoders).
+
+    ``"pose"`` measures the frame's pose, (x, z, theta) [m, m, rad] planar or
+    (x, y, z, roll, pitch, yaw) [m, rad] spatial; ``"encoders"`` the joint
+    angles [rad].
+
+    Parameters
+    ----------
+    name : str
+        The sensor's name (the estimator's key).
+    index : slice
+        Which entries of ``q`` it measures.
+    noise : GaussianNoise
+        Its true noise.
+    rate : float
+        Sample rate [Hz].
+    """
+
+    def __init__(self, name: str, index: slice, noise: GaussianNoise, rate: float) -> None:
+        self.name, self.index, self.noise, self.rate = name, index, noise, float(rate)
+
+    def measure(self, state: PlantState, rng: np.random.Generator) -> np.ndarray:
+        """The entries plus noise.
+
+        Parameters
+        ----------
+        state : PlantState
+            The plant's true state.
+        rng : np.random.Generator
+            Random generator of the run (seeded).
+        """
+        return state.q[self.index] + self.noise.sample(rng)

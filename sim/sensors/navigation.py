@@ -28,8 +28,8 @@ force       250 Hz   force along s, 0.5 N + bias: N(0, 0.5 N) left after  sealed
 
 The planar set is :func:`navigation_sensors`. The DVL and the gyro (the
 IMU's rate channel alone, :class:`GyroSensor`) also serve the spatial frame:
-:func:`hctctrl.sim.sensors.spatial.spatial_sensors` adds them to the spatial pose
-sensor, with these rates and noise figures.
+:func:`hctctrl.sim.sensors.ideal.ideal_sensors` adds them to the ideal set (the spatial
+runs' sensors), with these rates and noise figures.
 """
 
 from __future__ import annotations
@@ -41,8 +41,7 @@ import numpy as np
 
 from hctctrl.sim.frames import TaskFrame
 from hctctrl.sim.plants.base import PlantState
-from hctctrl.sim.sensors.base import GaussianNoise, Sensor
-from hctctrl.sim.sensors.planar import CoordinateSensor
+from hctctrl.sim.sensors.base import CoordinateSensor, GaussianNoise, Sensor
 
 
 @dataclass(frozen=True)

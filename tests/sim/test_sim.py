@@ -19,7 +19,7 @@ from hctctrl.sim.integrator import semi_implicit_euler
 from hctctrl.sim.plants.base import PlantState
 from hctctrl.sim.plants.lightweight import LightweightPlant
 from hctctrl.sim.runner import SimConfig, run
-from hctctrl.sim.sensors.planar import SensorParams, planar_sensors
+from hctctrl.sim.sensors.ideal import SensorParams, ideal_sensors
 from hctctrl.sim.task import CircleTask, TaskParams
 
 
@@ -79,7 +79,7 @@ def test_kalman_filter_error_shrinks(rng):
     truth = np.array([25.0, 10.0, 0.1, 0.3, -0.2])
     est = StateEstimator(n, dt, truth + np.r_[0.05, -0.05, 0.02, 0.0, 0.0], 150.0,
                          EstimatorParams())
-    pose, enc, force = planar_sensors(SensorParams(), 2, PLANAR)
+    pose, enc, force = ideal_sensors(SensorParams(), 2, PLANAR)
     vel = np.array([0.1, -0.05, 0.01, 0.02, 0.0])
     contact = PLANAR.force_vector(150.0)
     first = None

@@ -15,9 +15,8 @@ from hctctrl.sim.controller import ControllerParams, MotionForceController
 from hctctrl.sim.estimator import EstimatorParams, StateEstimator
 from hctctrl.sim.frames import SPATIAL
 from hctctrl.sim.plants.base import PlantState
+from hctctrl.sim.sensors.ideal import SensorParams, ideal_sensors
 from hctctrl.sim.sensors.navigation import DvlSensor, GyroSensor, NavigationParams
-from hctctrl.sim.sensors.planar import SensorParams
-from hctctrl.sim.sensors.spatial import spatial_sensors
 
 N_Q = 9  # the spatial example: 6 vehicle coordinates, 3 joints
 
@@ -59,8 +58,8 @@ def test_gyro_bias_is_the_imus_random_walk(rng):
 
 def test_spatial_sensor_set_appends_the_velocity_sensors():
     """Pose, encoders, force first (their seeds unchanged), then dvl and gyro."""
-    plain = spatial_sensors(SensorParams(), NavigationParams(), 3, SPATIAL, velocity=False)
-    full = spatial_sensors(SensorParams(), NavigationParams(), 3, SPATIAL)
+    plain = ideal_sensors(SensorParams(), 3, SPATIAL)
+    full = ideal_sensors(SensorParams(), 3, SPATIAL, NavigationParams())
     assert [s.name for s in plain] == ["pose", "encoders", "force"]
     assert [s.name for s in full] == ["pose", "encoders", "force", "dvl", "gyro"]
 
