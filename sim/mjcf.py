@@ -59,8 +59,8 @@ import numpy as np
 
 from hctctrl.exceptions import ConfigurationError
 from hctctrl.model.description import Arm, Body, Thruster
+from hctctrl.model.dynamics import rotational_inertia
 from hctctrl.model.rotations import axis_angle, rpy_matrix
-from hctctrl.model.spatial_dynamics import rotational_inertia
 from hctctrl.model.system import HCTSystem
 
 #: The actuators' ``ctrlrange`` choices of :func:`to_mjcf` (module notes).

@@ -3,7 +3,7 @@
 The planar specialisation of :func:`hctctrl.model._compiled_dynamics.chain_terms`
 (the generic RK4 and forward dynamics reach it through that function; the
 spatial chain's is :mod:`hctctrl.model._compiled_rnea`). Same model as
-:class:`hctctrl.model.dynamics.PlanarDynamics`, organised for speed: planar
+:class:`hctctrl.model.dynamics.Dynamics` of a planar chain, organised for speed: planar
 vectors are complex numbers ``x + i z`` (a body-frame vector ``b`` is
 ``e^{-i phi} b`` in the world; ``S r = -i r``) and no Hessian is formed. With
 ``v = J qd`` the velocity of a point and ``a = Jdot qd`` its bias acceleration
@@ -18,7 +18,7 @@ from the vehicle origin to the point), Lagrange's equations give
 * rotational inertia: constant, no Coriolis term.
 
 The tests check the result against the Christoffel symbols of
-:class:`~hctctrl.model.dynamics.PlanarDynamics` on the paper's system and on
+:class:`~hctctrl.model.dynamics.Dynamics` on the paper's system and on
 random chains, and against the spatial formulation restricted to the plane.
 
 Imported lazily, on the first call that needs it, so that ``import hctctrl``

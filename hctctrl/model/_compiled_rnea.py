@@ -2,14 +2,14 @@
 
 The spatial specialisation of :func:`hctctrl.model._compiled_dynamics.chain_terms`
 (the planar chain's is :mod:`hctctrl.model._compiled_planar`). The algorithms
-of :mod:`hctctrl.model.spatial_dynamics` (whose docstring states the model): a
+of :mod:`hctctrl.model.dynamics` (whose docstring states the model): a
 recursive Newton-Euler pass for the bias (:func:`rnea`) and the
 composite-rigid-body algorithm for the mass matrix (:func:`crba`), both in
 body coordinates with spatial vectors ordered ``(linear, angular)``.
 
 Imported lazily, on the first call that needs it, so that ``import hctctrl``
 does not import numba; each kernel is compiled once and cached on disk. The
-kernels do no validation: :class:`~hctctrl.model.spatial_dynamics.SpatialDynamics`
+kernels do no validation: :class:`~hctctrl.model.dynamics.Dynamics`
 checks its inputs.
 
 Notation: ``E_b`` rotates body-``b`` vectors into its parent's frame, ``r_b``

@@ -16,9 +16,9 @@ _NOT_SPD = ("the mass matrix is not positive definite at this state; "
 class ChainDynamics(Protocol):
     """What :class:`TermsEvaluator` reads of a dynamics model: the dimension is data.
 
-    :class:`~hctctrl.model.dynamics.PlanarDynamics` (``n_e = 2``) and
-    :class:`~hctctrl.model.spatial_dynamics.SpatialDynamics` (``n_e = 3``) both
-    answer it. A new chain type brings its record type
+    :class:`~hctctrl.model.dynamics.Dynamics` answers it for either chain
+    type (``n_e = 2`` planar, 3 spatial). A new chain type brings its
+    primitives to :mod:`hctctrl.model.dynamics`, its record type
     (:mod:`hctctrl.model._compiled_records`) and one specialisation of the
     kernels' terms function (:mod:`hctctrl.model._compiled_dynamics`); the
     evaluator, the RK4 step and the forward solve stay as they are.
@@ -35,8 +35,8 @@ class ChainDynamics(Protocol):
 class TermsEvaluator:
     """Fast ``(M, n, x_e, J_e, Jdot_e qd)``, ``n = C qd + D + Q``, the RK4 step and ``qdd``.
 
-    The same model as the system's dynamics (:class:`~hctctrl.model.dynamics.PlanarDynamics`
-    or :class:`~hctctrl.model.spatial_dynamics.SpatialDynamics`), one compiled
+    The same model as the system's dynamics (:class:`~hctctrl.model.dynamics.Dynamics`,
+    planar or spatial), one compiled
     call per method on the chain's constants gathered once (``chain_data``, a
     named tuple, and ``record``, the same arrays as one numba struct: what the
     kernels are passed). The chain type is data: the kernels of

@@ -18,10 +18,10 @@ from typing import Any
 import numpy as np
 
 from hctctrl.exceptions import ModelError, SolverNotAvailable
+from hctctrl.model.dynamics import rotational_inertia
 from hctctrl.model.kinematics import SpatialChain
 from hctctrl.model.rigid import rigid_part  # noqa: F401 - re-exported, its rigid part
 from hctctrl.model.rotations import axis_angle
-from hctctrl.model.spatial_dynamics import rotational_inertia
 from hctctrl.model.system import HCTSystem
 
 

@@ -12,10 +12,9 @@ from hctctrl._validation import FloatArray, a_type, as_vector, short_repr
 from hctctrl.exceptions import ModelError
 from hctctrl.model.actuation import ActuationModel
 from hctctrl.model.description import SystemDescription
-from hctctrl.model.dynamics import PlanarDynamics
+from hctctrl.model.dynamics import Dynamics
 from hctctrl.model.evaluator import TermsEvaluator
 from hctctrl.model.kinematics import PlanarChain, SpatialChain
-from hctctrl.model.spatial_dynamics import SpatialDynamics
 from hctctrl.model.toml_io import read_description, write_description
 
 #: How far inside a joint's position limits a posture search stays [rad] (about 3 degrees).
@@ -87,11 +86,7 @@ class HCTSystem:
         self.n_a = self._act.n_a
         self.n_e = self.chain.n_p
         self.n_v = self.chain.n_v
-        self._dynamics: PlanarDynamics | SpatialDynamics
-        if self.planar:
-            self._dynamics = PlanarDynamics(description, self.chain)  # type: ignore[arg-type]
-        else:
-            self._dynamics = SpatialDynamics(description, self.chain)  # type: ignore[arg-type]
+        self._dynamics = Dynamics(description, self.chain)
         d = description
         lower = [t.f_min for t in d.thrusters] + [c.f_min for c in d.cables]
         upper = [t.f_max for t in d.thrusters] + [c.f_max for c in d.cables]
@@ -363,11 +358,11 @@ class HCTSystem:
 
     # -------------------------------------------------------------- dynamics
     @property
-    def dynamics(self) -> PlanarDynamics | SpatialDynamics:
-        """The dynamics model: :class:`PlanarDynamics` or :class:`SpatialDynamics`.
+    def dynamics(self) -> Dynamics:
+        """The dynamics model, :class:`hctctrl.model.dynamics.Dynamics` of this chain.
 
-        Both answer the same methods, with ``n_e`` (2 or 3) as data; the fast
-        evaluator of :meth:`dynamics_evaluator` reads either.
+        One class for planar and spatial chains, ``n_e`` (2 or 3) as data; the
+        fast evaluator of :meth:`dynamics_evaluator` reads its ``chain_data``.
         """
         return self._dynamics
 
@@ -387,7 +382,7 @@ class HCTSystem:
         ``dM/dt - 2 C`` is skew-symmetric. Without current ``C(q, qd) qd`` is the
         Coriolis term of :meth:`dynamics_terms`; in a current that term applies
         the added mass to the velocity relative to the water
-        (:mod:`hctctrl.model.dynamics`, :mod:`hctctrl.model.spatial_dynamics`).
+        (:mod:`hctctrl.model.dynamics`).
 
         Parameters
         ----------

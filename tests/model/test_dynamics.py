@@ -168,6 +168,27 @@ def test_coriolis_matrix_is_the_coriolis_term_without_current(paper, rng):
         assert np.allclose(still.coriolis_matrix(q, qd) @ qd, still.dynamics_terms(q, qd)[1])
 
 
+def test_planar_static_bias_is_the_compiled_terms_at_rest(paper, rng):
+    """At rest in the current the planar pass's closed form (Munk moment, drag, Q) is the kernels'.
+
+    The compiled planar kernel has no at-rest case: it evaluates the general
+    terms at ``qd = 0``; the static bias and the bias at a small velocity both
+    tend to it.
+    """
+    assert np.any(paper.description.environment.current)
+    ev = paper.dynamics_evaluator()
+    for _ in range(5):
+        q = random_q(paper, rng)
+        ref = ev.evaluate(q, np.zeros(5))[1]
+        scale = np.abs(ref).max()
+        assert np.allclose(paper.bias(q), ref, atol=1e-9 * scale)
+        near = paper.bias(q, 1e-7 * rng.standard_normal(5), np.zeros(5))
+        assert np.allclose(near, ref, atol=1e-5 * scale)
+        # the current's Munk moment is in it: more than drag and restoring
+        munk = ref - paper.restoring(q) - paper.damping(q, np.zeros(5))
+        assert np.abs(munk).max() > 1e-3
+
+
 def _neutral_drifting(current):
     """Neutrally buoyant, drag-free paper system in a uniform current."""
     import dataclasses

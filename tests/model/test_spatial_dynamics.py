@@ -23,8 +23,7 @@ from random_systems import random_q, random_spatial_system
 
 from hctctrl import models
 from hctctrl.model.description import Environment, Joint, SystemDescription
-from hctctrl.model.dynamics import default_added_mass
-from hctctrl.model.spatial_dynamics import rotational_inertia
+from hctctrl.model.dynamics import default_added_mass, rotational_inertia
 from hctctrl.model.system import HCTSystem
 
 SEEDS = (1, 2, 3, 4, 7)

@@ -27,13 +27,13 @@ def _functions():
     from hctctrl.capability import batch_setup, paths, sections
     from hctctrl.deploy.codegen.library import CAllocator
     from hctctrl.io import px4, tam_yaml
-    from hctctrl.model import rotations, spatial_dynamics
+    from hctctrl.model import dynamics, rotations
     from hctctrl.studies import design, design_study, workspace
 
     return [paths.circle_point, paths.circle_path, paths.posture, paths.vehicle_circle_path,
             batch_setup.batch_setup, sections.section_polygon, tam_yaml.actuator_columns,
             tam_yaml.to_yaml, tam_yaml.found_from_yaml, px4.to_params, rotations.rot2,
-            rotations.rpy_matrix, rotations.euler_rate_matrix, spatial_dynamics.inertia_at_origin,
+            rotations.rpy_matrix, rotations.euler_rate_matrix, dynamics.inertia_at_origin,
             design_study.DesignStudy.apply, design.run_design, workspace.run_workspace,
             CAllocator.set_available]
 

@@ -3,7 +3,7 @@
 Cross-checks: the H-polytope of :func:`end_effector_force_set` (hyperplane
 shifting, another code path than the batch of ``capability_along_path``), a
 linear program (scipy's HiGHS) on the true system, and the bias of
-:class:`hctctrl.model.dynamics.PlanarDynamics` (not the compiled evaluator the
+:class:`hctctrl.model.dynamics.Dynamics` (not the compiled evaluator the
 module uses).
 """
 
@@ -80,7 +80,7 @@ def test_truth_static_is_the_true_systems_capability_with_its_gains_and_current(
     assert np.allclose(hi[th], truth.thruster_gain * system.actuator_bounds()[1][th])
     desc = truth.system.description
     for i in (0, 5, 11):
-        # the true system with the current of that instant, through PlanarDynamics
+        # the true system with the current of that instant, through Dynamics
         water = dataclasses.replace(desc.environment, current=truth.current.at(cap.t[i]))
         at_t = HCTSystem(dataclasses.replace(desc, environment=water))
         expect = _lp_alpha_max(at_t, cap.q[i], at_t.bias(cap.q[i]), lo, hi)
