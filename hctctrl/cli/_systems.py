@@ -5,17 +5,23 @@ from __future__ import annotations
 import argparse
 
 from hctctrl.exceptions import ConfigurationError, ModelError
-from hctctrl.model.system import HCTSystem, load_system
+from hctctrl.model.description import SystemDescription
+from hctctrl.model.system import HCTSystem
+from hctctrl.model.toml_io import read_description
 
 
-def system_from_args(args: argparse.Namespace) -> HCTSystem:
-    """The system named by ``--model NAME`` or ``--file FILE`` (default: paper_planar).
+def description_from_args(args: argparse.Namespace) -> SystemDescription:
+    """The description named by ``--model NAME`` or ``--file FILE`` (default: paper_planar).
+
+    Read and checked without building the system (no kernel is loaded or
+    compiled), so that a check which needs only names, such as ``--fault``'s
+    actuator, answers in the time the file takes to read.
 
     Raises
     ------
     ModelError
         For an unknown built-in name, or anything :func:`hctctrl.load_system`
-        refuses (the same error as from the Python API).
+        refuses in the file (the same error as from the Python API).
     """
     from hctctrl import models
 
@@ -30,7 +36,7 @@ def system_from_args(args: argparse.Namespace) -> HCTSystem:
                 f"--file {file!r} is a vehicle file to import, not a hctctrl description; "
                 f"import it first: hctctrl import {file} --out FILE.toml --with OVERLAY.toml "
                 "(docs/guide/import.md), then give --file FILE.toml")
-        return load_system(file, label=f"--file {file!r}")
+        return read_description(file, label=f"--file {file!r}")
     name = getattr(args, "model", None)
     name = "paper_planar" if name is None else name
     if name not in models.BUILTIN:
@@ -38,7 +44,24 @@ def system_from_args(args: argparse.Namespace) -> HCTSystem:
             f"--model {name!r} is unknown; built-in models: {sorted(models.BUILTIN)} "
             "(or give a description file with --file FILE)"
         )
-    return models.BUILTIN[name]()
+    described = {"paper_planar": models.paper_planar_description,
+                 "spatial_example": models.spatial_example_description,
+                 "work_class": models.work_class_description}
+    if name in described:
+        return described[name]()
+    return read_description(models.builtin_toml(name))
+
+
+def system_from_args(args: argparse.Namespace) -> HCTSystem:
+    """The system named by ``--model NAME`` or ``--file FILE`` (default: paper_planar).
+
+    Raises
+    ------
+    ModelError
+        For an unknown built-in name, or anything :func:`hctctrl.load_system`
+        refuses (the same error as from the Python API).
+    """
+    return HCTSystem(description_from_args(args))
 
 
 def model_option(args: argparse.Namespace) -> str:

@@ -33,10 +33,12 @@ from hctctrl.cli._systems import (
     add_model_args,
     add_perturb_arg,
     add_supervisor_arg,
+    description_from_args,
     run_length,
-    system_from_args,
 )
 from hctctrl.exceptions import ConfigurationError, SolverNotAvailable
+from hctctrl.model.description import SystemDescription
+from hctctrl.model.system import HCTSystem
 
 #: Exit status of an interrupted run (as :mod:`hctctrl.cli` uses for Ctrl-C).
 _INTERRUPTED = 130
@@ -191,6 +193,38 @@ def _check_options(args: argparse.Namespace) -> list[Any]:
     return faults
 
 
+def _check_fault_names(faults: list[Any], described: SystemDescription,
+                       which: str | None) -> None:
+    """Each ``--fault``'s actuator is one of the system's, and of the system that runs.
+
+    Parameters
+    ----------
+    faults : list of hctctrl.sim.faults.FaultSpec
+        The parsed ``--fault`` values.
+    described : SystemDescription
+        The system's description (read, not built).
+    which : str or None
+        ``--only``'s system (``"hct"``, ``"cable_free"``) or None for both.
+
+    Raises
+    ------
+    ConfigurationError
+        An actuator the system has not, or a cable's fault when only the
+        cable-free system runs.
+    """
+    names = ([t.name for t in described.thrusters] + [c.name for c in described.cables]
+             + [j.name for j in described.joints])
+    cables = {c.name for c in described.cables}
+    for f in faults:
+        if f.name not in names:
+            raise ConfigurationError(f"--fault {f.name}@...: no actuator {f.name!r}; use one of "
+                                     f"{names}")
+        if which == "cable_free" and f.name in cables:
+            raise ConfigurationError(f"--fault {f.name}@{f.time:g}: --no-cables runs the "
+                                     f"cable-free system only, which has no {f.name}; drop "
+                                     "--no-cables or the fault")
+
+
 def check_solver_option(name: str) -> str:
     """``--solver NAME``: a QP backend available here (:class:`SolverNotAvailable` if not).
 
@@ -277,6 +311,8 @@ def _simulate(args: argparse.Namespace, written: list[Path], video_written: list
     the clip once it is (it is written at the end of the first run).
     """
     faults = _check_options(args)  # everything that needs no system, before it is built
+    described = description_from_args(args)  # read, not built: the fault names checked now
+    _check_fault_names(faults, described, args.which)
     from hctctrl.cli._kernels import COMPILING, said_or_cold
 
     if said_or_cold():  # a minute of silence otherwise (numba compiles, nothing is printed)
@@ -284,21 +320,13 @@ def _simulate(args: argparse.Namespace, written: list[Path], video_written: list
     from hctctrl.allocation.baselines import make_allocator
     from hctctrl.sim.runner import run, write_outputs
 
-    hct = system_from_args(args)
+    hct = HCTSystem(described)
     components = None
     if not hct.planar:  # the spatial task: a horizontal circle, pressing up
         from hctctrl.sim.components import spatial_components
 
         components = spatial_components()
     config = _config(args, hct.planar)
-    for f in faults:
-        if f.name not in hct.actuator_names:
-            raise ConfigurationError(f"--fault {f.name}@...: no actuator {f.name!r}; use one of "
-                                     f"{list(hct.actuator_names)}")
-        if args.which == "cable_free" and f.name not in hct.without_cables().actuator_names:
-            raise ConfigurationError(f"--fault {f.name}@{f.time:g}: --no-cables runs the "
-                                     f"cable-free system only, which has no {f.name}; drop "
-                                     "--no-cables or the fault")
     if config.plant == "mujoco":
         from hctctrl.sim.plants.mujoco import import_mujoco
 

@@ -20,13 +20,13 @@ def test_a_cold_cache_is_said_before_the_system_is_built(tmp_path, capsys, monke
 
     said_before = []
 
-    def build(args):
+    def build(description):
         err = capsys.readouterr().err
         said_before.append(kernels.COMPILING in err or kernels.COMPILING_FIRST in err)
         raise KeyboardInterrupt
 
     monkeypatch.setattr(kernels, "kernel_cached", lambda *a: False)
-    monkeypatch.setattr(simulate_cmd, "system_from_args", build)
+    monkeypatch.setattr(simulate_cmd, "HCTSystem", build)
     assert main(["simulate", "--out", str(tmp_path), "--no-progress"]) == 130
     assert said_before == [True]
 

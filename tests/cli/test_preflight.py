@@ -19,6 +19,7 @@ import hctctrl.cli.simulate_cmd
 import hctctrl.cli.sweep_force_cmd
 import hctctrl.cli.workspace_cmd
 import hctctrl.studies.engine
+from hctctrl.model.system import HCTSystem
 
 
 def _refuse(what: str):
@@ -37,8 +38,8 @@ def no_allocator(monkeypatch):
 @pytest.fixture
 def no_system(monkeypatch, no_allocator):
     """Building the system (or an allocator) fails the test."""
-    for module in (hctctrl.cli.simulate_cmd, hctctrl.cli.workspace_cmd):
-        monkeypatch.setattr(module, "system_from_args", _refuse("the system"))
+    monkeypatch.setattr(hctctrl.cli.workspace_cmd, "system_from_args", _refuse("the system"))
+    monkeypatch.setattr(HCTSystem, "__init__", _refuse("the system"))  # wherever it is built
     for module in (hctctrl.cli.campaign_cmd, hctctrl.cli.sweep_force_cmd):
         monkeypatch.setattr(module, "system_with_cables", _refuse("the system"))
 
@@ -70,6 +71,13 @@ SIMULATE_WITHOUT_SYSTEM = [
     ]],
     (["--perturb", "vehicle.mass=1.1", "--perturb", "vehicle.mass=1.2"],
      "--perturb vehicle.mass: given twice; give each parameter once"),
+    # the actuator names come from the description, read without building the system
+    (["--fault", "thruster_9@1"], "--fault thruster_9@...: no actuator 'thruster_9'; use one of"),
+    (["--fault", "cable_1@2", "--no-cables"], "--fault cable_1@2: --no-cables runs the "
+     "cable-free system only, which has no cable_1"),
+    (["--model", "bluerov2_heavy", "--fault", "joint_1@2"], "--fault joint_1@...: no actuator "
+     "'joint_1'; use one of ['t1_front_starboard', "),
+    (["--model", "nosuch"], "--model 'nosuch' is unknown; built-in models: "),
 ]
 
 
@@ -91,9 +99,6 @@ def test_a_bad_fault_names_the_option_the_value_and_the_fix(tmp_path, capsys, no
 
 
 @pytest.mark.parametrize(("extra", "message"), [
-    (["--fault", "thruster_9@1"], "--fault thruster_9@...: no actuator 'thruster_9'; use one of"),
-    (["--fault", "cable_1@2", "--no-cables"], "--fault cable_1@2: --no-cables runs the "
-     "cable-free system only, which has no cable_1"),
     (["--model", "spatial_example", "--truth", "perturbed"], "--truth perturbed: the perturbed "
      "model is planar only"),
     (["--model", "spatial_example", "--perturb", "vehicle.mass=1.1"], "--perturb "
