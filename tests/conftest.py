@@ -9,6 +9,8 @@ failure found locally is a bug to fix, not a reason to change the profile.
 from __future__ import annotations
 
 import os
+import signal
+import threading
 
 import numpy as np
 import pytest
@@ -96,6 +98,24 @@ def _share_numba_compiles_between_workers() -> None:
 
 if os.environ.get("PYTEST_XDIST_TESTRUNUID") and os.name == "posix":
     _share_numba_compiles_between_workers()
+
+
+@pytest.fixture(autouse=True)
+def _ctrl_c_is_delivered():
+    """SIGINT raises KeyboardInterrupt in every test, also when pytest started with it ignored.
+
+    A background job or ``nohup`` starts pytest with SIGINT ignored, and so does
+    an xdist worker; the tests that press Ctrl-C (``signal.raise_signal``) would
+    then see nothing happen. The handler is put back after the test.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @pytest.fixture
