@@ -8,9 +8,11 @@ choice (``loop="auto"``: the compiled ticks of :mod:`hctctrl.sim.fast_loop`
 when they cover the components, else the reference loop again, the reason in
 the table). Four cases:
 
-- ``paper_planar``, the honest loop ``hctctrl simulate`` runs by default
-  (perturbed truth, real actuators, navigation sensors with the disturbance
-  filter, :data:`hctctrl.sim.config.HONEST_MODELS`), on the lightweight plant;
+- ``paper_planar``, the loop ``hctctrl simulate`` and ``hctctrl campaign`` run by
+  default: the honest models (perturbed truth, real actuators, navigation
+  sensors with the disturbance filter, :data:`hctctrl.sim.config.HONEST_MODELS`)
+  with the supervisor (:mod:`hctctrl.sim.supervisor`), on the lightweight plant;
+- the same honest models without the supervisor;
 - ``paper_planar``, the idealised loop (``SimConfig()``'s models: nominal
   truth, lags, ideal sensors), the one the compiled ticks cover today;
 - ``spatial_example`` with the spatial components (nominal truth, lags, ideal
@@ -33,7 +35,9 @@ disturbs less. The ratio is the compiled run's over the reference run's
 
 **Where the time goes.** One more reference run per case with every
 component's per-tick methods wrapped by a timer (:class:`StageTimer`): the
-plant's ``state`` and ``step`` (for MuJoCo ``mj_step`` alone too), the
+plant's ``state`` and ``step`` (for MuJoCo ``mj_step`` alone too; for the
+supervisor its capability estimate alone, ``estimate``, a part of
+``controller``), the
 actuator bank's ``step``, each sensor's ``measure``, the filter's
 ``predict``, ``update`` and contact-gain refresh, the task's reference, the
 controller's ``step`` and ``observe``, the allocator's ``allocate`` and every
@@ -66,10 +70,13 @@ from hctctrl.model.system import HCTSystem
 from hctctrl.sim.components import spatial_components
 from hctctrl.sim.config import HONEST_MODELS, SimConfig
 from hctctrl.sim.loop import Components, Loop, build
+from hctctrl.sim.supervisor import SupervisorParams
 
 #: The stages of a tick, in the order of the table.
 STAGES = ("plant", "mj_step", "actuators", "sensors", "filter", "task", "controller",
-          "allocator", "hooks", "loop body")
+          "estimate", "allocator", "hooks", "loop body")
+#: Stages timed inside another one (their time is also the outer stage's).
+INNER = ("mj_step", "estimate")
 
 
 class CpuClock:
@@ -207,6 +214,8 @@ class StageTimer:
         self.wrap(loop.task, "reference", "task")
         self.wrap(loop.controller, "step", "controller")
         self.wrap(loop.controller, "observe", "controller")
+        if hasattr(loop.controller, "_assess"):  # the supervisor's capability estimate
+            self.wrap_inner(loop.controller, "_assess", "estimate")
         self.wrap(loop.allocator, "allocate", "allocator")
         for hook in [*loop.controller_hooks, loop.guard]:
             self.wrap(hook, "on_tick", "hooks")
@@ -294,6 +303,9 @@ def main(argv: list[str] | None = None) -> int:
     quick_sizes(args, parser, duration=0.5, repeat=1)
     mujoco = {**HONEST_MODELS, "plant": "mujoco"}
     cases = [
+        Case("paper_planar", "honest + supervisor (simulate's, campaign's); lightweight",
+             models.paper_planar, lambda: None,
+             {**HONEST_MODELS, "supervisor": SupervisorParams()}),
         Case("paper_planar", "honest: perturbed, real, navigation; lightweight",
              models.paper_planar, lambda: None, dict(HONEST_MODELS)),
         Case("paper_planar", "idealised: nominal, lag, ideal; lightweight",
@@ -326,7 +338,7 @@ def main(argv: list[str] | None = None) -> int:
         timer = StageTimer()
         rtf, cpu, _, n, _ = _run(case, args.duration, "reference", timer)
         wall = n * SimConfig().dt / rtf  # the tick loop's wall time
-        inside_s = sum(v for k, v in timer.seconds.items() if k != "mj_step")
+        inside_s = sum(v for k, v in timer.seconds.items() if k not in INNER)
         timer.seconds["loop body"] = max(wall - inside_s, 0.0)
         case.stages = {k: v / wall for k, v in timer.seconds.items()}
         case.tick_us = wall / n * 1e6
@@ -353,7 +365,7 @@ def main(argv: list[str] | None = None) -> int:
                   f"{w.min():.1f} - {w.max():.1f} | {np.median(c):.1f} | {ratio} | "
                   f"{case.status[loop]} |")
     print("\nShare of a reference tick's wall time in each stage (one instrumented run per "
-          "case; mj_step is a part of plant):\n")
+          "case; mj_step is a part of plant, estimate of controller):\n")
     print("| system | models | per tick, wall [us] | per tick, CPU [us] | "
           + " | ".join(STAGES) + " |")
     print("|---|---|---|---|" + "---|" * len(STAGES))
@@ -373,8 +385,9 @@ def main(argv: list[str] | None = None) -> int:
     w0 = np.array(cases[0].wall["reference"])
     headline("closed loop at 1 kHz, paper system, simulate's models: real-time factor",
              f"{np.median(w0):.1f} (wall clock, median)")
-    w1, r1 = np.array(cases[1].wall["auto"]), np.array(cases[1].wall["reference"])
-    if cases[1].path == "fast":
+    ideal = cases[2]
+    w1, r1 = np.array(ideal.wall["auto"]), np.array(ideal.wall["reference"])
+    if ideal.path == "fast":
         headline("idealised planar loop, compiled ticks: real-time factor",
                  f"{np.median(w1):.1f} (wall clock, median; {np.median(w1) / np.median(r1):.1f}x "
                  "the reference loop)")
