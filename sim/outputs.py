@@ -9,15 +9,12 @@ finished one leaves a complete new set.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
 import os
 import shutil
-import signal
 import tempfile
-import threading
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -27,6 +24,7 @@ import numpy as np
 from hctctrl.sim.config import SimConfig
 from hctctrl.sim.loop import RunResult
 from hctctrl.sim.metrics import SATURATION_DEFINITIONS
+from hctctrl.studies.engine import sigint_blocked
 
 
 def _json_safe(obj: Any) -> Any:
@@ -50,7 +48,7 @@ def replace_set(moves: list[tuple[Path, Path]], trash: Path,
     ``log_cable_free.npz`` beside a new HCT-only summary); those the new set
     has not are moved into ``trash`` (a staging folder the caller removes), so
     the folder holds one set. An existing directory at a destination is moved
-    aside first. Ctrl-C is held back meanwhile (:func:`sigint_held`).
+    aside first. Ctrl-C is held back meanwhile (:func:`hctctrl.studies.engine.sigint_blocked`).
 
     Parameters
     ----------
@@ -63,7 +61,7 @@ def replace_set(moves: list[tuple[Path, Path]], trash: Path,
     """
     new = {dst.resolve() for _, dst in moves}
     stale = [p for p in earlier if p.resolve() not in new and (p.is_file() or p.is_symlink())]
-    with sigint_held():
+    with sigint_blocked():
         for src, dst in moves:
             if dst.is_dir():
                 os.replace(dst, trash / f"{dst.name}.old")
@@ -135,25 +133,6 @@ def summary_document(results: list[RunResult], config: SimConfig) -> dict[str, A
     cfg["duration"], cfg["settle"] = config.total_time(), config.settle_time()
     doc["config"] = cfg
     return doc
-
-
-@contextlib.contextmanager
-def sigint_held() -> Iterator[None]:
-    """Hold SIGINT back (main thread, POSIX) for the few renames of a commit.
-
-    A Ctrl-C pressed meanwhile is delivered when the block ends, after the
-    renames (a KeyboardInterrupt from the end of the block): the new set is
-    then complete, and the command says so and exits with 130.
-    """
-    if threading.current_thread() is not threading.main_thread() or \
-            not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def write_outputs(out: Path, results: list[RunResult], config: SimConfig, figures: bool,

@@ -36,7 +36,7 @@ def _write_staged(out: Path, text: str) -> None:
 
     A full disk or Ctrl-C leaves the previous ``out`` as it was (no truncated file).
     """
-    from hctctrl.sim.outputs import sigint_held
+    from hctctrl.studies.engine import sigint_blocked
 
     fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent or ".")
     if out.exists():
@@ -51,7 +51,7 @@ def _write_staged(out: Path, text: str) -> None:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
-        with sigint_held():
+        with sigint_blocked():
             os.replace(tmp, out)
     finally:
         if os.path.exists(tmp):
