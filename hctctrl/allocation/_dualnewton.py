@@ -63,6 +63,8 @@ import math
 
 import numba as nb
 
+from hctctrl._borrowed import borrowed
+
 #: Status codes returned by :func:`solve`.
 SOLVED, INFEASIBLE, MAX_ITER, STALLED, BAD_DATA, UNCERTIFIED = 0, 1, 2, 3, 4, 5
 #: Pivot floor of the modified Cholesky, relative to the largest diagonal of A D^-1 A^T.
@@ -435,6 +437,22 @@ def _polish_slack(d, dinv, g, a, b, lower, upper, y, x, atv, r, mag, free, hmat,
     returns ``(|r|, scale, cond)`` with ``cond`` the squared ratio of the
     extreme Cholesky pivots, an estimate of the condition of the reduced system.
     """
+    d = borrowed(d)
+    dinv = borrowed(dinv)
+    g = borrowed(g)
+    a = borrowed(a)
+    b = borrowed(b)
+    lower = borrowed(lower)
+    upper = borrowed(upper)
+    y = borrowed(y)
+    x = borrowed(x)
+    atv = borrowed(atv)
+    r = borrowed(r)
+    mag = borrowed(mag)
+    free = borrowed(free)
+    hmat = borrowed(hmat)
+    rhs = borrowed(rhs)
+    sol = borrowed(sol)
     m, n = a.shape
     nf = n - m
     for j in range(nf):
@@ -535,6 +553,16 @@ def solve(d, g, a, b, lower, upper, y, x, work, info, max_iter):  # pragma: no c
     much larger the terms ``x(y)`` is computed from are than ``A x`` itself
     (above about 1e6 the multipliers are a poor warm start).
     """
+    d = borrowed(d)
+    g = borrowed(g)
+    a = borrowed(a)
+    b = borrowed(b)
+    lower = borrowed(lower)
+    upper = borrowed(upper)
+    y = borrowed(y)
+    x = borrowed(x)
+    work = borrowed(work)
+    info = borrowed(info)
     m, n = a.shape
     dinv = work[:n]
     atv = work[n:2 * n]

@@ -31,7 +31,8 @@ times an array's (benchmarks/allocation.py times both entries).
 
 Developers: numba's on-disk cache of these kernels does not notice edits to
 :mod:`hctctrl.allocation._dualnewton`, :mod:`hctctrl.allocation._compiled`,
-:mod:`hctctrl.allocation._tick_model` or :mod:`hctctrl.model._compiled`,
+:mod:`hctctrl.allocation._tick_model`, :mod:`hctctrl.model._compiled` or
+:mod:`hctctrl._borrowed`,
 which they call; after changing those, delete the ``*.nbi``/``*.nbc`` files
 under ``hctctrl/*/__pycache__``.
 """
@@ -42,6 +43,7 @@ from typing import Any
 
 import numba as nb
 
+from hctctrl._borrowed import borrowed
 from hctctrl.allocation import _dualnewton as dn
 from hctctrl.allocation import _tick_model
 from hctctrl.allocation._compiled import (
@@ -84,23 +86,38 @@ def tick(model, data, q, f_q, f_prev, f_a, achieved):  # pragma: no cover - comp
     certified answer whose terms are not huge (``_dualnewton.WARM_LIMIT``),
     else reset to zero.
     """
-    n_a, n_q = model.n_a, model.n_q
-    g = borrow(data, "g")
-    fq2 = linear_term(q, f_q, borrow(model, "neg_wf"), borrow(model, "r"), f_prev, g)
+    # Every argument and field is read here, before the first branch, as a view
+    # without a reference count (hctctrl._borrowed): numba's increments of the
+    # arguments then cancel in this block instead of costing an atomic pair each.
+    q, f_q, f_prev = borrowed(q), borrowed(f_q), borrowed(f_prev)
+    f_a, achieved = borrowed(f_a), borrowed(achieved)
+    n_a, n_q, spatial, has_rate = model.n_a, model.n_q, model.spatial, model.has_rate
+    tol2, max_iter = model.tol2, model.max_iter
+    tw, anchors, attach = (borrow(model, "thruster_wrench"), borrow(model, "anchors"),
+                           borrow(model, "attach"))
+    neg_wf, r, d = borrow(model, "neg_wf"), borrow(model, "r"), borrow(model, "d")
+    lo, hi, rate = borrow(model, "lower"), borrow(model, "upper"), borrow(model, "rate")
+    g, jat, y = borrow(data, "g"), borrow(data, "jat"), borrow(data, "y")
+    work, info = borrow(data, "work"), borrow(data, "info")
+    rate_lo, rate_hi = borrow(data, "lo"), borrow(data, "hi")
+    rot, euler_rate = borrow(data, "rot"), borrow(data, "euler_rate")
+    unit, moment = borrow(data, "unit"), borrow(data, "moment")
+    fq2 = linear_term(q, f_q, neg_wf, r, f_prev, g)
     if fq2 != fq2:
         return BAD_INPUT, 0
-    jat = borrow(data, "jat")
-    if _fill(model, data, q) != -1:
+    if spatial:
+        code = spatial_fill(q, tw, anchors, attach, jat, rot, euler_rate, unit, moment)
+    else:
+        code = planar_fill(q, tw, anchors, attach, jat, rot, unit)
+    if code != -1:
         return ZERO_CABLE, 0
-    lo, hi = borrow(model, "lower"), borrow(model, "upper")
-    if model.has_rate:  # lo = max(lower, f_prev - rate), hi = max(lo, min(upper, ...))
-        lower, upper, rate = lo, hi, borrow(model, "rate")
-        lo, hi = borrow(data, "lo"), borrow(data, "hi")
+    if has_rate:  # lo = max(lower, f_prev - rate), hi = max(lo, min(upper, ...))
+        lower, upper = lo, hi
+        lo, hi = rate_lo, rate_hi
         for k in range(n_a):
             a = max(lower[k], f_prev[k] - rate[k])
             lo[k] = a
             hi[k] = max(a, min(upper[k], f_prev[k] + rate[k]))
-    y, info = borrow(data, "y"), borrow(data, "info")
     warm = False
     for i in range(n_q):
         if y[i] != 0.0:
@@ -108,9 +125,7 @@ def tick(model, data, q, f_q, f_prev, f_a, achieved):  # pragma: no cover - comp
             break
     iters = 0
     for _ in range(2):  # one call site: the solve is inlined here once
-        status, more = dn.solve(borrow(model, "d"), g, jat, f_q, lo, hi, y, f_a,
-                                borrow(data, "work"), info,
-                                model.max_iter)
+        status, more = dn.solve(d, g, jat, f_q, lo, hi, y, f_a, work, info, max_iter)
         iters += more
         if status <= dn.INFEASIBLE or not warm:
             break
@@ -120,7 +135,7 @@ def tick(model, data, q, f_q, f_prev, f_a, achieved):  # pragma: no cover - comp
         y[:] = 0.0  # a ray, a failed run or huge multipliers are no warm start
     if status == dn.SOLVED:
         d2 = clip_and_residual(f_a, lo, hi, jat, f_q, achieved)
-        if d2 <= model.tol2 * (fq2 if fq2 > 1.0 else 1.0):
+        if d2 <= tol2 * (fq2 if fq2 > 1.0 else 1.0):
             return OPTIMAL, iters
     for k in range(n_a):  # hold: the previous command, clipped
         f_a[k] = min(max(f_prev[k], lo[k]), hi[k])
@@ -167,6 +182,7 @@ def front(model, data, q, f_q, f_prev, g):  # pragma: no cover - compiled
     :data:`ZERO_CABLE` when a cable has zero length (the steps after the
     failing one are not done).
     """
+    q, f_q, f_prev, g = borrowed(q), borrowed(f_q), borrowed(f_prev), borrowed(g)
     fq2 = linear_term(q, f_q, borrow(model, "neg_wf"), borrow(model, "r"), f_prev, g)
     if fq2 != fq2:
         return BAD_INPUT, fq2, 0.0, 0.0

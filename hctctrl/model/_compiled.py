@@ -17,6 +17,7 @@ import math
 import numba as nb
 import numpy as np
 
+from hctctrl._borrowed import borrowed
 from hctctrl.model import rotations
 
 # The rotation formulas of the numpy kinematics, compiled from the same source.
@@ -115,12 +116,18 @@ def planar_fill(q, thruster_wrench, anchors, attach, out, rot=None, u=None
         -1 when done; ``j >= 0`` when cable ``j`` has zero length; -2 when
         ``q[:3]`` is not finite (nothing written).
     """
+    q, thruster_wrench = borrowed(q), borrowed(thruster_wrench)
+    anchors, attach, out = borrowed(anchors), borrowed(attach), borrowed(out)
     if not pose_is_finite(q, False):
         return -2
     if rot is None:
         rot = np.empty((2, 2))
+    else:
+        rot = borrowed(rot)
     if u is None:
         u = np.empty(2)
+    else:
+        u = borrowed(u)
     rot2(q[2], rot)
     c, s = rot[0, 0], rot[0, 1]
     nt = thruster_wrench.shape[1]
@@ -168,16 +175,26 @@ def spatial_fill(q, thruster_wrench, anchors, attach, out, rot=None, t=None, u=N
     int
         As :func:`planar_fill`.
     """
+    q, thruster_wrench = borrowed(q), borrowed(thruster_wrench)
+    anchors, attach, out = borrowed(anchors), borrowed(attach), borrowed(out)
     if not pose_is_finite(q, True):
         return -2
     if rot is None:
         rot = np.empty((3, 3))
+    else:
+        rot = borrowed(rot)
     if t is None:
         t = np.empty((3, 3))
+    else:
+        t = borrowed(t)
     if u is None:
         u = np.empty(3)
+    else:
+        u = borrowed(u)
     if mom is None:
         mom = np.empty(3)
+    else:
+        mom = borrowed(mom)
     rpy_matrix(q[3], q[4], q[5], rot)
     euler_rate_matrix(q[3], q[4], t)
     nt = thruster_wrench.shape[1]
