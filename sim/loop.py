@@ -19,6 +19,7 @@ error's message as status.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -55,7 +56,12 @@ from hctctrl.sim.sensors.base import Sensor, ticks_between_samples
 from hctctrl.sim.sensors.ideal import ideal_sensors
 from hctctrl.sim.sensors.navigation import navigation_sensors
 from hctctrl.sim.sensors.schedule import SampleSchedule
-from hctctrl.sim.supervisor import SupervisedController, SupervisorRecorder, supervisor_priorities
+from hctctrl.sim.supervisor import (
+    SupervisedController,
+    SupervisorRecorder,
+    start_setpoint,
+    supervisor_priorities,
+)
 from hctctrl.sim.task import CircleTask, TaskParams, capable_posture
 from hctctrl.sim.truth import Truth, nominal_truth, perturbed_truth, scaled_truth, truth_rng
 from hctctrl.sim.verdict import verdict
@@ -374,6 +380,9 @@ class Loop:
             self.controller_hooks.append(CableMonitor(config.load_cells))  # cable gone slack
         if isinstance(controller, SupervisedController):  # its mode and set-point logged
             self.controller_hooks.append(SupervisorRecorder(controller))
+            planner = self.controller_hooks[0]
+            if isinstance(planner, PostureReplanner):  # asked when the posture falls short
+                controller.posture_short = functools.partial(planner.request, self)
         if system.n_m:  # the link-hull clearance channels, first; no built-in component reads
             # them during the ticks, so they are written after them (the same samples, at a
             # millisecond a check outside the tick loop); a hook that reads them live puts a
@@ -715,37 +724,57 @@ def build(system: HCTSystem, config: SimConfig, components: Components | None = 
              if cfg.truth == "perturbed" else nominal_truth(system))
     truth = scaled_truth(truth, cfg.perturb)  # a specific plant error on top (or none)
     force = cfg.contact.force
-    q0, alpha0 = comp.posture(system, system.default_configuration().copy(), force, cfg.task,
-                              frame)
-    task = comp.task(system.end_effector_position(q0), cfg.task, frame)
-    contact = MovingContact(cfg.contact, task.z_ref, frame)
+    q_default = system.default_configuration().copy()
+    q0, alpha0 = comp.posture(system, q_default, force, cfg.task, frame)
     # with the supervisor, the least-squares priorities are its: attitude, depth, joints,
     # position (the allocator's own ones otherwise)
     prio = ({"priority": supervisor_priorities(system, frame, cfg.supervisor)}
             if cfg.supervisor is not None and cfg.allocator == "qp" else {})
     alloc = make_allocator(cfg.allocator, system, cfg.solver, **prio)
-    f_static = system.bias(q0) + system.end_effector_jacobian(q0).T @ frame.force_vector(force)
+    # the force the run starts at: the task's, or what the supervisor's first estimate
+    # grants when the task's does not fit; then the posture is the one searched for the
+    # granted force, and the pad is pressed to it (below)
+    start = None
+    if cfg.supervisor is not None and cfg.supervisor.start_granted:
+        start = start_setpoint(system, q0, alloc.available, frame.s, force, cfg.supervisor)
+        if start[0] < force:
+            q0, alpha0 = comp.posture(system, q_default, start[0], cfg.task, frame)
+            again = start_setpoint(system, q0, alloc.available, frame.s, force, cfg.supervisor)
+            start = again if again[0] < start[0] else start
+    f0 = force if start is None else start[0]
+    task = comp.task(system.end_effector_position(q0), cfg.task, frame)
+    contact = MovingContact(cfg.contact, task.z_ref, frame)
+    # the pad's face is where the task force presses it (F_d / k above the tip's
+    # reference); a run that starts at a lower force starts with the tip (F_d - f0) / k
+    # further from the face along -s: the vehicle's start moved by that much
+    q_plant = np.array(q0, dtype=float)
+    if f0 < force:
+        q_plant[frame.position] -= np.asarray(frame.s, dtype=float) * (
+            (force - f0) / cfg.contact.stiffness)
+    f_static = (system.bias(q_plant)
+                + system.end_effector_jacobian(q_plant).T @ frame.force_vector(f0))
     # the plant and the actuators are the truth's; the controller, the allocator and
     # the filter keep the nominal system
     true_sys = truth.system
     bank = comp.actuators(true_sys, cfg)
     if truth.kind != "nominal" or np.any(truth.thruster_gain != 1.0):
         apply_thruster_gains(bank, true_sys, truth.thruster_gain)
-    bank.reset(alloc.allocate(q0, f_static).f_a)  # start holding the task force
+    bank.reset(alloc.allocate(q_plant, f_static).f_a)  # start holding the start force
     plant = comp.plant(true_sys, cfg, contact, frame)
     if truth.current.varies and hasattr(plant, "current_schedule"):
         plant.current_schedule = truth.current.at  # both plants take the true current
-    plant.reset(q0)
+    plant.reset(q_plant)
     sensors = list(comp.sensors(system, cfg, frame))
     # one generator per sensor: adding a sensor leaves the others' noise unchanged
     rngs = [np.random.default_rng(c) for c in np.random.SeedSequence(cfg.seed).spawn(len(sensors))]
     st = plant.state()
-    est = comp.estimator(system, cfg, q0, force, frame)
+    est = comp.estimator(system, cfg, q_plant, f0, frame)
     est.initialise({s.name: s.measure(st, r) for s, r in zip(sensors, rngs)
                     if s.name in est.initial_names})
-    ctrl = comp.controller(system, cfg, alloc, q0, force, frame)
+    ctrl = comp.controller(system, cfg, alloc, q0, f0, frame)
     if cfg.supervisor is not None and isinstance(ctrl, ReplanningController):
-        ctrl = SupervisedController(ctrl, system, alloc, frame, force, cfg.supervisor, cfg.dt)
+        ctrl = SupervisedController(ctrl, system, alloc, frame, force, cfg.supervisor, cfg.dt,
+                                    start=start)
     loop = Loop(system, cfg, frame, plant, bank, sensors, est, ctrl, alloc, task, rngs, q0,
                 alpha0, label)
     loop.truth = truth

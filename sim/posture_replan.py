@@ -30,6 +30,17 @@ the bias ``h(q) - w_d``:
    ``improvement`` [N]; the null-space target then moves there smoothly over
    ``blend`` seconds (:meth:`hctctrl.sim.controller.MotionForceController.move_posture`).
 
+Besides the schedule (``first``, then every ``every`` seconds), a re-plan is
+asked for at once (:meth:`PostureReplanner.request`, at most once every
+``blend`` seconds, with ``ReplanParams(on_infeasible=True)``) when the supervisor
+(:mod:`hctctrl.sim.supervisor`) finds the allocator's answers infeasible on
+most of a window at the set-point it holds: the held posture cannot carry the
+requests (on the MuJoCo plant the cable-free vehicle with 4 % less buoyancy
+learns a 45 N disturbance along x within 3 s, and its thrusters, at their
+limits for heave and pitch, cannot hold x there), and the search, with the
+disturbance learnt by then, looks for one that can. It is off by default
+until it is measured on the runs it is for and on those it must not change.
+
 Approximation: ``w_d`` is held constant over the grid (a COM or buoyancy
 error gives a moment that varies as the cosine of the pitch, a few per cent
 over the +-0.35 rad envelope); re-planning again every ``every`` seconds, at
@@ -73,6 +84,10 @@ class ReplanParams:
     to learn the disturbance; the default is half a second before the hold
     ends), ``every`` the period of the next ones (``inf``: once), ``blend``
     the duration of a move. ``enabled = False`` keeps the start posture.
+    ``on_infeasible`` (off by default: not yet measured in the closed loop)
+    re-plans at once, at most once every ``blend`` seconds, when the
+    supervisor asks (the allocator's answers infeasible on most of a window:
+    module notes).
     """
 
     enabled: bool = True
@@ -84,6 +99,7 @@ class ReplanParams:
     path_points: int = 8
     transition_points: int = 4
     improvement: float = 10.0
+    on_infeasible: bool = False
 
 
 @dataclass(frozen=True)
@@ -103,6 +119,9 @@ class ReplanRecord:
         Whether the posture target moved.
     posture : tuple of float
         Pitch and joint angles held from then on [rad].
+    cause : str
+        ``scheduled``, or ``infeasible`` (asked for by the supervisor,
+        :meth:`PostureReplanner.request`).
     """
 
     t: float
@@ -111,12 +130,13 @@ class ReplanRecord:
     score_after: float
     moved: bool
     posture: tuple[float, ...]
+    cause: str = "scheduled"
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready record."""
         return {"t_s": self.t, "disturbance": list(self.disturbance),
                 "score_before_N": self.score_before, "score_after_N": self.score_after,
-                "moved": self.moved, "posture": list(self.posture)}
+                "moved": self.moved, "posture": list(self.posture), "cause": self.cause}
 
 
 class PostureReplanner:
@@ -135,6 +155,8 @@ class PostureReplanner:
         self._grid = np.zeros((0, 0))
         self._offsets = np.zeros((0, 2))
         self._free = np.zeros(0, dtype=bool)
+        self._active = False
+        self._last = -math.inf  # the time of the last re-plan [s]
         #: no re-plan before this tick (:class:`hctctrl.sim.hooks.HookSchedule` skips the calls)
         self.next_tick = 0
 
@@ -153,9 +175,11 @@ class PostureReplanner:
             The running loop.
         """
         self.plans = []
+        self._last = -math.inf
         sys_, frame, tp = loop.system, loop.frame, loop.config.task
         active = (self.p.enabled and sys_.planar and isinstance(loop.estimator,
                                                                 DisturbanceEstimator))
+        self._active = active
         self._next = self.p.first if active else math.inf
         self._set_next_tick(loop.config.dt)
         if not active:
@@ -209,6 +233,34 @@ class PostureReplanner:
         self._set_next_tick(loop.config.dt)
         self.replan(loop, t_next)
 
+    def request(self, loop: Loop, t: float) -> ReplanRecord | None:
+        """Re-plan now, asked by the supervisor: the held posture cannot carry the requests.
+
+        Done when the re-planner is active and ``on_infeasible``, at most once
+        every ``blend`` seconds and not while a posture move is in progress (a
+        fault's re-plan, say: it is given its time); the record's ``cause`` is
+        ``infeasible``.
+
+        Parameters
+        ----------
+        loop : Loop
+            The running loop.
+        t : float
+            Simulated time [s].
+
+        Returns
+        -------
+        ReplanRecord or None
+            The re-plan, or None when none was done.
+        """
+        if not (self._active and self.p.on_infeasible) or t - self._last < self.p.blend - 1e-9:
+            return None
+        ctrl = loop.controller
+        if (isinstance(ctrl, ReplanningController)
+                and not np.array_equal(ctrl.posture_goal, ctrl.posture)):
+            return None  # a move in progress (a fault's re-plan, say) is given its time
+        return self.replan(loop, t, cause="infeasible")
+
     def on_end(self, loop: Loop) -> None:
         """Nothing to do (:attr:`plans` holds the records).
 
@@ -239,7 +291,7 @@ class PostureReplanner:
                                available=loop.allocator.available, setup=su)
         return np.where(np.isfinite(cap.margin), cap.margin, -np.inf)
 
-    def replan(self, loop: Loop, t: float) -> ReplanRecord:
+    def replan(self, loop: Loop, t: float, cause: str = "scheduled") -> ReplanRecord:
         """Search the grid for the largest worst-case margin and move the posture there.
 
         Parameters
@@ -248,6 +300,8 @@ class PostureReplanner:
             The running loop.
         t : float
             Simulated time [s].
+        cause : str, optional
+            Why (the record's ``cause``).
         """
         p, frame, ctrl, est = self.p, loop.frame, loop.controller, loop.estimator
         if not isinstance(est, DisturbanceEstimator):  # pragma: no cover - on_start checks
@@ -300,6 +354,7 @@ class PostureReplanner:
             ctrl.move_posture(target, p.blend, loop.config.dt)
         rec = ReplanRecord(t, tuple(float(v) for v in w_d), float(score[0]),
                            float(score[best] if moved else score[0]), bool(moved),
-                           tuple(float(v) for v in goal))
+                           tuple(float(v) for v in goal), cause)
+        self._last = t
         self.plans.append(rec)
         return rec

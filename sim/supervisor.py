@@ -92,6 +92,7 @@ compiled later.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -189,6 +190,10 @@ class SupervisorParams:
     priorities : tuple of float
         The allocator's least-squares priorities: attitude, depth, joints, position [-];
         attitude 100 times depth (module notes).
+    start_granted : bool
+        A run whose task force does not fit at its start starts at the set-point
+        granted there (:func:`start_setpoint`); off by default: not yet measured on
+        every run it changes.
     """
 
     every: float = 0.05
@@ -213,6 +218,7 @@ class SupervisorParams:
     retreat_time: float = 2.0
     retreat_stiffness: float = 2000.0
     priorities: tuple[float, float, float, float] = (1.0e4, 100.0, 10.0, 1.0)
+    start_granted: bool = False
 
     def __post_init__(self) -> None:
         for name in ("every", "tau", "rate_down", "rate_up", "window", "retreat_time",
@@ -261,6 +267,60 @@ def supervisor_priorities(system: HCTSystem, frame: PlanarFrame, params: Supervi
     return p
 
 
+def start_setpoint(system: HCTSystem, q: np.ndarray, available: np.ndarray, s: np.ndarray,
+                   force: float, params: SupervisorParams) -> tuple[float, str, float]:
+    """The set-point the supervisor grants at the start, and why: its first estimate's rule.
+
+    The rule :class:`SupervisedController` applies at its first tick, before
+    the filter has estimated any disturbance: alpha_M at ``q`` on the
+    nominal model, ``(1 - margin) alpha_M`` if the task force does not fit
+    with the margin, held at least at ``alpha_min + margin alpha_M`` when
+    the vehicle leans on the surface (``alpha_min > 0``). A run whose start
+    is granted less than the task force starts there (:func:`hctctrl.sim.loop.build`:
+    the posture searched for that force, the pad pressed to it, the
+    actuators holding it), instead of in contact at a force the actuators
+    cannot hold.
+
+    Parameters
+    ----------
+    system : HCTSystem
+        The controller's (nominal) model.
+    q : numpy.ndarray
+        (n_q,) The start configuration [m, rad].
+    available : numpy.ndarray
+        (n_a,) The actuators the allocator has (booleans).
+    s : numpy.ndarray
+        (n_e,) The unit task-force direction.
+    force : float
+        The task force [N].
+    params : SupervisorParams
+        The rules (``margin``).
+
+    Returns
+    -------
+    tuple of (float, str, float)
+        The set-point granted [N] (``force`` when it fits), the reason (empty
+        when it fits) and the estimate alpha_M [N] (nan: nothing fits).
+    """
+    est = estimate_capability(system, np.asarray(q, dtype=float), available, None,
+                              np.asarray(s, dtype=float))
+    if not math.isfinite(est.alpha_max):
+        return float(force), "", math.nan  # nothing fits: the loop's rules decide
+    fits = (1.0 - params.margin) * est.alpha_max
+    granted = min(float(force), max(0.0, fits))
+    why = (f"alpha_M {est.alpha_max:.4g} N at the start posture (nominal model, no "
+           f"disturbance estimated yet), margin {100 * params.margin:g} %")
+    if est.alpha_min > 0.0:  # leaning on the surface: held at least above alpha_min
+        floor = est.alpha_min + params.margin * est.alpha_max
+        if fits < floor:
+            floor = 0.5 * (est.alpha_min + est.alpha_max)
+        granted = max(granted, min(float(force), floor))
+        why += f", at least {floor:.4g} N (alpha_m {est.alpha_min:.4g} N > 0)"
+    if granted >= float(force):
+        return float(force), "", est.alpha_max
+    return granted, why, est.alpha_max
+
+
 def _smoothstep(x: float) -> tuple[float, float]:
     """``3 x^2 - 2 x^3`` on [0, 1] and its derivative."""
     x = min(max(x, 0.0), 1.0)
@@ -286,11 +346,17 @@ class SupervisedController:
         The rules.
     dt : float
         Control period [s].
+    start : tuple of (float, str, float), optional
+        The set-point the run starts at, why and the estimate alpha_M [N]
+        (:func:`start_setpoint`), when
+        it is below the task force: the supervisor starts ``lowered`` there,
+        a transition at 0 s.
     """
 
     def __init__(self, inner: ReplanningController, system: HCTSystem,
                  allocator: AnyAllocator, frame: PlanarFrame, force: float,
-                 params: SupervisorParams, dt: float) -> None:
+                 params: SupervisorParams, dt: float,
+                 start: tuple[float, str, float] | None = None) -> None:
         self.inner, self.system, self.allocator, self.frame = inner, system, allocator, frame
         self.p, self.dt = params, dt
         self.state = np.zeros(1, dtype=SUPERVISOR_STATE)
@@ -317,6 +383,22 @@ class SupervisedController:
         self._v = np.zeros(system.n_q)  # J_e^T s at the last estimate [m/m, m]
         #: the transitions: t [s], from, to, reason, and the numbers they were decided on
         self.transitions: list[dict[str, Any]] = []
+        #: called with the time when the allocator finds the requests infeasible on most of
+        #: a window at the set-point held (the posture cannot carry them): the loop sets it
+        #: to the posture re-planner's request (``PostureReplanner.request`` of
+        #: :mod:`hctctrl.sim.posture_replan`); None: nobody to ask
+        self.posture_short: Callable[[float], Any] | None = None
+        if start is not None and start[0] < self.task_force:
+            st["setpoint"] = st["target"] = float(start[0])
+            self.transitions.append({
+                "t_s": 0.0, "from": MODES[NOMINAL], "to": MODES[LOWERED],
+                "reason": f"the task force {self.task_force:.4g} N does not fit at the start: "
+                          f"{start[1]}; the run starts at the set-point {start[0]:.4g} N (the "
+                          "posture searched for it, the pad pressed to it)",
+                "alpha_max_estimate_N": float(start[2]), "setpoint_N": float(start[0]),
+                "rank": system.n_q})
+            st["mode"] = LOWERED
+            inner.set_force(float(start[0]))
 
     # --- the controller protocol, by delegation -------------------------------------------
     @property
@@ -500,6 +582,9 @@ class SupervisedController:
             give = (min(p.learn * self.task_force,
                         float(st["window_miss"]) / max(1, int(st["window_infeasible"])))
                     if st["window_infeasible"] else 0.0)
+            if (share > p.infeasible_share and t >= p.grace
+                    and self.posture_short is not None):
+                self.posture_short(t)  # a posture that carries the requests, if there is one
             if (share > p.infeasible_share and st["setpoint"] > 0 and t >= p.grace
                     and give > 0.0):
                 st["learnt"] += give

@@ -499,3 +499,107 @@ def test_a_leaning_vehicle_is_not_retreated_when_little_fits_above_its_floor():
     assert sup.mode == "lowered"
     assert sup.state[0]["target"] == pytest.approx(0.5 * (est.alpha_min + est.alpha_max),
                                                    rel=1e-3)
+
+
+def _built(force: float, supervisor: SupervisorParams | None):
+    from hctctrl.sim.config import SimConfig
+    from hctctrl.sim.environment import ContactParams
+    from hctctrl.sim.loop import build
+
+    cfg = SimConfig(duration=1.0, contact=ContactParams(force=force), supervisor=supervisor)
+    return build(models.paper_planar().without_cables(), cfg, label="cable_free")
+
+
+def test_a_start_the_task_force_does_not_fit_starts_at_the_granted_set_point():
+    """250 N cable-free does not fit: the run starts at what the supervisor grants, consistent.
+
+    The supervisor's first estimate lowers the set-point; the run starts there: in
+    ``lowered`` with the transition at 0 s, the controller's set-point, the pad pressed
+    to it and the actuators holding it (a feasible allocation), instead of in contact at
+    the task force the actuators cannot hold.
+    """
+    loop = _built(250.0, SupervisorParams(start_granted=True))
+    sup = loop.controller
+    granted = sup.force
+    alpha = estimate_capability(loop.system, loop.q0, loop.allocator.available, None,
+                                S).alpha_max
+    assert granted == pytest.approx(0.9 * alpha) and granted < 250.0
+    assert sup.mode == "lowered" and sup.task_force == 250.0
+    first = sup.transitions[0]
+    assert first["t_s"] == 0.0 and first["to"] == "lowered"
+    assert "does not fit at the start" in first["reason"] and "pad pressed" in first["reason"]
+    st = loop.plant.state()
+    assert float(st.contact @ S) == pytest.approx(granted, rel=1e-9)  # the pad at it
+    # the actuators hold the granted force: its static request is feasible at the start
+    q = st.q
+    f_static = loop.system.bias(q) + loop.system.end_effector_jacobian(q).T @ (granted * S)
+    assert loop.allocator.allocate(q, f_static).feasible
+    assert loop.estimator.force == pytest.approx(granted)
+
+
+def test_a_start_the_task_force_fits_is_unchanged():
+    """100 N fits cable-free: the start is the task's; 250 N by default starts at 250 N."""
+    loop = _built(100.0, SupervisorParams(start_granted=True))
+    assert loop.controller.force == 100.0 and loop.controller.mode == "nominal"
+    assert not loop.controller.transitions
+    assert float(loop.plant.state().contact @ S) == pytest.approx(100.0, rel=1e-9)
+    # the loop hands the supervisor the posture re-planner's request
+    from hctctrl.sim.posture_replan import PostureReplanner
+
+    planner = next(h for h in loop.controller_hooks if isinstance(h, PostureReplanner))
+    assert loop.controller.posture_short.func == planner.request
+    for sup in (None, SupervisorParams()):
+        bare = _built(250.0, sup)
+        assert bare.controller.force == 250.0
+        assert float(bare.plant.state().contact @ S) == pytest.approx(250.0, rel=1e-9)
+
+
+def test_an_allocator_infeasible_at_the_set_point_asks_for_a_posture_that_carries_it():
+    """Windows infeasible on most ticks after the grace ask for a re-plan, each window.
+
+    The miss is along the vehicle's x, which the force does not reach: nothing is taken
+    off the set-point, and before this rule nothing else happened either.
+    """
+    sys_, q0, _, inner, sup = _supervisor(150.0)
+    asked: list[float] = []
+    sup.posture_short = asked.append
+    f_q = np.array([10.0, 50.0, 5.0, 3.0, 2.0])
+    across = _Answer(False, f_q, f_q - np.array([40.0, 0.0, 0.0, 0.0, 0.0]))
+    _ticks(sup, q0, 900, answer=across)  # the grace: not read
+    assert asked == []
+    _ticks(sup, q0, 1200, answer=across)
+    assert asked == pytest.approx([1.0, 1.5, 2.0])
+    assert sup.force == 150.0  # a miss across s takes nothing off
+    _ticks(sup, q0, 1000)  # feasible again: no more asks
+    assert asked == pytest.approx([1.0, 1.5, 2.0])
+
+
+def test_the_re_planner_re_plans_on_request_at_most_once_a_blend():
+    """PostureReplanner.request re-plans at once, then not again within ``blend`` seconds."""
+    from hctctrl.sim.posture_replan import PostureReplanner, ReplanParams
+
+    done: list[tuple[float, str]] = []
+
+    class _Planner(PostureReplanner):
+        def replan(self, loop, t, cause="scheduled"):
+            done.append((t, cause))
+            self._last = t
+
+    class _Loop:
+        controller = _Inner(5)
+
+    loop = _Loop()
+    planner = _Planner(ReplanParams(blend=4.0, on_infeasible=True))
+    assert planner.request(loop, 1.0) is None  # not started: inactive
+    planner._active = True
+    for t in (2.0, 3.0, 5.9, 6.0, 7.0):
+        planner.request(loop, t)
+    assert done == [(2.0, "infeasible"), (6.0, "infeasible")]
+    loop.controller.move_posture(np.ones(5), 4.0)  # a move in progress: not asked
+    planner.request(loop, 10.0)
+    assert done == [(2.0, "infeasible"), (6.0, "infeasible")]
+    off = _Planner(ReplanParams(on_infeasible=False))
+    off._active = True
+    loop.controller.set_posture(np.ones(5))
+    off.request(loop, 20.0)
+    assert done == [(2.0, "infeasible"), (6.0, "infeasible")]
