@@ -184,7 +184,7 @@ def _act(m, d, log, r, k, status, feasible, rng_cells, guard):  # pragma: no cov
             c = m.cables[j]
             reading = ap[c] + m.cell_noise * noise[j]
             d.cell_reading[j] = reading
-            if reading < m.cell_threshold and f_a[c] > m.cell_threshold and d.available[j]:
+            if reading < m.cell_threshold and f_a[c] > m.cell_floor[j] and d.available[j]:
                 d.cell_low[j] += 1
             else:
                 d.cell_low[j] = 0

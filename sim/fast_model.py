@@ -75,6 +75,9 @@ class FastModel(NamedTuple):
         Indices of the cables in ``f_a`` (int); empty: no load cells.
     cell_noise, cell_threshold : float
         Load cells' noise [N] and threshold [N].
+    cell_floor : numpy.ndarray
+        Per cable, the least command at which a low reading counts [N]
+        (:class:`hctctrl.sim.fault_detection.CableMonitor`).
     cell_ticks : int
         Ticks below threshold that declare a cable lost.
     max_speed2, max_excursion2 : float
@@ -124,6 +127,7 @@ class FastModel(NamedTuple):
     cables: np.ndarray
     cell_noise: float
     cell_threshold: float
+    cell_floor: np.ndarray
     cell_ticks: int
     max_speed2: float
     max_excursion2: float
@@ -385,8 +389,10 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         cables = np.asarray(mon._cables, dtype=np.int64)
         cell = (mon.p.noise, mon.p.threshold, int(mon._ticks))
         low = np.asarray(mon._low, dtype=np.int64).copy()
+        floor = np.array(mon._floor, dtype=float)
     else:
         cables, cell, low = np.zeros(0, dtype=np.int64), (0.0, 0.0, 1), np.zeros(0, np.int64)
+        floor = np.zeros(0)
     pos = np.arange(nq)[loop.frame.position]
     origin = np.array([start for _, start in guard.origin])
     model = FastModel(
@@ -403,7 +409,7 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         gains=ctrl.gains.copy(),
         w_inv=ctrl.w_inv.copy(), posture=ctrl.posture.copy(), kp_vec=ctrl.kp_vec.copy(),
         cables=cables, cell_noise=float(cell[0]), cell_threshold=float(cell[1]),
-        cell_ticks=cell[2], max_speed2=float(guard.max_speed2),
+        cell_floor=floor, cell_ticks=cell[2], max_speed2=float(guard.max_speed2),
         max_excursion2=float(guard.max_exc2), origin=origin, n_position=len(pos),
         no_shift=np.zeros(0), no_m=np.zeros((0, 0)), no_v=np.zeros(0))
     nx, e = est.kf.x.shape[0], np.empty

@@ -1,16 +1,28 @@
 """The loop's own fault detection, from what the controller can see: the winches' load cells.
 
-A cable that breaks (or goes slack) without anyone reporting it is found the way a
-real winch controller finds it: its load cell reads almost nothing while the
-allocator commands at least the cable's minimum tension. :class:`CableMonitor`
-(a :class:`hctctrl.sim.hooks.TickHook`) reads each cable's measured tension every
-tick, the applied tension plus the load cell's noise, and declares the cable lost
-once it has read below ``threshold`` for ``hold`` seconds; it then tells the
-allocator and re-plans, as a reported fault is told
-(:func:`hctctrl.sim.faults.tell_allocator`). The detection delay is therefore
-at most ``hold`` plus one tick after the tension falls; the run's fault report
-gives it (``detected_at_s``, ``detection_delay_s``). The monitor knows nothing of
-the faults injected: it sees only the measurements and the commands.
+A cable that breaks without anyone reporting it is found the way a real winch
+controller finds it: its load cell reads almost nothing while the allocator relies
+on the cable. :class:`CableMonitor` (a :class:`hctctrl.sim.hooks.TickHook`) reads
+each cable's measured tension every tick, the applied tension plus the load
+cell's noise, and declares the cable lost once it has read below ``threshold``
+for ``hold`` seconds *while commanded above its least tension by more than
+``threshold``* (the allocator's lower bound of the cable, 20 N on the built-in
+systems, plus the threshold); it then tells the allocator and re-plans, as a
+reported fault is told (:func:`hctctrl.sim.faults.tell_allocator`).
+
+A healthy cable goes slack too, and only after the allocator lets it go: a
+command that steps down to the cable's least tension (an infeasible tick's
+least-squares answer drops a cable from 200-330 N to its 20 N) makes the winch
+pay out, its tension loop overshoots by more than 20 N and the cable is slack
+until the drum has taken the overshoot back in (0.1-0.12 s measured, longer
+than ``hold``). A cable commanded at its least tension is one the allocator is
+not relying on, so its slack is not read as a break; a broken cable is found
+as soon as the allocator asks it for more (a cable that breaks under load: the
+allocator keeps asking for the tension it was giving). The detection delay is
+at most ``hold`` plus one tick after the tension falls while so commanded; the
+run's fault report gives it (``detected_at_s``, ``detection_delay_s``). The
+monitor knows nothing of the faults injected: it sees only the measurements,
+the commands and the allocator's bounds.
 """
 
 from __future__ import annotations
@@ -37,7 +49,8 @@ class LoadCellParams:
     noise : float
         Standard deviation of a load cell reading [N].
     threshold : float
-        A cable reading below this while commanded is taken as slack or cut [N].
+        A cable reading below this while commanded more than this above its
+        least tension is taken as cut [N].
     hold : float
         How long the reading must stay below ``threshold`` [s]. A healthy cable
         goes slack too: with the real winch models the honest loop's start
@@ -86,6 +99,10 @@ class CableMonitor:
         self._names = [system.actuator_names[i] for i in self._cables]
         self._cable_list = [int(c) for c in self._cables]
         self._low = np.zeros(len(self._cables), dtype=int)
+        # the least command that says the allocator relies on the cable: its lower bound
+        # (the allocator's least tension) plus the threshold [N]
+        lower = system.actuator_bounds().lower
+        self._floor = [float(lower[c]) + self.p.threshold for c in self._cables]
         self._reading = np.zeros(len(self._cables))
         self._ticks = max(1, int(round(self.p.hold / loop.config.dt)))
         self._rng = np.random.default_rng([loop.config.seed, 0x10AD])  # own stream
@@ -107,17 +124,19 @@ class CableMonitor:
         if not cables:
             return
         # reading = applied + noise * N(0, 1), one draw per cable; a cable is low when it
-        # reads below the threshold while commanded above it and still available (entry by
-        # entry: the numbers of the array expressions, without their per-tick arrays)
+        # reads below the threshold while commanded above its least tension by more than
+        # the threshold and still available (entry by entry: the numbers of the array
+        # expressions, without their per-tick arrays)
         noise = self._rng.standard_normal(len(cables))
         applied, f_a = loop.actuators.applied, loop.allocation.f_a
         available = loop.allocator.available
         sd, threshold, low, reading = self.p.noise, self.p.threshold, self._low, self._reading
+        floor = self._floor
         found = False
         for j, c in enumerate(cables):
             r = applied[c] + sd * noise[j]
             reading[j] = r
-            if r < threshold and f_a[c] > threshold and available[c]:
+            if r < threshold and f_a[c] > floor[j] and available[c]:
                 low[j] += 1
                 found = found or low[j] >= self._ticks
             else:

@@ -53,3 +53,53 @@ def test_the_monitor_sees_only_measurements():
     assert any(isinstance(h, CableMonitor) for h in loop.controller_hooks)
     assert not any(isinstance(h, CableMonitor) for h in build(
         models.paper_planar(cables=False), SimConfig(duration=0.1)).controller_hooks)
+
+
+def _scripted_monitor(command: float, ticks: int):
+    """A monitor on the paper system's cables, cable_2 reading 0 N for ``ticks`` ticks.
+
+    The loop is a stand-in holding what the monitor reads: the applied forces,
+    the allocation's command and the allocator's actuators; ``declare`` records
+    when a cable would be told lost instead of telling an allocator.
+    """
+    from types import SimpleNamespace
+
+    system = models.paper_planar()
+    names = list(system.actuator_names)
+    i = names.index("cable_2")
+    applied, f_a = np.zeros(system.n_a), np.zeros(system.n_a)
+    applied[names.index("cable_1")] = f_a[names.index("cable_1")] = 200.0
+    f_a[i] = command
+    loop = SimpleNamespace(system=system, config=SimpleNamespace(dt=1e-3, seed=0),
+                           actuators=SimpleNamespace(applied=applied),
+                           allocation=SimpleNamespace(f_a=f_a),
+                           allocator=SimpleNamespace(available=np.ones(system.n_a, bool)))
+    mon = CableMonitor(LoadCellParams(noise=0.0))
+    told: list[float] = []
+    mon.declare = lambda lp, t, reading: told.append(t)  # type: ignore[method-assign]
+    mon.on_start(loop)
+    for k in range(ticks):
+        mon.on_tick(loop, k, k * 1e-3)
+    return told
+
+
+def test_a_slack_cable_the_allocator_lets_go_is_not_taken_for_a_break():
+    """Commanded at its least tension (20 N), a cable reading 0 N for 0.2 s is slack, not cut.
+
+    An infeasible tick's least-squares answer drops a healthy cable to its least
+    tension; the winch pays out, overshoots and leaves it slack for about 0.1 s
+    (longer than the hold): the first rule declared it lost.
+    """
+    lower = models.paper_planar().actuator_bounds().lower
+    assert lower[models.paper_planar().actuator_names.index("cable_2")] == 20.0
+    assert _scripted_monitor(20.0, 200) == []
+    # just above the least tension by less than the threshold: still let go
+    assert _scripted_monitor(20.0 + 0.9 * LoadCellParams().threshold, 200) == []
+
+
+def test_a_cable_the_allocator_relies_on_is_found_cut_after_the_hold():
+    """Commanded 200 N and reading 0 N: declared lost once the hold has passed."""
+    hold = LoadCellParams().hold
+    told = _scripted_monitor(200.0, 200)
+    assert told and told[0] == pytest.approx(hold - 1e-3, abs=1.5e-3)
+    assert _scripted_monitor(200.0, int(round(hold / 1e-3)) - 1) == []  # not before it
