@@ -4,7 +4,8 @@
 in one call, in the reference loop's order and with its kernels (the same
 numbers):
 
-1. the plant's terms at ``(q, qd)`` (:func:`hctctrl.model._compiled_planar.planar_terms`),
+1. the plant's terms at ``(q, qd)`` (:func:`hctctrl.model._compiled_planar.planar_terms`;
+   a varying water current set first, the row the caller passes),
    the tip's velocity and the pad's force ``F = max(0, k p + c dp/dt)``;
 2. the filter's prediction with the controller's last acceleration
    (:func:`hctctrl.sim._kalman.predict_kernel`), the sensors that are due
@@ -17,7 +18,8 @@ numbers):
    allocator's model and a copy of its data (its warm start included), timed by
    the CPU's cycle counter (``alloc_time`` in cycles; the caller scales a
    chunk's to seconds by the wall clock);
-5. the log row; the lags ``f += alpha (command - f)`` clipped; the plant's
+5. the log row; the actuator bank (:func:`hctctrl.sim.fast_actuators.bank_step`:
+   lags, thruster and winch models, the truth's gains, broken entries); the plant's
    RK4 step (J_a^T by :func:`hctctrl.model._compiled.planar_fill`, ``tau = J_a^T
    f_a - J_e^T f_e``, :func:`hctctrl.model._compiled_dynamics.rk4_step_from`);
 6. the load cells (:class:`hctctrl.sim.fault_detection.CableMonitor`) and the
@@ -46,6 +48,7 @@ from hctctrl.model._compiled_dynamics import rk4_step_from
 from hctctrl.model._compiled_planar import planar_terms
 from hctctrl.sim._compiled import motion_force_law
 from hctctrl.sim._kalman import predict_kernel, update_kernel
+from hctctrl.sim.fast_actuators import bank_step
 from hctctrl.sim.fast_model import ENCODERS, FORCE, POSE
 
 #: The allocator's compiled tick, a module global: numba compiles it in (and caches).
@@ -73,10 +76,11 @@ def cycles():  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _sense_and_control(m, d, r, k, rng_pose, rng_encoders, rng_force):  # pragma: no cover
+def _sense_and_control(m, d, r, w, k, rng_pose, rng_encoders, rng_force):  # pragma: no cover
     """Steps 1-3 of tick ``k``: the plant's terms and pad, the filter, the controller's f_q.
 
-    Writes the tick's plant terms (``d.plant_mm``, ``d.plant_n``, ``d.x_e``, ``d.j_e``,
+    ``w``: the tick's water current (used when ``m.water``). Writes the tick's plant
+    terms (``d.plant_mm``, ``d.plant_n``, ``d.x_e``, ``d.j_e``,
     ``d.f_e``, ``d.force``), the filter's ``x`` and ``P``, and the controller's
     ``d.f_q``, ``d.qdd`` and ``d.integral_next``.
     """
@@ -85,6 +89,10 @@ def _sense_and_control(m, d, r, k, rng_pose, rng_encoders, rng_force):  # pragma
     axis = m.normal_axis
     s0, s1 = m.s[0], m.s[1]
     # (1) the plant's state: its terms, the tip's velocity, the pad's force
+    if m.water:  # the tick's current, in the plant chain's own copy
+        cur = m.plant_chain.current
+        cur[0] = w[0]
+        cur[1] = w[1]
     planar_terms(m.plant_chain, q, qd, True, d.plant_mm, d.plant_n, d.x_e, d.j_e, d.jd)
     v_e = d.j_e @ qd
     pen = r[0, axis] + m.pad_offset - d.x_e[axis]
@@ -140,7 +148,7 @@ def _act(m, d, log, r, k, status, feasible, rng_cells, guard):  # pragma: no cov
     Returns the event (:data:`NONE` when the tick completed); ``guard`` False
     leaves the divergence guard to the caller (a Python hook runs before it).
     """
-    nq, na = m.n_q, m.n_a
+    nq = m.n_q
     q, qd = d.q, d.qd
     nqv = d.x[:nq]
     log.t[k] = k * m.dt
@@ -159,13 +167,7 @@ def _act(m, d, log, r, k, status, feasible, rng_cells, guard):  # pragma: no cov
     log.status[k] = status
     log.feasible[k] = feasible
     ap, f_a = d.applied, d.f_a
-    for i in range(na):  # f += alpha (command - f), within the limits; a broken one gives 0
-        v = ap[i] + m.lag_alpha[i] * (f_a[i] - ap[i])
-        if v < m.lag_lower[i]:
-            v = m.lag_lower[i]
-        elif v > m.lag_upper[i]:
-            v = m.lag_upper[i]
-        ap[i] = 0.0 if m.dead[i] else v
+    bank_step(m.bank, d.bank, f_a, q, qd, ap)  # the actuator models, then gains, broken ones
     if planar_fill(q, m.thruster_wrench, m.anchors, m.attach, d.jat) != -1:
         return MODEL
     tau = np.dot(d.jat, ap)
@@ -235,7 +237,7 @@ def finish_tick(model, data, log, r, k, status, feasible, rng_cells,
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def run_ticks(model, data, log, ref, k0, k1, k_hook, rng_pose, rng_encoders, rng_force,
+def run_ticks(model, data, log, ref, water, k0, k1, k_hook, rng_pose, rng_encoders, rng_force,
               rng_cells):  # pragma: no cover - compiled
     """Ticks ``k0 .. k1 - 1`` (module notes); ``(ticks done, event)``.
 
@@ -249,6 +251,9 @@ def run_ticks(model, data, log, ref, k0, k1, k_hook, rng_pose, rng_encoders, rng
         The log channels; row ``k`` written at tick ``k``.
     ref : numpy.ndarray
         (k1 - k0, 3, 2) the task reference at ``k dt``.
+    water : numpy.ndarray
+        (k1 - k0, 2) the plant's water current at each tick
+        (:func:`hctctrl.sim.fast_model.water_rows`; read when ``model.water``).
     k0, k1 : int
         First tick and one past the last.
     k_hook : int
@@ -261,7 +266,8 @@ def run_ticks(model, data, log, ref, k0, k1, k_hook, rng_pose, rng_encoders, rng
     nq = m.n_q
     for k in range(k0, k1):
         r = ref[k - k0]
-        _sense_and_control(m, d, r, k, rng_pose, rng_encoders, rng_force)
+        _sense_and_control(m, d, r, water[k - k0] if m.water else ref[0, 0], k, rng_pose,
+                           rng_encoders, rng_force)
         if d.counters[1]:  # the allocator's compiled tick is not bound: its general path
             return k - k0, ALLOCATION
         # (4) the allocator's compiled tick, on its model and a copy of its data

@@ -3,7 +3,10 @@
 :meth:`hctctrl.sim.loop.Loop.run` asks :func:`fast_plan` whether the run's
 components are the built-in ones the compiled ticks reproduce
 (:mod:`hctctrl.sim.fast_kernel`): the lightweight plant with its compiled RK4
-step, first-order lags (broken ones too, :class:`hctctrl.sim.faults.FaultHook`'s),
+step (the nominal or the perturbed truth, its slowly varying water current
+too), the actuator bank of first-order lags or of the real thruster, winch and
+joint models (:mod:`hctctrl.sim.fast_actuators`; the truth's thruster gains,
+broken actuators too, :class:`hctctrl.sim.faults.FaultHook`'s),
 the ideal planar sensors fused by the state estimator, the motion-force
 controller, the dualnewton allocator's compiled tick, the load-cell monitor
 and the divergence guard; every other hook must say when it runs
@@ -132,7 +135,8 @@ def fast_plan(loop: Any, hooks: Sequence[Any]) -> FastPlan | str:
     # compile (or load from numba's cache) the ticks now, not on the loop's clock: no tick
     log = FastLog(**{name: loop.log.channels[name] for name in FastLog._fields})
     rng = np.random.default_rng(0)
-    fast_kernel.run_ticks(model, data, log, np.zeros((0, 3, 2)), 0, 0, -1, rng, rng, rng, rng)
+    fast_kernel.run_ticks(model, data, log, np.zeros((0, 3, 2)), np.zeros((0, 2)), 0, 0, -1, rng,
+                          rng, rng, rng)
     monitors = [h for h in hooks if type(h) is CableMonitor]
     monitor = monitors[0] if monitors else None
     cells = monitor._rng if monitor is not None else np.random.default_rng(0)
@@ -249,7 +253,7 @@ def run_fast(loop: Any, channels: dict[str, np.ndarray], plan: FastPlan,
         ``progress(ticks)``, called every 1000 ticks.
     """
     from hctctrl.sim import fast_kernel as fk
-    from hctctrl.sim.fast_model import FastLog
+    from hctctrl.sim.fast_model import FastLog, water_rows
 
     log = FastLog(**{name: channels[name] for name in FastLog._fields})
     n, dt, task = loop.n_ticks, loop.config.dt, loop.task
@@ -263,8 +267,9 @@ def run_fast(loop: Any, channels: dict[str, np.ndarray], plan: FastPlan,
             hook = _hook_tick(plan, done)
             k_hook = int(hook) if hook < k1 else -1
             wall0, c0 = time.perf_counter(), fk.cycles()
-            ticks, event = fk.run_ticks(plan.model, plan.data, log, ref, done, k1, k_hook, pose,
-                                        enc, force, cells)
+            water = water_rows(loop, done, k1)
+            ticks, event = fk.run_ticks(plan.model, plan.data, log, ref, water, done, k1, k_hook,
+                                        pose, enc, force, cells)
             wall, c = time.perf_counter() - wall0, fk.cycles() - c0
             ticks, event = int(ticks), int(event)
             log.alloc_time[done: done + ticks] *= wall / c if c > 0 else 0.0  # [s]
@@ -318,17 +323,18 @@ def write_back(loop: Any, plan: FastPlan, k: int) -> None:
     k : int
         Ticks done.
     """
+    from hctctrl.sim.fast_actuators import write_bank
+
     d = plan.data
     plant = loop.plant
     plant.q, plant.qd = d.q.copy(), d.qd.copy()
     plant._steps = k
     plant.t = plant._t0 + plant._steps * loop.config.dt
     plant._cache = plant._state = None
-    bank = loop.actuators
-    bank.applied[:] = d.applied
-    for sl, part in bank.parts:
-        lag = getattr(part, "model", part)  # a broken one's lag
-        lag.f = d.applied[sl].copy()
+    if plan.model.water:  # the water the plant's last step left in its evaluator
+        plant.ev.current = (plant.current_schedule(plant.t) if plant.current_schedule is not None
+                            else tuple(d.current))
+    write_bank(loop.actuators, plan.model.bank, d.bank, d.applied)
     kf = loop.estimator.kf
     kf.x, kf.P = d.x.copy(), d.p.copy()
     ctrl = loop.controller

@@ -49,10 +49,13 @@ class FastModel(NamedTuple):
         The world axis along ``s`` (the pad's).
     pad_stiffness, pad_damping, pad_offset : float
         The pad [N/m, N s/m, m] (:class:`hctctrl.sim.environment.MovingContact`).
-    lag_alpha, lag_lower, lag_upper : numpy.ndarray
-        Per actuator (n_a,): ``1 - exp(-dt / tau)`` of its lag and its limits.
-    dead : numpy.ndarray
-        Per actuator (n_a,) bool: broken, it delivers 0 (a fault hook's).
+    bank : BankModel
+        The actuator bank's constants (:mod:`hctctrl.sim.fast_actuators`: lags,
+        thruster and winch models, the truth's gains, broken entries).
+    water : bool
+        Whether the plant's water current varies: the ticks then set
+        ``plant_chain``'s current (an own copy) from the rows
+        :func:`water_rows` gives.
     every : numpy.ndarray
         Ticks between two samples of each sensor (3,) int.
     pose_std, encoder_std, force_std : numpy.ndarray
@@ -104,10 +107,8 @@ class FastModel(NamedTuple):
     pad_stiffness: float
     pad_damping: float
     pad_offset: float
-    lag_alpha: np.ndarray
-    lag_lower: np.ndarray
-    lag_upper: np.ndarray
-    dead: np.ndarray
+    bank: Any
+    water: bool
     every: np.ndarray
     pose_std: np.ndarray
     encoder_std: np.ndarray
@@ -147,6 +148,11 @@ class FastData(NamedTuple):
         The plant's state (n_q,) [m, rad; m/s, rad/s].
     applied : numpy.ndarray
         The actuators' applied forces (n_a,) [N, N m].
+    bank : BankData
+        The actuator models' state (:mod:`hctctrl.sim.fast_actuators`).
+    current : numpy.ndarray
+        The plant chain's water current (2,) [m/s]: with a varying one, the
+        array of ``FastModel.plant_chain``'s own copy, which the ticks write.
     x, p : numpy.ndarray
         The filter's state and covariance.
     ctrl_mm, ctrl_n : numpy.ndarray
@@ -186,6 +192,8 @@ class FastData(NamedTuple):
     q: np.ndarray
     qd: np.ndarray
     applied: np.ndarray
+    bank: Any
+    current: np.ndarray
     x: np.ndarray
     p: np.ndarray
     ctrl_mm: np.ndarray
@@ -256,6 +264,36 @@ class FastLog(NamedTuple):
     alloc_time: np.ndarray
 
 
+def water_rows(loop: Any, k0: int, k1: int) -> np.ndarray:
+    """The plant's water current at ticks ``k0 .. k1 - 1`` (rows (x, z)), as its steps set it.
+
+    Empty (0, 2) when the current is constant (:attr:`FastModel.water` False).
+    A varying one is :attr:`LightweightPlant.current_schedule` (the truth's slow
+    current) or ``current_params``' sine (:func:`hctctrl.sim.environment.current_at`),
+    at the plant's time of the tick, ``t0 + k dt``.
+
+    Parameters
+    ----------
+    loop : Loop
+        The loop (its plant).
+    k0, k1 : int
+        First tick and one past the last.
+    """
+    from hctctrl.sim.environment import current_at
+
+    plant, dt = loop.plant, loop.config.dt
+    schedule = plant.current_schedule
+    if schedule is None and not plant.current_params.amplitude:
+        return np.zeros((0, 2))
+    rows = np.empty((k1 - k0, 2))
+    for k in range(k0, k1):
+        t = plant._t0 + k * dt  # the plant's clock (LightweightPlant.step)
+        cur = (schedule(t) if schedule is not None
+               else current_at(plant.base_current, plant.current_params, t))
+        rows[k - k0, 0], rows[k - k0, 1] = float(cur[0]), float(cur[1])
+    return rows
+
+
 def _sensor_layout(loop: Any) -> str | tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The planar sensors' rates and noise, or why the sensors are not those."""
     from hctctrl.sim.sensors.base import CoordinateSensor, ticks_between_samples
@@ -304,14 +342,13 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         The next tick.
     """
     from hctctrl.allocation import Allocator
+    from hctctrl.model._compiled_records import chain_record
     from hctctrl.model.evaluator import TermsEvaluator
-    from hctctrl.sim.actuators.base import ActuatorBank
-    from hctctrl.sim.actuators.lag import FirstOrderLag
     from hctctrl.sim.controller import MotionForceController
     from hctctrl.sim.environment import MovingContact
     from hctctrl.sim.estimator import StateEstimator
+    from hctctrl.sim.fast_actuators import build_bank, inner_models
     from hctctrl.sim.fault_detection import CableMonitor
-    from hctctrl.sim.faults import _Broken
     from hctctrl.sim.frames import PlanarFrame
     from hctctrl.sim.hooks import DivergenceGuard
     from hctctrl.sim.plants.lightweight import LightweightPlant
@@ -327,8 +364,6 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         return "the plant's or the controller's model is not the planar compiled one"
     if not plant.compiled_rk4:
         return f"the plant's integrator is {cfg.integrator!r}, not the compiled RK4 step"
-    if plant.current_schedule is not None or plant.current_params.amplitude:
-        return "the water current varies (the compiled ticks hold it constant)"
     if plant._stops.active:
         return "a joint has position limits (joint stops)"
     if plant.cables is not None:
@@ -338,12 +373,10 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
     if type(plant.contact) is not MovingContact or plant.contact.z_ref != loop.task.z_ref or \
             plant.contact.axis != 1:
         return "the contact is not the task's moving pad"
-    def lag_of(model: Any) -> Any:
-        inner = model.model if type(model) is _Broken else model  # a fault hook's wrapper
-        return inner if type(inner) is FirstOrderLag else None
-
-    if type(bank) is not ActuatorBank or any(lag_of(m) is None for _, m in bank.parts):
-        return "the actuators are not first-order lags (actuator_model='lag')"
+    built_bank = build_bank(bank, cfg.dt, plant.q)
+    if isinstance(built_bank, str):
+        return built_bank
+    bank_model, bank_data = built_bank
     for obj, names in ((plant, ("state", "step")), (bank, ("step", "reset")),
                        (est, ("predict", "update")), (ctrl, ("step", "observe")),
                        (alloc, ("allocate",)), *((s, ("measure",)) for s in loop.sensors)):
@@ -374,14 +407,6 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
     every, pose_std, enc_std, force_std = layout
     kf_h, kf_r = _filter_matrices(est)
     dt = cfg.dt
-    lo, hi, alpha = (np.empty(loop.system.n_a) for _ in range(3))
-    dead = np.zeros(loop.system.n_a, dtype=bool)
-    for sl, part in bank.parts:
-        lag = lag_of(part)
-        lo[sl], hi[sl] = lag.lower, lag.upper
-        alpha[sl] = float(1.0 - np.exp(-dt / lag.tau))  # as FirstOrderLag.step computes it
-        if type(part) is _Broken:
-            dead[sl] = part.dead
     act = plant._actuation
     nq, na = loop.system.n_q, loop.system.n_a
     if monitors:
@@ -394,15 +419,20 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         cables, cell, low = np.zeros(0, dtype=np.int64), (0.0, 0.0, 1), np.zeros(0, np.int64)
         floor = np.zeros(0)
     pos = np.arange(nq)[loop.frame.position]
+    water = plant.current_schedule is not None or bool(plant.current_params.amplitude)
+    chain = plant.ev.chain_data
+    # a varying current: the ticks write it into an own copy (the plant's evaluator untouched)
+    current = chain.current.copy() if water else chain.current
+    plant_chain = chain_record(chain._replace(current=current)) if water else plant.ev.record
     origin = np.array([start for _, start in guard.origin])
     model = FastModel(
         dt=float(dt), n_q=nq, n_a=na, n_v=loop.frame.n_v,
-        plant_chain=plant.ev.record, ctrl_chain=ctrl.ev.record,
+        plant_chain=plant_chain, ctrl_chain=ctrl.ev.record,
         thruster_wrench=act._tw, anchors=act._anchors, attach=act._attach,
         s=np.array(loop.frame.s, dtype=float), normal_axis=int(plant.contact.axis),
         pad_stiffness=float(plant.contact.p.stiffness), pad_damping=float(plant.contact.p.damping),
         pad_offset=float(plant.contact.offset),
-        lag_alpha=alpha, lag_lower=lo, lag_upper=hi, dead=dead,
+        bank=bank_model, water=water,
         every=every, pose_std=pose_std, encoder_std=enc_std, force_std=force_std,
         kf_f=est.kf.F.copy(), kf_b=est.kf.B.copy(), kf_q=est.kf.Q.copy(), kf_h=kf_h, kf_r=kf_r,
         i_force=int(est.i_f), alloc_model=tick.model, model_every=int(ctrl.p.model_every),
@@ -414,7 +444,8 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         no_shift=np.zeros(0), no_m=np.zeros((0, 0)), no_v=np.zeros(0))
     nx, e = est.kf.x.shape[0], np.empty
     data = FastData(
-        q=plant.q.copy(), qd=plant.qd.copy(), applied=bank.applied.copy(),
+        q=plant.q.copy(), qd=plant.qd.copy(), applied=bank.applied.copy(), bank=bank_data,
+        current=current,
         x=est.kf.x.copy(), p=est.kf.P.copy(),
         ctrl_mm=np.array(ctrl.mm, dtype=float), ctrl_n=np.array(ctrl.nonlin, dtype=float),
         last_acc=np.array(ctrl.last_acc, dtype=float),
@@ -428,6 +459,6 @@ def build_fast(loop: Any, hooks: list[Any], k: int = 0) -> str | tuple[FastModel
         f_q=e(nq), fq_in=e(nq), integral_next=e(1), f_a=e(na), achieved=e(nq),
         y_before=np.array(tick.data.y), jat=plant._jat.copy(), q_new=e(nq), qd_new=e(nq))
     if plant._t0 != 0.0 or plant._steps != k or any(
-            getattr(lag_of(m), "_dt", dt) not in (dt, -1.0) for _, m in bank.parts):
+            getattr(m, "_dt", dt) not in (dt, -1.0) for m in inner_models(bank)):
         return "the plant or the actuators were stepped outside the loop's ticks"
     return model, data

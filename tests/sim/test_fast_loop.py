@@ -39,6 +39,26 @@ def test_default_run_is_compiled_and_its_log_is_the_reference_loops_bit_for_bit(
         assert auto.summary[key] == ref.summary[key], key
 
 
+def test_the_perturbed_truth_and_the_real_actuators_are_compiled_bit_for_bit():
+    """The honest truth (a slow current, drawn parameters, thruster gains) and actuators.
+
+    Ideal sensors; the thrusters' and winches' models and the joint lags step
+    in the compiled ticks with their own kernels: the log equals the reference's.
+    """
+    cfg = SimConfig(duration=2.0, truth="perturbed", actuator_model="real", seed=2)
+    ref, auto = _both(cfg)
+    assert auto.summary["loop"] == {"path": "fast", "reason": ""}
+    assert ref.log["f_a_applied"][-1, 0] != ref.log["f_a_command"][-1, 0]  # not a lag's
+    _assert_same_log(ref, auto)
+
+
+def test_the_perturbed_truth_with_lags_is_compiled_bit_for_bit():
+    """The truth's gains on the thruster lags (Gained) and its varying current."""
+    ref, auto = _both(SimConfig(duration=1.5, truth="perturbed"))
+    assert auto.summary["loop"] == {"path": "fast", "reason": ""}
+    _assert_same_log(ref, auto)
+
+
 def test_another_seed_and_force_is_still_bit_for_bit():
     """Seed 3 at 100 N, 2.5 s (another noise draw and posture)."""
     from hctctrl.sim.environment import ContactParams
@@ -71,8 +91,7 @@ def test_other_components_run_the_reference_loop_and_say_why():
     """The honest models (a slow current, real actuators, navigation sensors) and others."""
     system = models.paper_planar()
     for extra, why in (
-            (HONEST_MODELS, "the water current varies"),
-            ({**HONEST_MODELS, "truth": "nominal"}, "the actuators are not first-order lags"),
+            (HONEST_MODELS, "the sensors are not the ideal planar set"),
             ({"sensor_model": "navigation"}, "the sensors are not the ideal planar set"),
             ({"integrator": "semi_implicit_euler"}, "the plant's integrator is"),
             ({"substeps": 2}, "substeps = 2")):
@@ -154,6 +173,24 @@ def test_a_faulted_run_is_compiled_between_the_fault_ticks_and_its_log_is_the_re
     assert auto.summary["faults"] == ref.summary["faults"]
     assert [r["told"] for r in auto.summary["faults"]] == [True, False]
     assert np.all(auto.log["f_a_applied"][1001:, 4] == 0.0)  # cable_1 delivers nothing
+
+
+def test_a_faulted_run_with_the_real_actuators_is_the_reference_loops():
+    """The faulted run above on the perturbed truth with the thruster and winch models."""
+    import json
+
+    from hctctrl.sim.faults import FaultHook, FaultSpec
+
+    def hooks():
+        return [FaultHook([FaultSpec("cable_1", 1.0, 0.05), FaultSpec("thruster_3", 1.5)])]
+
+    cfg = SimConfig(duration=2.0, settle=0.5, truth="perturbed", actuator_model="real")
+    ref, auto = _both(cfg, hooks)
+    assert auto.summary["loop"] == {"path": "fast", "reason": ""}
+    _assert_same_log(ref, auto)
+    # json: a NaN field (alpha_M before an infeasible posture) compares equal to itself
+    assert json.dumps(auto.summary["faults"]) == json.dumps(ref.summary["faults"])
+    assert np.all(auto.log["f_a_applied"][1600:, 2] == 0.0)  # thruster_3 delivers nothing
 
 
 def test_allocations_the_compiled_tick_does_not_certify_take_the_general_path():
