@@ -269,7 +269,7 @@ def _run(case: Case, duration: float, loop: str, timer: StageTimer | None = None
     run_ticks = fast_kernel.run_ticks
 
     def timed(*args: Any) -> Any:
-        if args[4] == args[5]:  # no tick: the warm-up call before the loop's clock starts
+        if args[5] == args[6]:  # k0 == k1, no tick: the warm-up call before the loop's clock starts
             return run_ticks(*args)
         t0 = time.perf_counter()
         try:
