@@ -22,13 +22,28 @@ from typing import Any
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-__all__ = ["borrowed"]
+__all__ = ["borrowed", "without_meminfo"]
+
+
+def without_meminfo(context: Any, builder: Any, arrtype: Any, value: Any) -> Any:
+    """Code generation: the array ``value`` of type ``arrtype`` with a null ``meminfo``.
+
+    Parameters
+    ----------
+    context, builder : numba code-generation context and LLVM IR builder
+        Those of the intrinsic calling it.
+    arrtype : numba.types.Array
+        The array's numba type.
+    value : llvmlite value
+        The array struct.
+    """
+    arr = context.make_array(arrtype)(context, builder, value=value)
+    arr.meminfo = cgutils.get_null_value(arr.meminfo.type)
+    return arr._getvalue()
 
 
 def _codegen_borrowed(context: Any, builder: Any, sig: Any, args: Any) -> Any:
-    arr = context.make_array(sig.args[0])(context, builder, value=args[0])
-    arr.meminfo = cgutils.get_null_value(arr.meminfo.type)
-    return arr._getvalue()
+    return without_meminfo(context, builder, sig.args[0], args[0])
 
 
 @intrinsic

@@ -36,6 +36,7 @@ from numba.core import cgutils, types
 from numba.experimental import structref
 from numba.extending import intrinsic
 
+from hctctrl._borrowed import without_meminfo
 from hctctrl._validation import FloatArray
 from hctctrl.allocation import _dualnewton as dn
 
@@ -329,9 +330,7 @@ def borrow(typingctx, obj, name):  # pragma: no cover - compiled
         value = getattr(_Utils(context, builder, sig.args[0]).get_data_struct(args[0]), attr)
         if not isinstance(fieldtype, types.Array):
             return value
-        arr = context.make_array(fieldtype)(context, builder, value=value)
-        arr.meminfo = cgutils.get_null_value(arr.meminfo.type)
-        return arr._getvalue()
+        return without_meminfo(context, builder, fieldtype, value)
     return fieldtype(obj, name), codegen
 
 
